@@ -1,0 +1,1 @@
+"""Robot descriptions: model loading, foot geometry, limits, nominal posture."""

@@ -1,0 +1,1 @@
+"""Pure-numpy BID running core (thesis chapter 6)."""

@@ -1,0 +1,1 @@
+"""Drake LeafSystems: thin shells around the pure cores."""

@@ -1,0 +1,2 @@
+"""Pure-numpy tools of thesis chapter 3 (polynomials, pole placement, ACA, quaternions,
+pseudoinverses) and input validation helpers."""

@@ -1,0 +1,65 @@
+"""Input validation helpers: each raises :class:`~loco_drake.errors.ConfigError` naming
+the field and the offending value."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from loco_drake.errors import ConfigError
+
+
+def as_finite_array(name: str, value, shape: tuple | None = None) -> np.ndarray:
+    """Return ``value`` as a float array, rejecting NaN/inf and (optionally) a wrong shape.
+
+    ``shape`` may contain ``None`` for a free dimension, e.g. ``(None, 3)``.
+    """
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise ConfigError(f"{name}={value!r} is not numeric") from exc
+    if shape is not None:
+        ok = arr.ndim == len(shape) and all(
+            s is None or s == a for s, a in zip(shape, arr.shape)
+        )
+        if not ok:
+            raise ConfigError(f"{name} has shape {arr.shape}, expected {shape}")
+    if not np.all(np.isfinite(arr)):
+        raise ConfigError(f"{name}={_short(arr)} contains NaN or inf")
+    return arr
+
+
+def check_positive(name: str, value: float) -> float:
+    """Return ``value`` as float if it is finite and > 0."""
+    v = _finite_scalar(name, value)
+    if not v > 0.0:
+        raise ConfigError(f"{name}={value!r} must be > 0")
+    return v
+
+
+def check_nonnegative(name: str, value: float) -> float:
+    """Return ``value`` as float if it is finite and >= 0."""
+    v = _finite_scalar(name, value)
+    if v < 0.0:
+        raise ConfigError(f"{name}={value!r} must be >= 0")
+    return v
+
+
+def check_choice(name: str, value, choices) -> None:
+    """Raise unless ``value`` is one of ``choices``."""
+    if value not in choices:
+        raise ConfigError(f"{name}={value!r} is not one of {sorted(choices)}")
+
+
+def _finite_scalar(name: str, value) -> float:
+    try:
+        v = float(value)
+    except (TypeError, ValueError) as exc:
+        raise ConfigError(f"{name}={value!r} is not a number") from exc
+    if not np.isfinite(v):
+        raise ConfigError(f"{name}={value!r} must be finite")
+    return v
+
+
+def _short(arr: np.ndarray) -> str:
+    text = np.array2string(arr, precision=4, threshold=12)
+    return text if len(text) < 120 else text[:117] + "..."

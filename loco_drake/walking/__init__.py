@@ -1,0 +1,1 @@
+"""Pure-numpy DCM walking core (thesis chapter 5)."""

@@ -1,0 +1,1 @@
+"""Whole-body QP controller core (thesis chapter 4) on Drake's MathematicalProgram."""

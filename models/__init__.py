@@ -1,0 +1,1 @@
+"""Humanoid models and their YAML robot configs (installed as ``loco_drake.models``)."""
