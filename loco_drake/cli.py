@@ -1,0 +1,111 @@
+"""The ``loco-drake`` command line.
+
+Each subcommand parses its arguments and calls a ``run_scenario``-style function; bad input
+prints one line ``loco-drake: error: ...`` and exits 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from loco_drake.errors import LocoDrakeError
+
+#: Diagram names and the module function that builds each (for ``loco-drake diagram``).
+DIAGRAMS = {
+    "pointmass-walk": "loco_drake.scenarios.diagrams:pointmass_walk_diagram",
+}
+
+
+class _Parser(argparse.ArgumentParser):
+    """An ArgumentParser whose errors are one line and exit 2."""
+
+    def error(self, message):
+        self.exit(2, f"loco-drake: error: {message}\n")
+
+
+def _add_common(p, command):
+    p.add_argument("--scenario", default="flat", help="scenario name (see `loco-drake scenarios`)")
+    p.add_argument("--duration", type=float, default=None, help="simulated time [s]")
+    p.add_argument("--out", type=Path, default=None,
+                   help=f"output directory (default out/{command}/<scenario>/)")
+    p.add_argument("--no-html", action="store_true", help="do not write replay.html")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="loco-drake", description=__doc__.splitlines()[0])
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    pm = sub.add_parser("pointmass", help="reduced-model (point-mass biped) simulations")
+    pm_sub = pm.add_subparsers(dest="gait", required=True, parser_class=_Parser)
+    walk = pm_sub.add_parser("walk", help="DCM walking of a point mass on point feet (§5.4.1)")
+    _add_common(walk, "pointmass-walk")
+    walk.add_argument("--no-observer", action="store_true",
+                      help="switch the disturbance observer (and leaning) off")
+    diagram = sub.add_parser("diagram", help="render a system diagram to SVG")
+    diagram.add_argument("name", help=f"one of: {', '.join(DIAGRAMS)}")
+    diagram.add_argument("--out", type=Path, default=None, help="SVG file (default diagrams/)")
+    sub.add_parser("scenarios", help="list every scenario with a one-line description")
+    return parser
+
+
+def _pointmass_walk(args) -> int:
+    from loco_drake.scenarios.output import default_out_dir
+    from loco_drake.scenarios.pointmass_walk import make_scenario
+    from loco_drake.scenarios.pointmass_walk_run import run_scenario
+
+    overrides = {}
+    if args.no_observer:
+        overrides["observer"] = False
+    if args.duration is not None:
+        overrides["duration"] = args.duration
+    scenario = make_scenario(args.scenario, **overrides)
+    out = args.out or default_out_dir("pointmass-walk", args.scenario)
+    metrics = run_scenario(scenario, out, html=not args.no_html)
+    _summary(metrics, out)
+    return 0
+
+
+def _summary(metrics: dict, out: Path) -> None:
+    keys = ("fell", "steps_completed", "dcm_error_rms_m", "foothold_error_max_m",
+            "foothold_error_final_m", "realtime_factor")
+    text = ", ".join(f"{k}={_fmt(metrics[k])}" for k in keys if k in metrics)
+    print(f"{metrics['command']} {metrics['scenario']}: {text}")
+    print(f"wrote {out}/metrics.json")
+
+
+def _fmt(value) -> str:
+    return f"{value:.4g}" if isinstance(value, float) else str(value)
+
+
+def _diagram(args) -> int:
+    from loco_drake.scenarios.diagrams import write_diagram_svg
+
+    path = write_diagram_svg(args.name, args.out)
+    print(f"wrote {path}")
+    return 0
+
+
+def _scenarios(args) -> int:
+    from loco_drake.scenarios import pointmass_walk
+
+    for name, (_, description) in pointmass_walk.SCENARIOS.items():
+        print(f"pointmass walk --scenario {name:<12} {description}")
+    return 0
+
+
+def main(argv=None) -> int:
+    """Entry point of ``loco-drake``; returns the exit code."""
+    args = build_parser().parse_args(argv)
+    handlers = {"diagram": _diagram, "scenarios": _scenarios}
+    try:
+        if args.command == "pointmass":
+            return _pointmass_walk(args)
+        return handlers[args.command](args)
+    except LocoDrakeError as exc:
+        print(f"loco-drake: error: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,51 @@
+"""Render the real system diagrams to SVG (Drake's ``GetGraphvizString`` through graphviz)."""
+
+from __future__ import annotations
+
+import shutil
+import subprocess
+from pathlib import Path
+
+from loco_drake.errors import ConfigError
+from loco_drake.tools.validation import check_choice
+
+#: Graphviz detail: one level of subsystems expanded.
+MAX_DEPTH = 1
+
+
+def pointmass_walk_diagram():
+    """The point-mass walking diagram of the ``crater`` scenario."""
+    from loco_drake.scenarios.pointmass_walk import MakePointMassWalkDiagram, make_scenario
+
+    return MakePointMassWalkDiagram(make_scenario("crater")).diagram
+
+
+BUILDERS = {
+    "pointmass-walk": pointmass_walk_diagram,
+}
+
+
+def diagram_svg(name: str) -> str:
+    """SVG text of diagram ``name``."""
+    check_choice("diagram", name, BUILDERS.keys())
+    dot = shutil.which("dot")
+    if dot is None:
+        raise ConfigError("graphviz's 'dot' is not installed (apt-get install graphviz)")
+    graph = BUILDERS[name]().GetGraphvizString(max_depth=MAX_DEPTH)
+    result = subprocess.run([dot, "-Tsvg"], input=graph.encode(), capture_output=True,
+                            check=True)
+    return result.stdout.decode()
+
+
+def default_path(name: str) -> Path:
+    """``diagrams/<name with underscores>.svg``."""
+    return Path("diagrams") / f"{name.replace('-', '_')}.svg"
+
+
+def write_diagram_svg(name: str, path=None) -> Path:
+    """Write diagram ``name`` to ``path`` (default :func:`default_path`)."""
+    svg = diagram_svg(name)
+    path = Path(path) if path is not None else default_path(name)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(svg)
+    return path

@@ -1,0 +1,94 @@
+"""Scheduled perturbations: constant forces over intervals and sudden velocity changes."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from pydrake.systems.framework import BasicVector, LeafSystem
+
+from loco_drake.errors import ConfigError
+from loco_drake.tools.validation import as_finite_array
+
+
+@dataclass
+class ForceInterval:
+    """A force [N] (world frame) acting from ``start`` to ``end`` [s], optionally ramped.
+
+    With ``ramp=True`` the force grows linearly from zero at ``start`` to ``force`` at ``end``
+    and stays there afterwards (the leaning scenario of Fig. 5.16).
+    """
+
+    start: float
+    end: float
+    force: list = field(default_factory=lambda: [0.0, 0.0, 0.0])
+    ramp: bool = False
+
+    def __post_init__(self):
+        as_finite_array("force", self.force, (3,))
+        if not (np.isfinite(self.start) and np.isfinite(self.end)) or self.end <= self.start:
+            raise ConfigError(f"force interval end={self.end!r} must be > start={self.start!r}")
+
+    def value(self, t: float) -> np.ndarray:
+        """Force at time ``t`` [N]."""
+        f = np.asarray(self.force, dtype=float)
+        if self.ramp:
+            if t < self.start:
+                return np.zeros(3)
+            return f * min(1.0, (t - self.start) / (self.end - self.start))
+        return f if self.start <= t < self.end else np.zeros(3)
+
+
+@dataclass
+class VelocityPush:
+    """A sudden change ``delta_v`` [m/s] of the CoM velocity at ``time`` [s]."""
+
+    time: float
+    delta_v: list = field(default_factory=lambda: [0.0, 0.0, 0.0])
+
+    def __post_init__(self):
+        as_finite_array("delta_v", self.delta_v, (3,))
+        as_finite_array("time", self.time, ())
+
+
+class PerturbationSchedule(LeafSystem):
+    """Outputs the scheduled perturbation force and the cumulative velocity change.
+
+    .. pydrake_system::
+
+        name: PerturbationSchedule
+        output_ports:
+        - external_force
+        - velocity_change
+
+    ``external_force`` [N] is the sum of the active :class:`ForceInterval` s;
+    ``velocity_change`` [m/s] the sum of the :class:`VelocityPush` es whose time has come.
+    """
+
+    def __init__(self, forces=(), pushes=()):
+        super().__init__()
+        self._forces = list(forces)
+        self._pushes = sorted(pushes, key=lambda p: p.time)
+        self.DeclareVectorOutputPort("external_force", BasicVector(3), self._calc_force)
+        self.DeclareVectorOutputPort("velocity_change", BasicVector(3), self._calc_dv)
+
+    def force_at(self, t: float) -> np.ndarray:
+        """Total scheduled force at ``t`` [N]."""
+        total = np.zeros(3)
+        for f in self._forces:
+            total += f.value(t)
+        return total
+
+    def velocity_change_at(self, t: float) -> np.ndarray:
+        """Cumulative velocity change of the pushes up to ``t`` [m/s]."""
+        total = np.zeros(3)
+        for p in self._pushes:
+            if p.time <= t:
+                total += np.asarray(p.delta_v, dtype=float)
+        return total
+
+    def _calc_force(self, context, output):
+        output.SetFromVector(self.force_at(context.get_time()))
+
+    def _calc_dv(self, context, output):
+        output.SetFromVector(self.velocity_change_at(context.get_time()))
