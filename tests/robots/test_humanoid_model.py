@@ -14,15 +14,20 @@ from robot_helpers import ROBOTS, make_plant, strict_parse
 
 @pytest.mark.parametrize("name", ROBOTS)
 def test_parses_without_warnings(name, caplog):
-    """Drake parses the model in strict mode (warnings are errors) and logs no warning."""
+    """Drake parses the model in strict mode (warnings are errors) and logs no warning, also
+    when the plant with its ground and the scene graph create their contexts."""
     config = load_robot_config(name)
     with caplog.at_level(logging.WARNING):
         strict_parse(str(config.model_path))
-        make_plant(name)
+        plant, scene_graph, _, _ = make_plant(name)
+        plant.CreateDefaultContext()
+        scene_graph.CreateDefaultContext()
     assert [r.getMessage() for r in caplog.records if r.levelno >= logging.WARNING] == []
 
 
-@pytest.mark.parametrize("with_arms, name", [(True, "loco_humanoid"), (False, "loco_humanoid_no_arms")])
+@pytest.mark.parametrize(
+    "with_arms, name", [(True, "loco_humanoid"), (False, "loco_humanoid_no_arms")]
+)
 def test_committed_urdf_matches_generator(with_arms, name):
     """The committed URDF equals the output of its generator (no hand edits drift)."""
     config = load_robot_config(name)
@@ -82,7 +87,8 @@ def test_one_actuator_per_revolute_joint(robot):
     movable = [
         plant.get_joint(i).name()
         for i in plant.GetJointIndices(instance)
-        if plant.get_joint(i).num_velocities() > 0 and plant.get_joint(i).type_name() != "quaternion_floating"
+        if plant.get_joint(i).num_velocities() > 0
+        and plant.get_joint(i).type_name() != "quaternion_floating"
     ]
     assert sorted(actuated) == sorted(movable)
     assert len(set(actuated)) == len(actuated)
