@@ -169,3 +169,15 @@ def test_joint_sign_conventions():
     )[2] + 0.03
     hand = (0.0, 0.0, -0.26)
     assert point("left_elbow", 0.5, "left_forearm", hand)[0] > 0.1
+
+
+def test_zero_configuration_stands_straight(robot):
+    """At zero configuration every sole corner of both feet lies at the same height, 0.91 m
+    below the pelvis origin, and both feet are level (foot frames aligned with the pelvis)."""
+    plant, _, _, config = robot
+    context = plant.CreateDefaultContext()
+    for foot in config.foot_bodies:
+        X_WF = plant.GetBodyByName(foot).EvalPoseInWorld(context)
+        np.testing.assert_allclose(X_WF.rotation().matrix(), np.eye(3), atol=1e-12)
+        z = X_WF.multiply(config.sole_corners_array.T)[2]
+        np.testing.assert_allclose(z, -0.91, atol=1e-12)
