@@ -19,6 +19,7 @@ check.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -77,12 +78,19 @@ def point_foot_leg_forces(
         Actual leg forces [N] on the CoM, shape (2, 3): the desired force projected onto the
         foot-to-CoM direction, clipped to pushing only.
     """
-    leg = com[None, :] - feet  # foot -> CoM
-    length = np.sqrt(np.einsum("ij,ij->i", leg, leg))
-    active = (np.asarray(contact) > 0.5) & (length <= leg_length_max) & (length > 1e-9)
-    unit = leg / np.where(length > 1e-9, length, 1.0)[:, None]
-    push = np.maximum(0.0, np.einsum("ij,ij->i", unit, force_desired))
-    return np.where(active[:, None], push[:, None] * unit, 0.0)
+    forces = np.zeros((2, 3))
+    for i in range(2):  # two legs: plain scalar code is faster than vectorised numpy here
+        if contact[i] <= 0.5:
+            continue
+        leg = com - feet[i]  # foot -> CoM
+        length = math.sqrt(leg @ leg)
+        if length > leg_length_max or length < 1e-9:
+            continue
+        unit = leg / length
+        push = unit @ force_desired[i]
+        if push > 0.0:
+            forces[i] = push * unit
+    return forces
 
 
 class PointMassBiped(LeafSystem):
