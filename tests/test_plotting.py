@@ -33,8 +33,8 @@ def test_dcm_ecmp_tracking_png(tmp_path):
     t, xi_des, xi = _walk()
     ecmp_des = xi_des - [0.0, 0.0, 0.8]
     path = plot_dcm_ecmp_tracking(tmp_path / "a" / "dcm.png", t, xi_des, xi, ecmp_des,
-                                  ecmp_des + 0.02, shaded_intervals=[(1.0, 2.0), (2.5, 2.6, "push")],
-                                  title="test")
+                                  ecmp_des + 0.02, title="test",
+                                  shaded_intervals=[(1.0, 2.0), (2.5, 2.6, "push")])
     assert path.exists()
     _check_png(path)
 

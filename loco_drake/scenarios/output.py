@@ -119,7 +119,7 @@ def timing_metrics(sim_time_s: float, wall_time_s: float) -> dict:
 
 
 def to_jsonable(value):
-    """Convert numpy scalars/arrays, paths, tuples and dataclasses to JSON types; NaN/inf → None."""
+    """Convert numpy scalars/arrays, paths, tuples, dataclasses to JSON types; NaN/inf → None."""
     if isinstance(value, dict):
         return {str(k): to_jsonable(v) for k, v in value.items()}
     if isinstance(value, (list, tuple)):

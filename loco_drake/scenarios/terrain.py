@@ -239,7 +239,8 @@ class Terrain:
             base = self.params["base"]
             for (cx, cy, cz), (hx, hy) in zip(self.params["centers"], self.params["half_sizes"]):
                 depth = max(cz - base, 0.0) + thickness
-                out.append((np.array([cx, cy, cz - 0.5 * depth]), np.array([2 * hx, 2 * hy, depth])))
+                center = np.array([cx, cy, cz - 0.5 * depth])
+                out.append((center, np.array([2 * hx, 2 * hy, depth])))
             out.append(
                 (np.array([0.5 * (x0 + x1), 0.5 * (y0 + y1), base - 0.5 * thickness]),
                  np.array([x1 - x0, y1 - y0, thickness]))
