@@ -119,7 +119,9 @@ class QuaternionTrajectory:
     by one polynomial of order ``N + 3`` through all ``N`` waypoints with zero velocity and
     acceleration at both ends (in normalised time, for conditioning), and the result is
     projected onto the unit sphere with exact derivatives.  Before the first and after the
-    last time the end orientation is held at rest.
+    last time the end orientation is held at rest.  One global polynomial suits a few
+    waypoints (up to about 10; beyond that the condition matrix is rejected as
+    ill-conditioned with a ConfigError): chain trajectories for longer paths.
 
     Args:
         times: Strictly increasing waypoint times ``(N,)`` [s], ``N >= 2``.
