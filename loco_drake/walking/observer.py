@@ -1,0 +1,99 @@
+"""Momentum-based disturbance observer (5.68)–(5.76).
+
+The observer integrates the known forces into an estimated momentum ``p̂`` and reads the
+perturbation from the gap to the measured momentum ``m ẋ``:
+
+    ``F̂_k = k_F (m ẋ_k - p̂_k)``                    (5.75)
+    ``p̂_{k+1} = p̂_k + (F_known,k + F̂_k) Δt``       (5.76),   ``p̂_0 = m ẋ_0``.
+
+``F_known`` is every force the controller knows of, gravity included (``F_ext + m g_vec``).
+For a constant perturbation the estimate follows a first-order lag of time constant
+``1/k_F`` (5.70): with the exact momentum update of a zero-order-hold force,
+``F̂_k = F_p (1 - (1 - k_F Δt)^k)``.
+
+The output is clamped to ``‖F̂‖ ≤ force_limit``.  The momentum estimate integrates the
+unclamped estimate, so the internal state keeps tracking the true perturbation while the
+output saturates (no wind-up when the perturbation ends).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from loco_drake.errors import ConfigError
+from loco_drake.tools.validation import as_finite_array, check_positive
+
+
+@dataclass(frozen=True)
+class DisturbanceObserverParams:
+    """Parameters of the disturbance observer.
+
+    Attributes:
+        mass: modelled mass [kg], > 0.
+        k_F: observer bandwidth [1/s], > 0; the estimate lags by ``1/k_F``.
+        dt: sampling time [s], > 0, with ``k_F dt ≤ 1`` (larger values oscillate).
+        force_limit: bound on ``‖F̂‖`` [N], > 0 (``inf`` for no bound).
+    """
+
+    mass: float
+    k_F: float
+    dt: float
+    force_limit: float = math.inf
+
+    def __post_init__(self):
+        for name in ("mass", "k_F", "dt"):
+            object.__setattr__(self, name, check_positive(name, getattr(self, name)))
+        limit = self.force_limit
+        if not (isinstance(limit, (int, float)) and limit > 0 and not math.isnan(limit)):
+            raise ConfigError(f"force_limit={limit!r} must be > 0 (inf for no bound)")
+        object.__setattr__(self, "force_limit", float(limit))
+        if self.k_F * self.dt > 1.0:
+            raise ConfigError(
+                f"k_F*dt={self.k_F * self.dt!r} must be <= 1 (k_F={self.k_F!r}, dt={self.dt!r})"
+            )
+
+    @property
+    def time_constant(self) -> float:
+        """Lag ``1/k_F`` [s] of the estimate."""
+        return 1.0 / self.k_F
+
+
+class DisturbanceObserver:
+    """Pure discrete observer; the state ``p̂`` (3,) [kg m/s] is held by the caller."""
+
+    def __init__(self, params: DisturbanceObserverParams):
+        if not isinstance(params, DisturbanceObserverParams):
+            raise ConfigError(f"params={params!r} is not a DisturbanceObserverParams")
+        self.params = params
+
+    def initial_state(self, xd0) -> np.ndarray:
+        """``p̂_0 = m ẋ_0`` [kg m/s] from the initial CoM velocity [m/s]."""
+        return self.params.mass * as_finite_array("xd0", xd0, (3,))
+
+    def _raw(self, p_hat, xd) -> np.ndarray:
+        p = self.params
+        return p.k_F * (p.mass * np.asarray(xd, dtype=float) - np.asarray(p_hat, dtype=float))
+
+    def _clamp(self, f: np.ndarray) -> np.ndarray:
+        limit = self.params.force_limit
+        norm = math.sqrt(float(f @ f))
+        return f * (limit / norm) if norm > limit else f
+
+    def estimate(self, p_hat, xd) -> np.ndarray:
+        """Perturbation estimate ``F̂`` [N] (5.75), clamped to ``force_limit``."""
+        return self._clamp(self._raw(p_hat, xd))
+
+    def update(self, p_hat, xd, f_known) -> tuple[np.ndarray, np.ndarray]:
+        """One tick: ``(p̂_{k+1}, F̂_k)`` from ``p̂_k``, ``ẋ_k`` [m/s] and ``F_known,k`` [N].
+
+        (5.75)–(5.76); ``F_known`` includes gravity.  ``F̂_k`` is clamped, ``p̂`` integrates
+        the unclamped value (see the module docstring).
+        """
+        raw = self._raw(p_hat, xd)
+        p_next = np.asarray(p_hat, dtype=float) + (np.asarray(f_known, dtype=float) + raw) * (
+            self.params.dt
+        )
+        return p_next, self._clamp(raw)
