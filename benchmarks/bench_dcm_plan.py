@@ -42,22 +42,28 @@ def timings(fn, repeats: int = 2000, inner: int = 10) -> np.ndarray:
 def main() -> None:
     rng = np.random.default_rng(0)
     planner = DcmPlanner(DZ_VRP)
-    print(f"{'steps':>5} {'trans':>5} | {'plan_dcm µs med':>15} {'p99':>7} | "
-          f"{'fast path µs med':>16} {'p99':>7}")
+    print(
+        f"{'steps':>5} {'trans':>5} | {'plan_dcm µs med':>15} {'p99':>7} | "
+        f"{'fast path µs med':>16} {'p99':>7}"
+    )
     for steps in range(2, 11):
         W, T = preview(steps, rng)
-        a = timings(lambda: plan_dcm(W, T, DZ_VRP))
-        b = timings(lambda: planner.plan(W, T, validate=False))
-        print(f"{steps:5d} {len(T):5d} | {np.median(a):15.1f} {np.percentile(a, 99):7.1f} | "
-              f"{np.median(b):16.1f} {np.percentile(b, 99):7.1f}")
+        a = timings(lambda W=W, T=T: plan_dcm(W, T, DZ_VRP))
+        b = timings(lambda W=W, T=T: planner.plan(W, T, validate=False))
+        print(
+            f"{steps:5d} {len(T):5d} | {np.median(a):15.1f} {np.percentile(a, 99):7.1f} | "
+            f"{np.median(b):16.1f} {np.percentile(b, 99):7.1f}"
+        )
     W, T = preview(4, rng)
     plan = plan_dcm(W, T, DZ_VRP)
-    for label, t in (("sample(t), T=0.65 s (closed form)", 0.5),
-                     ("sample(t), T=0.10 s (series form)", None)):
+    for label, t in (
+        ("sample(t), T=0.65 s (closed form)", 0.5),
+        ("sample(t), T=0.10 s (series form)", None),
+    ):
         if t is None:
             plan = plan_dcm(W, np.tile([0.1, 0.65], 4), DZ_VRP)
             t = 0.05
-        s = timings(lambda: plan.sample(t))
+        s = timings(lambda plan=plan, t=t: plan.sample(t))
         print(f"{label}: median {np.median(s):.2f} µs, p99 {np.percentile(s, 99):.2f} µs")
 
 

@@ -52,9 +52,7 @@ def _series_coefficients() -> tuple[tuple[float, ...], ...]:
         -((-1) ** n) * (1 / f(n) - 60 / f(n + 3) + 360 / f(n + 4) - 720 / f(n + 5))
         for n in range(1, _N_SERIES + 1)
     )
-    q = tuple(
-        tuple((-1) ** j / f(j) for j in range(m + 1, m + 1 + _N_SERIES)) for m in (3, 4, 5)
-    )
+    q = tuple(tuple((-1) ** j / f(j) for j in range(m + 1, m + 1 + _N_SERIES)) for m in (3, 4, 5))
     return (sigma, *q)
 
 
@@ -138,12 +136,20 @@ class DcmPlan:
     """
 
     __slots__ = (
-        "b", "dz_vrp", "g", "_w", "_v", "_T", "_t", "_xi_ini", "_xi_end", "_c", "_cache",
+        "_T",
+        "_c",
+        "_cache",
+        "_t",
+        "_v",
+        "_w",
+        "_xi_end",
+        "_xi_ini",
+        "b",
+        "dz_vrp",
+        "g",
     )
 
-    def __init__(
-        self, b, dz_vrp, g, waypoints, vrp_list, durations, times, xi_ini, xi_end, coeffs
-    ):
+    def __init__(self, b, dz_vrp, g, waypoints, vrp_list, durations, times, xi_ini, xi_end, coeffs):
         self.b = b
         self.dz_vrp = dz_vrp
         self.g = g
@@ -203,14 +209,14 @@ class DcmPlan:
         """Index of the transition active at ``t`` [s] (clamped; a boundary starts the next)."""
         i = bisect_right(self._t, t) - 1
         n = len(self._T) - 1
-        return 0 if i < 0 else (n if i > n else i)
+        return max(min(i, n), 0)
 
     def _local(self, t: float):
         t = float(t)
         i = self.transition_index(t)
         T = self._T[i]
         tl = t - self._t[i]
-        tl = 0.0 if tl < 0.0 else (T if tl > T else tl)
+        tl = max(min(tl, T), 0.0)
         return i, T, tl, tl / T
 
     def sample(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -223,10 +229,10 @@ class DcmPlan:
         ts = self._t
         i = bisect_right(ts, t) - 1
         n = len(ts) - 2
-        i = 0 if i < 0 else (n if i > n else i)
+        i = max(min(i, n), 0)
         T = self._T[i]
         tl = t - ts[i]
-        tl = 0.0 if tl < 0.0 else (T if tl > T else tl)
+        tl = max(min(tl, T), 0.0)
         tau = tl / T
         b = self.b
         phi = tau * tau * tau * (10.0 + tau * (-15.0 + 6.0 * tau))
@@ -253,7 +259,7 @@ class DcmPlan:
 
     def vrp(self, t: float) -> np.ndarray:
         """VRP ``r_vrp(t)`` [m] (5.38)."""
-        i, T, tl, tau = self._local(t)
+        i, _T, _tl, tau = self._local(t)
         phi = tau * tau * tau * (10.0 + tau * (-15.0 + 6.0 * tau))
         v, w = self._v[i], self._v[i + 1]
         return np.array([v[k] + phi * (w[k] - v[k]) for k in range(3)])
@@ -266,13 +272,13 @@ class DcmPlan:
 
     def ecmp_rate(self, t: float) -> np.ndarray:
         """eCMP velocity [m/s] (5.35); zero at waypoints and while clamped."""
-        i, T, tl, tau = self._local(t)
+        i, T, _tl, tau = self._local(t)
         dphi = 30.0 * tau * tau * (1.0 - tau) ** 2 / T
         return dphi * (self._w[i + 1] - self._w[i])
 
     def ecmp_acceleration(self, t: float) -> np.ndarray:
         """eCMP acceleration [m/s²] (5.36); zero at waypoints."""
-        i, T, tl, tau = self._local(t)
+        i, T, _tl, tau = self._local(t)
         ddphi = 60.0 * tau * (1.0 - tau) * (1.0 - 2.0 * tau) / (T * T)
         return ddphi * (self._w[i + 1] - self._w[i])
 
@@ -289,7 +295,14 @@ class DcmPlan:
         b = self.b
         phi = tau**3 * (10.0 + tau * (-15.0 + 6.0 * tau))
         ex = np.exp((tl - T) / b)
-        s = np.array([shape_function(a, c, b) for a, c in zip(tl.tolist(), T.tolist())])
+        beta = b / T
+        with np.errstate(over="ignore", invalid="ignore"):
+            s = _s_closed(beta, tau, phi, ex)
+        short = beta > SERIES_BETA
+        if np.any(short):
+            x, y = (T[short] - tl[short]) / b, 1.0 - tau[short]
+            q = 60.0 * _horner(_Q3, x) + y * (360.0 * _horner(_Q4, x) + 720.0 * y * _horner(_Q5, x))
+            s[short] = -(np.expm1(-x) + y**3 * x * q)
         V = np.asarray(self._v)
         v, d = V[idx], V[idx + 1] - V[idx]
         xi = v + ex[:, None] * (np.asarray(self._xi_end)[idx] - v) + s[:, None] * d
@@ -298,8 +311,7 @@ class DcmPlan:
 
     def __repr__(self) -> str:
         return (
-            f"DcmPlan(transitions={len(self._T)}, duration={self.duration:.3f} s, "
-            f"b={self.b:.4f} s)"
+            f"DcmPlan(transitions={len(self._T)}, duration={self.duration:.3f} s, b={self.b:.4f} s)"
         )
 
 
@@ -313,7 +325,7 @@ class DcmPlanner:
     detailed checks that name the offending field.
     """
 
-    __slots__ = ("dz_vrp", "g", "b")
+    __slots__ = ("b", "dz_vrp", "g")
 
     def __init__(self, dz_vrp: float, g: float = 9.81):
         self.dz_vrp = check_positive("dz_vrp", dz_vrp)

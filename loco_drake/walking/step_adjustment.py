@@ -13,7 +13,7 @@ step_adjustment_gains` and :func:`~loco_drake.walking.dcm_plan.step_adjustment_o
 from __future__ import annotations
 
 import math
-from typing import Callable
+from collections.abc import Callable
 
 import numpy as np
 
@@ -73,9 +73,17 @@ def ideal_constant_vrp(xi_ini, xi_end, step_time: float, b: float) -> np.ndarray
 
 
 def adjusted_foothold(
-    x_ini_est, xi_ini_est, xi_end_ref, step_time: float, b: float, dz_vrp: float,
-    ground_height_fn: Callable, max_reach: float = 1.5, samples: int = 32,
-    tol: float = 1e-9, max_iter: int = 60,
+    x_ini_est,
+    xi_ini_est,
+    xi_end_ref,
+    step_time: float,
+    b: float,
+    dz_vrp: float,
+    ground_height_fn: Callable,
+    max_reach: float = 1.5,
+    samples: int = 32,
+    tol: float = 1e-9,
+    max_iter: int = 60,
 ) -> np.ndarray:
     """Adjusted point-foot foothold [m] for the next step (§5.4.1, Fig. 5.10).
 
@@ -121,8 +129,9 @@ def adjusted_foothold(
             f"within max_reach={max_reach!r} m"
         )
     k = int(hits[0])
-    lam_star = _illinois(lambda s: float(gap(np.array(s))), lam[k - 1], lam[k], f[k - 1], f[k],
-                         tol, max_iter)
+    lam_star = _illinois(
+        lambda s: float(gap(np.array(s))), lam[k - 1], lam[k], f[k - 1], f[k], tol, max_iter
+    )
     p = x0 + lam_star * u
     p[2] = float(np.asarray(ground_height_fn(np.array([p[0]]), np.array([p[1]]))).reshape(-1)[0])
     return p

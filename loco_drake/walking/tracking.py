@@ -95,7 +95,14 @@ def external_force_from_vrp(x, r_vrp, b: float, mass: float, g: float = 9.81) ->
 
 
 def desired_external_force(
-    x, xi, xi_ref, r_vrp_ref, b: float, k_xi: float, mass: float, g: float = 9.81,
+    x,
+    xi,
+    xi_ref,
+    r_vrp_ref,
+    b: float,
+    k_xi: float,
+    mass: float,
+    g: float = 9.81,
     f_perturb=None,
 ) -> np.ndarray:
     """Desired external (leg) force [N] of the DCM tracking law (5.63) / leaning law (5.86).

@@ -44,8 +44,13 @@ def integrate_backwards(plan, ts):
     for i in range(plan.num_transitions - 1, -1, -1):
         t0, t1 = times[i], times[i + 1]
         sol = solve_ivp(
-            lambda t, y: (y - plan.vrp(t)) / plan.b, (t1, t0), xi, method="DOP853",
-            rtol=1e-12, atol=1e-13, dense_output=True,
+            lambda t, y: (y - plan.vrp(t)) / plan.b,
+            (t1, t0),
+            xi,
+            method="DOP853",
+            rtol=1e-12,
+            atol=1e-13,
+            dense_output=True,
         )
         sel = (ts >= t0) & (ts <= t1)
         if np.any(sel):
@@ -82,10 +87,11 @@ def test_very_short_transitions_are_accurate():
 def test_shape_function_matches_its_integral(beta):
     """s(t) of (5.41) equals ∫_t^T e^{-(u-t)/b} φ(u/T) du / b on both sides of the switch."""
     T = B / beta
-    phi = lambda u: (u / T) ** 3 * (10 - 15 * (u / T) + 6 * (u / T) ** 2)  # noqa: E731
+    phi = lambda u: (u / T) ** 3 * (10 - 15 * (u / T) + 6 * (u / T) ** 2)
     for tl in (0.0, 0.3 * T, 0.9 * T):
-        exact, _ = quad(lambda u: np.exp(-(u - tl) / B) * phi(u) / B, tl, T, epsabs=1e-15,
-                        epsrel=1e-13)
+        exact, _ = quad(
+            lambda u, tl=tl: np.exp(-(u - tl) / B) * phi(u) / B, tl, T, epsabs=1e-15, epsrel=1e-13
+        )
         assert abs(shape_function(tl, T, B) - exact) < 1e-11
 
 
@@ -144,7 +150,7 @@ def test_xi_dot_is_derivative_of_xi():
     plan = plan_dcm(W, T, DZ)
     h = 1e-6
     for t in np.random.default_rng(8).uniform(0.0, plan.duration, 30):
-        xi, xid, vrp = plan.sample(t)
+        _xi, xid, vrp = plan.sample(t)
         fd = (plan.dcm(t + h) - plan.dcm(t - h)) / (2 * h)
         np.testing.assert_allclose(xid, fd, atol=1e-6)
         np.testing.assert_allclose(vrp, plan.ecmp(t) + [0, 0, DZ], atol=1e-14)
@@ -156,7 +162,7 @@ def test_clamping_and_transition_index():
     plan = plan_dcm(W, T, DZ)
     for a, b_ in zip(plan.sample(-1.0), plan.sample(0.0)):
         np.testing.assert_array_equal(a, b_)
-    xi, xid, _ = plan.sample(plan.duration + 5.0)
+    _xi, xid, _ = plan.sample(plan.duration + 5.0)
     np.testing.assert_allclose(xid, 0.0, atol=1e-12)
     assert plan.transition_index(plan.times[1]) == 1
     assert plan.transition_index(plan.times[1] - 1e-9) == 0
@@ -170,8 +176,11 @@ def test_planner_and_unvalidated_path_agree_with_plan_dcm():
     """DcmPlanner.plan (validated or not) gives the same plan as plan_dcm."""
     W, T = random_plan_inputs(np.random.default_rng(10))
     ref = plan_dcm(W, T, DZ)
-    for plan in (DcmPlanner(DZ).plan(W, T), DcmPlanner(DZ).plan(W, T, validate=False),
-                 plan_dcm(W.tolist(), list(T), DZ, validate=False)):
+    for plan in (
+        DcmPlanner(DZ).plan(W, T),
+        DcmPlanner(DZ).plan(W, T, validate=False),
+        plan_dcm(W.tolist(), list(T), DZ, validate=False),
+    ):
         np.testing.assert_array_equal(plan.xi_ini, ref.xi_ini)
     W2 = W.copy()
     W[:] = 0.0  # the plan keeps its own copy
@@ -181,22 +190,22 @@ def test_planner_and_unvalidated_path_agree_with_plan_dcm():
 @pytest.mark.parametrize(
     "kwargs, match",
     [
-        (dict(ecmp_waypoints=np.zeros((1, 3)), durations=np.zeros(0)), "at least 2"),
-        (dict(ecmp_waypoints=np.zeros((3, 2)), durations=[0.1, 0.1]), "ecmp_waypoints"),
-        (dict(ecmp_waypoints=np.zeros((3, 3)), durations=[0.1]), "durations"),
-        (dict(ecmp_waypoints=[[0, 0, 0], [np.nan, 0, 0]], durations=[0.1]), "ecmp_waypoints"),
-        (dict(ecmp_waypoints=[[0, 0, 0], [np.inf, 0, 0]], durations=[0.1]), "ecmp_waypoints"),
-        (dict(ecmp_waypoints=np.zeros((2, 3)), durations=[np.inf]), "durations"),
-        (dict(ecmp_waypoints=np.zeros((2, 3)), durations=[np.nan]), "durations"),
-        (dict(ecmp_waypoints=np.zeros((3, 3)), durations=[0.1, 0.0]), r"durations\[1\]=.*0\.0"),
-        (dict(ecmp_waypoints=np.zeros((3, 3)), durations=[-0.1, 0.1]), r"durations\[0\]"),
-        (dict(ecmp_waypoints="abc", durations=[0.1]), "ecmp_waypoints"),
-        (dict(ecmp_waypoints=np.zeros((2, 3)), durations=["x"]), "durations"),
-        (dict(ecmp_waypoints=np.zeros((2, 3)), durations=[0.1], dz_vrp=0.0), "dz_vrp=0.0"),
-        (dict(ecmp_waypoints=np.zeros((2, 3)), durations=[0.1], dz_vrp=-1), "dz_vrp=-1"),
-        (dict(ecmp_waypoints=np.zeros((2, 3)), durations=[0.1], dz_vrp=np.nan), "dz_vrp"),
-        (dict(ecmp_waypoints=np.zeros((2, 3)), durations=[0.1], g=0.0), "g=0.0"),
-        (dict(ecmp_waypoints=np.zeros((2, 3)), durations=[0.1], g=-9.81), "g=-9.81"),
+        ({"ecmp_waypoints": np.zeros((1, 3)), "durations": np.zeros(0)}, "at least 2"),
+        ({"ecmp_waypoints": np.zeros((3, 2)), "durations": [0.1, 0.1]}, "ecmp_waypoints"),
+        ({"ecmp_waypoints": np.zeros((3, 3)), "durations": [0.1]}, "durations"),
+        ({"ecmp_waypoints": [[0, 0, 0], [np.nan, 0, 0]], "durations": [0.1]}, "ecmp_waypoints"),
+        ({"ecmp_waypoints": [[0, 0, 0], [np.inf, 0, 0]], "durations": [0.1]}, "ecmp_waypoints"),
+        ({"ecmp_waypoints": np.zeros((2, 3)), "durations": [np.inf]}, "durations"),
+        ({"ecmp_waypoints": np.zeros((2, 3)), "durations": [np.nan]}, "durations"),
+        ({"ecmp_waypoints": np.zeros((3, 3)), "durations": [0.1, 0.0]}, r"durations\[1\]=.*0\.0"),
+        ({"ecmp_waypoints": np.zeros((3, 3)), "durations": [-0.1, 0.1]}, r"durations\[0\]"),
+        ({"ecmp_waypoints": "abc", "durations": [0.1]}, "ecmp_waypoints"),
+        ({"ecmp_waypoints": np.zeros((2, 3)), "durations": ["x"]}, "durations"),
+        ({"ecmp_waypoints": np.zeros((2, 3)), "durations": [0.1], "dz_vrp": 0.0}, "dz_vrp=0.0"),
+        ({"ecmp_waypoints": np.zeros((2, 3)), "durations": [0.1], "dz_vrp": -1}, "dz_vrp=-1"),
+        ({"ecmp_waypoints": np.zeros((2, 3)), "durations": [0.1], "dz_vrp": np.nan}, "dz_vrp"),
+        ({"ecmp_waypoints": np.zeros((2, 3)), "durations": [0.1], "g": 0.0}, "g=0.0"),
+        ({"ecmp_waypoints": np.zeros((2, 3)), "durations": [0.1], "g": -9.81}, "g=-9.81"),
     ],
 )
 def test_bad_input_raises_config_error(kwargs, match):
@@ -244,8 +253,9 @@ def test_step_adjustment_offset_cancels_dcm_error():
     dr = step_adjustment_offset(err, alpha[fa])
     new = plan_dcm(W + mask[:, None] * dr, T, DZ)
     np.testing.assert_allclose(new.xi_ini[fa] - plan.xi_ini[fa], err, atol=1e-12)
-    np.testing.assert_allclose(new.xi_ini[:fa], plan.xi_ini[:fa] + alpha[:fa, None] * dr,
-                               atol=1e-12)
+    np.testing.assert_allclose(
+        new.xi_ini[:fa], plan.xi_ini[:fa] + alpha[:fa, None] * dr, atol=1e-12
+    )
 
 
 def test_step_adjustment_rejects_tiny_gain_and_bad_mask():

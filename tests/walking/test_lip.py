@@ -23,7 +23,11 @@ def integrate_lip(x0, xd0, zmp_of_t, t_span, t_eval=None):
     d = len(x0)
     sol = solve_ivp(
         lambda t, y: np.concatenate([y[d:], OMEGA**2 * (y[:d] - zmp_of_t(t, y))]),
-        t_span, np.concatenate([x0, xd0]), method="DOP853", rtol=1e-12, atol=1e-12,
+        t_span,
+        np.concatenate([x0, xd0]),
+        method="DOP853",
+        rtol=1e-12,
+        atol=1e-12,
         t_eval=t_eval,
     )
     return sol.y[:d].T, sol.y[d:].T
@@ -39,8 +43,9 @@ def test_state_and_cp_evolution_match_integration():
         np.testing.assert_allclose(xc, x, atol=1e-9)
         np.testing.assert_allclose(xdc, xd, atol=1e-9)
     cp = capture_point(xs, xds, OMEGA)
-    np.testing.assert_allclose(cp, cp_evolution(capture_point(x0, xd0, OMEGA), p, OMEGA, ts),
-                               atol=1e-9)
+    np.testing.assert_allclose(
+        cp, cp_evolution(capture_point(x0, xd0, OMEGA), p, OMEGA, ts), atol=1e-9
+    )
 
 
 def test_cp_brings_lip_to_rest():

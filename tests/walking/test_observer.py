@@ -19,7 +19,7 @@ def run(params, f_perturb_fn, t_end):
     x, xd = np.array([0.0, 0.0, 0.8]), np.array([0.1, 0.0, 0.0])
     p_hat = obs.initial_state(xd)
     ts, estimates = [], []
-    for k in range(int(round(t_end / params.dt))):
+    for k in range(round(t_end / params.dt)):
         t = k * params.dt
         f_leg = -400.0 * (x - [0, 0, 0.8]) - 80.0 * xd - M * G_VEC
         f_known = f_leg + M * G_VEC
@@ -27,8 +27,13 @@ def run(params, f_perturb_fn, t_end):
         ts.append(t)
         estimates.append(f_hat)
         sol = solve_ivp(
-            lambda s, y: np.concatenate([y[3:], (f_leg + f_perturb_fn(t + s)) / M + G_VEC]),
-            (0, params.dt), np.concatenate([x, xd]), rtol=1e-10, atol=1e-12,
+            lambda s, y, f_leg=f_leg, t=t: np.concatenate(
+                [y[3:], (f_leg + f_perturb_fn(t + s)) / M + G_VEC]
+            ),
+            (0, params.dt),
+            np.concatenate([x, xd]),
+            rtol=1e-10,
+            atol=1e-12,
         )
         x, xd = sol.y[:3, -1], sol.y[3:, -1]
     return np.array(ts), np.array(estimates)
@@ -39,7 +44,7 @@ def test_estimate_is_a_first_order_lag_of_time_constant_one_over_k_f():
     params = DisturbanceObserverParams(mass=M, k_F=10.0, dt=1e-3)
     f_p = np.array([58.86, -20.0, 5.0])
     ts, est = run(params, lambda t: f_p, 0.5)
-    k_tc = int(round(params.time_constant / params.dt))
+    k_tc = round(params.time_constant / params.dt)
     np.testing.assert_allclose(est[k_tc], (1 - math.exp(-1)) * f_p, rtol=0.02)
     # Fit log(1 - F̂/F) = -t/τ over the first three time constants (x axis).
     sel = slice(1, 3 * k_tc)
@@ -57,19 +62,19 @@ def test_clamp_limits_the_output_without_wind_up():
     assert norms[ts < 0.5][-1] == pytest.approx(30.0)
     # Unclamped internal estimate ≈ 100 N at t = 0.5 s; 0.2 s = 4 time constants later
     # it is 100 e^{-4} ≈ 1.8 N: wind-up would keep it at the limit much longer.
-    k = int(round(0.7 / params.dt))
+    k = round(0.7 / params.dt)
     assert norms[k] < 100 * math.exp(-4) * 1.1 + 0.5
 
 
 def test_params_are_validated():
     """Non-positive mass, gain, step or limit and k_F·dt > 1 are rejected by name."""
     for field, kwargs in [
-        ("mass", dict(mass=0.0, k_F=1.0, dt=1e-3)),
-        ("k_F", dict(mass=M, k_F=-1.0, dt=1e-3)),
-        ("dt", dict(mass=M, k_F=1.0, dt=0.0)),
-        ("force_limit", dict(mass=M, k_F=1.0, dt=1e-3, force_limit=0.0)),
-        ("force_limit", dict(mass=M, k_F=1.0, dt=1e-3, force_limit=float("nan"))),
-        ("k_F", dict(mass=M, k_F=200.0, dt=0.01)),
+        ("mass", {"mass": 0.0, "k_F": 1.0, "dt": 1e-3}),
+        ("k_F", {"mass": M, "k_F": -1.0, "dt": 1e-3}),
+        ("dt", {"mass": M, "k_F": 1.0, "dt": 0.0}),
+        ("force_limit", {"mass": M, "k_F": 1.0, "dt": 1e-3, "force_limit": 0.0}),
+        ("force_limit", {"mass": M, "k_F": 1.0, "dt": 1e-3, "force_limit": float("nan")}),
+        ("k_F", {"mass": M, "k_F": 200.0, "dt": 0.01}),
     ]:
         with pytest.raises(ConfigError, match=field):
             DisturbanceObserverParams(**kwargs)

@@ -54,8 +54,14 @@ def test_predict_state_matches_integration():
     x0, xd0 = np.array([0.0, 0.05, 0.85]), np.array([0.4, -0.1, 0.05])
     ecmp = np.array([0.1, 0.0, 0.02])
     vrp = ecmp + [0, 0, DZ]
-    sol = solve_ivp(lambda t, y: np.concatenate([y[3:], (y[:3] - vrp) / B**2]), (0, 0.4),
-                    np.concatenate([x0, xd0]), method="DOP853", rtol=1e-12, atol=1e-12)
+    sol = solve_ivp(
+        lambda t, y: np.concatenate([y[3:], (y[:3] - vrp) / B**2]),
+        (0, 0.4),
+        np.concatenate([x0, xd0]),
+        method="DOP853",
+        rtol=1e-12,
+        atol=1e-12,
+    )
     x, xd, xi = predict_state(x0, xd0, ecmp, B, 0.4, G)
     np.testing.assert_allclose(x, sol.y[:3, -1], atol=1e-9)
     np.testing.assert_allclose(xd, sol.y[3:, -1], atol=1e-9)
@@ -100,7 +106,7 @@ def test_flat_ground_intersection_is_analytic():
 
 def test_unreachable_ground_raises_infeasible():
     """A ray pointing up, a too short reach and a CoM under ground are infeasible."""
-    flat = lambda x, y: 0 * x  # noqa: E731
+    flat = lambda x, y: 0 * x
     x0 = np.array([0.0, 0.0, 0.8])
     with pytest.raises(InfeasibleError, match="max_reach"):
         adjusted_foothold(x0, [0.1, 0, 0.8], [0.3, 0, 0.8], 0.5, B, DZ, flat, max_reach=0.3)

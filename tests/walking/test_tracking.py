@@ -29,15 +29,23 @@ def walking_plan():
     return plan_dcm(W, [0.5, 0.5, 0.5, 0.5], DZ, G)
 
 
-def simulate(force_fn, x0, xd0, t_end, ts, f_perturb=np.zeros(3)):
+def simulate(force_fn, x0, xd0, t_end, ts, f_perturb=None):
     """Integrate m ẍ = F(t, x, ẋ) + m g_vec + F_p with tight tolerances."""
+    f_perturb = np.zeros(3) if f_perturb is None else f_perturb
 
     def rhs(t, y):
         x, xd = y[:3], y[3:]
         return np.concatenate([xd, (force_fn(t, x, xd) + f_perturb) / M + G_VEC])
 
-    sol = solve_ivp(rhs, (0, t_end), np.concatenate([x0, xd0]), method="DOP853", rtol=1e-11,
-                    atol=1e-12, t_eval=ts)
+    sol = solve_ivp(
+        rhs,
+        (0, t_end),
+        np.concatenate([x0, xd0]),
+        method="DOP853",
+        rtol=1e-11,
+        atol=1e-12,
+        t_eval=ts,
+    )
     return sol.y[:3].T, sol.y[3:].T
 
 
@@ -67,8 +75,9 @@ def test_leaning_removes_steady_error_wrt_shifted_reference():
     def force(t, x, xd, lean=True):
         xi_ref, _, vrp_ref = plan.sample(t)
         xi = dcm_from_state(x, xd, B)
-        return desired_external_force(x, xi, xi_ref, vrp_ref, B, k, M, G,
-                                      f_perturb=f_p if lean else None)
+        return desired_external_force(
+            x, xi, xi_ref, vrp_ref, B, k, M, G, f_perturb=f_p if lean else None
+        )
 
     x0, xd0 = np.array([0.0, 0.0, DZ]), np.zeros(3)
     ts = np.linspace(0, 1.9, 10)
@@ -76,11 +85,13 @@ def test_leaning_removes_steady_error_wrt_shifted_reference():
     err0 = dcm_from_state(x0, xd0, B) - shifted_dcm_reference(plan.sample(0)[0], B, M, f_p)
     for t, x, xd in zip(ts, xs, xds):
         shifted = shifted_dcm_reference(plan.sample(t)[0], B, M, f_p)
-        np.testing.assert_allclose(dcm_from_state(x, xd, B) - shifted, err0 * np.exp(-k * t),
-                                   atol=1e-7)
+        np.testing.assert_allclose(
+            dcm_from_state(x, xd, B) - shifted, err0 * np.exp(-k * t), atol=1e-7
+        )
     # Without leaning, (5.63) keeps a steady error b F_p/(m k) w.r.t. the unshifted reference.
-    xs, xds = simulate(lambda t, x, xd: force(t, x, xd, lean=False), x0, xd0, 1.9, [1.9],
-                       f_perturb=f_p)
+    xs, xds = simulate(
+        lambda t, x, xd: force(t, x, xd, lean=False), x0, xd0, 1.9, [1.9], f_perturb=f_p
+    )
     err = dcm_from_state(xs[-1], xds[-1], B) - plan.sample(1.9)[0]
     np.testing.assert_allclose(err, B * f_p / (M * k), rtol=1e-2)
 
@@ -112,12 +123,10 @@ def test_one_gain_law_is_the_two_gain_law_with_lambda1_minus_one_over_b():
     r1, r2 = DcmTwoGainTrackingGains(-1 / B, -k).vrp_gains(B)
     assert (r1, r2) == pytest.approx(DcmTrackingGains(k).vrp_gains(B), abs=1e-12)
     v1 = desired_vrp(xi, xi_ref, vrp_ref, B, k)
-    np.testing.assert_allclose(desired_vrp_two_gain(x, xi, xi_ref, vrp_ref, r1, r2), v1,
-                               atol=1e-12)
+    np.testing.assert_allclose(desired_vrp_two_gain(x, xi, xi_ref, vrp_ref, r1, r2), v1, atol=1e-12)
     f = desired_external_force(x, xi, xi_ref, vrp_ref, B, k, M, G)
     np.testing.assert_allclose(ecmp_from_force(x, f, B, M) + [0, 0, DZ], v1, atol=1e-12)
-    np.testing.assert_allclose(force_from_ecmp(x, ecmp_from_force(x, f, B, M), B, M), f,
-                               atol=1e-9)
+    np.testing.assert_allclose(force_from_ecmp(x, ecmp_from_force(x, f, B, M), B, M), f, atol=1e-9)
 
 
 def test_gains_are_validated():
