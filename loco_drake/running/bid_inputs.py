@@ -46,11 +46,18 @@ def _array(name: str, value, shape: tuple | None = None) -> np.ndarray:
         arr = np.asarray(value, dtype=float)
     except (TypeError, ValueError):
         arr = None
-    if arr is not None and all(map(isfinite, arr.ravel().tolist())):
-        if shape is None or (
-            arr.ndim == len(shape) and all(s is None or s == a for s, a in zip(shape, arr.shape))
-        ):
-            return arr
+    if (
+        arr is not None
+        and all(map(isfinite, arr.ravel().tolist()))
+        and (
+            shape is None
+            or (
+                arr.ndim == len(shape)
+                and all(s is None or s == a for s, a in zip(shape, arr.shape))
+            )
+        )
+    ):
+        return arr
     return as_finite_array(name, value, shape)
 
 
@@ -121,9 +128,7 @@ def validate_inputs(
     frozen = None
     if phase == "stance":
         if t_phase > t_s[0] * (1.0 + 1e-9):
-            raise ConfigError(
-                f"time_in_phase={time_in_phase!r} exceeds stance_times[0]={t_s[0]!r}"
-            )
+            raise ConfigError(f"time_in_phase={time_in_phase!r} exceeds stance_times[0]={t_s[0]!r}")
         if current_stance_coefficients is not None:
             frozen = _array("current_stance_coefficients", current_stance_coefficients, (3, 6))
         elif t_phase > 0.0:
@@ -132,6 +137,19 @@ def validate_inputs(
                 f"{time_in_phase!r} > 0 (pass plan.coefficients[0] of the touch-down plan)"
             )
     return BidInputs(
-        position, velocity, phase, t_phase, floors, t_s, apex, td, feet, terminal, v_term,
-        frozen, margin, leg, bool(propagate_velocity_error),
+        position,
+        velocity,
+        phase,
+        t_phase,
+        floors,
+        t_s,
+        apex,
+        td,
+        feet,
+        terminal,
+        v_term,
+        frozen,
+        margin,
+        leg,
+        bool(propagate_velocity_error),
     )

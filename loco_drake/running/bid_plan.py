@@ -28,8 +28,7 @@ import numpy as np
 from loco_drake.errors import InfeasibleError
 from loco_drake.running.bid_inputs import BidInputs, validate_inputs
 from loco_drake.running.flight import GRAVITY, touchdown_floats
-from loco_drake.running.focusing import intersection_statistics
-from loco_drake.running.preview import StancePreview, preview_stances
+from loco_drake.running.preview import StancePreview, frozen_foothold, preview_stances
 from loco_drake.running.stance_profiles import evaluate, stance_feedback_takeoff
 
 _G_VEC = np.array([0.0, 0.0, -GRAVITY])
@@ -163,9 +162,20 @@ def plan_bid(
         InfeasibleError: if a target cannot be reached by the preview.
     """
     inp = validate_inputs(
-        com_position, com_velocity, phase, time_in_phase, floor_heights, stance_times,
-        apex_heights, touchdown_heights, desired_footholds, terminal, terminal_velocity,
-        current_stance_coefficients, min_apex_above_touchdown, max_leg_length,
+        com_position,
+        com_velocity,
+        phase,
+        time_in_phase,
+        floor_heights,
+        stance_times,
+        apex_heights,
+        touchdown_heights,
+        desired_footholds,
+        terminal,
+        terminal_velocity,
+        current_stance_coefficients,
+        min_apex_above_touchdown,
+        max_leg_length,
         propagate_velocity_error,
     )
     n = inp.floor_heights.shape[0]
@@ -188,10 +198,19 @@ def plan_bid(
     footholds[:, :2] = head.footholds + feet[k:]
     footholds[:, 2] = inp.floor_heights
     plan = BidPlan(
-        inp.phase, inp.terminal, k, np.array(head.coefficients + coefficients),
-        inp.stance_times, np.array(flights), np.array(td_times),
-        np.array(head.touchdown_states + td_states), np.array(head.takeoff_states + to_states),
-        footholds, np.array(dz_used), np.array(guard), np.array(v_term),
+        inp.phase,
+        inp.terminal,
+        k,
+        np.array(head.coefficients + coefficients),
+        inp.stance_times,
+        np.array(flights),
+        np.array(td_times),
+        np.array(head.touchdown_states + td_states),
+        np.array(head.takeoff_states + to_states),
+        footholds,
+        np.array(dz_used),
+        np.array(guard),
+        np.array(v_term),
     )
     if inp.max_leg_length is not None:
         _check_reach(plan, inp.max_leg_length)
@@ -217,8 +236,11 @@ class _Head(NamedTuple):
 def _flight_head(inp: BidInputs) -> _Head:
     """Flight: the upcoming touch-down (6.6)–(6.8) is the first previewed one."""
     pos, vel, dt, dz_td, active = touchdown_floats(
-        inp.position.tolist(), inp.velocity.tolist(), float(inp.floor_heights[0]),
-        float(inp.touchdown_heights[0]), inp.min_apex_above_touchdown,
+        inp.position.tolist(),
+        inp.velocity.tolist(),
+        float(inp.floor_heights[0]),
+        float(inp.touchdown_heights[0]),
+        inp.min_apex_above_touchdown,
     )
     return _Head(0, (pos, vel), dt, [], [dz_td], [active], [], [], [], [])
 
@@ -234,14 +256,24 @@ def _stance_head(inp: BidInputs) -> _Head:
         inp.position, inp.velocity, frozen, t0, ts, inp.propagate_velocity_error
     )
     pos, vel, dt, dz_td, active = touchdown_floats(
-        to_pos.tolist(), to_vel.tolist(), float(inp.floor_heights[1]),
-        float(inp.touchdown_heights[1]), inp.min_apex_above_touchdown,
+        to_pos.tolist(),
+        to_vel.tolist(),
+        float(inp.floor_heights[1]),
+        float(inp.touchdown_heights[1]),
+        inp.min_apex_above_touchdown,
     )
-    foot = intersection_statistics(frozen[:2], frozen[2], t0, floor0)[0]
+    foot = frozen_foothold(frozen, t0, floor0)
     return _Head(
-        1, (pos, vel), -ts, [dt], [float(frozen[2, 0]) - floor0, dz_td],
-        [False, active], [frozen.tolist()], [frozen[:, :2].T.tolist()],
-        [[to_pos.tolist(), to_vel.tolist()]], [foot.tolist()],
+        1,
+        (pos, vel),
+        -ts,
+        [dt],
+        [float(frozen[2, 0]) - floor0, dz_td],
+        [False, active],
+        [frozen.tolist()],
+        [frozen[:, :2].T.tolist()],
+        [[to_pos.tolist(), to_vel.tolist()]],
+        [foot],
     )
 
 
@@ -251,7 +283,11 @@ def _forward_pass(stances, state0, feet, k, t_s) -> tuple[list, list, list]:
     coefficients, td_states, to_states = [], [], []
     for j, st in enumerate(stances):
         (fx, fy), T = feet[k + j], t_s[k + j]
-        (cp4, cp5), (cv4, cv5), (cf4, cf5) = st.maps.coef_position, st.maps.coef_velocity, st.maps.coef_foot
+        (cp4, cp5), (cv4, cv5), (cf4, cf5) = (
+            st.maps.coef_position,
+            st.maps.coef_velocity,
+            st.maps.coef_foot,
+        )
         s00, s01, s10, s11 = st.maps.state_map
         m0, m1 = st.maps.foot_map
         x4 = cp4 * x0 + cv4 * vx + cf4 * fx
@@ -260,11 +296,13 @@ def _forward_pass(stances, state0, feet, k, t_s) -> tuple[list, list, list]:
         y5 = cp5 * y0 + cv5 * vy + cf5 * fy
         tt = _C3 * T * T
         a = st.a
-        coefficients.append([
-            [x0, vx, 0.0, -2.0 * T * x4 - tt * x5, x4, x5],
-            [y0, vy, 0.0, -2.0 * T * y4 - tt * y5, y4, y5],
-            [st.z_td, st.zd_td, -0.5 * GRAVITY, -2.0 * a * T, a, 0.0],
-        ])
+        coefficients.append(
+            [
+                [x0, vx, 0.0, -2.0 * T * x4 - tt * x5, x4, x5],
+                [y0, vy, 0.0, -2.0 * T * y4 - tt * y5, y4, y5],
+                [st.z_td, st.zd_td, -0.5 * GRAVITY, -2.0 * a * T, a, 0.0],
+            ]
+        )
         td_states.append([[x0, y0, st.z_td], [vx, vy, st.zd_td]])
         x_to, vx = s00 * x0 + s01 * vx + m0 * fx, s10 * x0 + s11 * vx + m1 * fx
         y_to, vy = s00 * y0 + s01 * vy + m0 * fy, s10 * y0 + s11 * vy + m1 * fy
@@ -275,8 +313,14 @@ def _forward_pass(stances, state0, feet, k, t_s) -> tuple[list, list, list]:
 
 def _preview(inp: BidInputs, k: int, z_td: float, zd_td: float) -> list[StancePreview]:
     return preview_stances(
-        k, z_td, zd_td, inp.floor_heights.tolist(), inp.stance_times.tolist(),
-        inp.apex_heights.tolist(), inp.touchdown_heights.tolist(), inp.terminal == "stop",
+        k,
+        z_td,
+        zd_td,
+        inp.floor_heights.tolist(),
+        inp.stance_times.tolist(),
+        inp.apex_heights.tolist(),
+        inp.touchdown_heights.tolist(),
+        inp.terminal == "stop",
         inp.min_apex_above_touchdown,
     )
 

@@ -123,7 +123,10 @@ def predict_touchdown(
         min_apex_above_touchdown: safeguard margin Δz_apex,TD,min [m].
     """
     pos, vel, dt, dz_td, active = touchdown_floats(
-        position.tolist(), velocity.tolist(), floor_height, touchdown_height,
+        position.tolist(),
+        velocity.tolist(),
+        floor_height,
+        touchdown_height,
         min_apex_above_touchdown,
     )
     return TouchdownPrediction(np.array(pos), np.array(vel), dt, dz_td, active)

@@ -77,16 +77,38 @@ def _centred_moments(T: float, w0: float, w1: float, w2: float) -> tuple:
     g01 = -T2 * (T * w2 + w1) / 12.0
     g02 = -T2 * (-36.0 * T4 + 133.0 * T2 * w2 + 140.0 * T * w1 + 70.0 * w0) / 504.0
     g11 = T2 * (16.0 * T2 * w2 * w2 + 30.0 * T * w1 * w2 + 15.0 * w1 * w1) / 180.0
-    g12 = T2 * (
-        T * (-122.0 * T4 * w2 - 108.0 * T2 * T * w1 + 434.0 * T2 * w2 * w2 + 833.0 * T * w1 * w2
-             + 210.0 * w0 * w2 + 420.0 * w1 * w1)
-        + 210.0 * w0 * w1
-    ) / 1512.0
-    g22 = T2 * (
-        7728.0 * T4 * T4 - 53020.0 * T4 * T2 * w2 - 50600.0 * T4 * T * w1 - 23760.0 * T4 * w0
-        + 93115.0 * T4 * w2 * w2 + 183260.0 * T2 * T * w1 * w2 + 87780.0 * T2 * w0 * w2
-        + 93940.0 * T2 * w1 * w1 + 92400.0 * T * w0 * w1 + 23100.0 * w0 * w0
-    ) / 99792.0
+    g12 = (
+        T2
+        * (
+            T
+            * (
+                -122.0 * T4 * w2
+                - 108.0 * T2 * T * w1
+                + 434.0 * T2 * w2 * w2
+                + 833.0 * T * w1 * w2
+                + 210.0 * w0 * w2
+                + 420.0 * w1 * w1
+            )
+            + 210.0 * w0 * w1
+        )
+        / 1512.0
+    )
+    g22 = (
+        T2
+        * (
+            7728.0 * T4 * T4
+            - 53020.0 * T4 * T2 * w2
+            - 50600.0 * T4 * T * w1
+            - 23760.0 * T4 * w0
+            + 93115.0 * T4 * w2 * w2
+            + 183260.0 * T2 * T * w1 * w2
+            + 87780.0 * T2 * w0 * w2
+            + 93940.0 * T2 * w1 * w1
+            + 92400.0 * T * w0 * w1
+            + 23100.0 * w0 * w0
+        )
+        / 99792.0
+    )
     return m4, m5, g01, g02, g11, g12, g22
 
 
@@ -192,3 +214,15 @@ def preview_stances(
             dz_td, active = dz_next, active_next
             z_td, zd_td = floors[i + 1] + dz_next, -fall
     return out
+
+
+def frozen_foothold(coefficients, stance_time: float, floor: float) -> list[float]:
+    """Foot position (mean intersection (6.27)) of a stance profile (3, 6), as [x, y].
+
+    Same as :func:`loco_drake.running.focusing.intersection_statistics` in closed form.
+    """
+    (x, y, z) = coefficients.tolist() if hasattr(coefficients, "tolist") else coefficients
+    a = z[4]
+    m4, m5 = _centred_moments(stance_time, (z[0] - floor) / a, z[1] / a, -0.5 * _G / a)[:2]
+    m0 = 0.5 * stance_time
+    return [c[0] + m0 * c[1] + m4 * c[4] + m5 * c[5] for c in (x, y)]

@@ -33,6 +33,8 @@ def time_row(t: float | np.ndarray, derivative: int = 0) -> np.ndarray:
 
     ``derivative`` 0, 1, 2 gives the rows of position, velocity and acceleration.
     """
+    if isinstance(t, (float, int)) or np.ndim(t) == 0:
+        return np.array(_scalar_row(float(t), derivative))
     t = np.asarray(t, dtype=float)[..., None]
     k = _POWERS
     if derivative == 0:
@@ -41,6 +43,18 @@ def time_row(t: float | np.ndarray, derivative: int = 0) -> np.ndarray:
         return np.where(k >= 1, k * t ** np.maximum(k - 1, 0), 0.0)
     if derivative == 2:
         return np.where(k >= 2, k * (k - 1) * t ** np.maximum(k - 2, 0), 0.0)
+    raise ValueError(f"derivative={derivative!r} must be 0, 1 or 2")
+
+
+def _scalar_row(t: float, derivative: int) -> list[float]:
+    t2 = t * t
+    t3 = t2 * t
+    if derivative == 0:
+        return [1.0, t, t2, t3, t3 * t, t3 * t2]
+    if derivative == 1:
+        return [0.0, 1.0, 2.0 * t, 3.0 * t2, 4.0 * t3, 5.0 * t3 * t]
+    if derivative == 2:
+        return [0.0, 0.0, 2.0, 6.0 * t, 12.0 * t2, 20.0 * t3]
     raise ValueError(f"derivative={derivative!r} must be 0, 1 or 2")
 
 
@@ -191,5 +205,7 @@ def stance_feedback_takeoff(
     d1 = time_row(stance_time, 1) - now1
     to_position = position + coefficients @ d0
     if propagate_velocity_error:
-        to_position = to_position + (velocity - coefficients @ now1) * (stance_time - time_in_stance)
+        to_position = to_position + (velocity - coefficients @ now1) * (
+            stance_time - time_in_stance
+        )
     return to_position, velocity + coefficients @ d1

@@ -33,17 +33,17 @@ def make_case(rng: np.random.Generator, n: int = 3, phase: str = "flight") -> di
     if phase == "stance":  # a touch-down state: at touch-down height, descending
         position[2] = floors[0] + td[0]
         velocity[2] = -rng.uniform(0.6, 1.5)
-    return dict(
-        com_position=position,
-        com_velocity=velocity,
-        phase=phase,
-        time_in_phase=0.05,
-        floor_heights=floors,
-        stance_times=stance,
-        apex_heights=apex,
-        touchdown_heights=td,
-        desired_footholds=feet,
-    )
+    return {
+        "com_position": position,
+        "com_velocity": velocity,
+        "phase": phase,
+        "time_in_phase": 0.05,
+        "floor_heights": floors,
+        "stance_times": stance,
+        "apex_heights": apex,
+        "touchdown_heights": td,
+        "desired_footholds": feet,
+    }
 
 
 def mean_intersection(horizontal, z_coeffs, floor, stance_time):
@@ -76,6 +76,4 @@ def poly(coeffs, t, d=0):
 @pytest.fixture
 def bid():
     """Helpers for the running tests."""
-    return SimpleNamespace(
-        make_case=make_case, mean_intersection=mean_intersection, poly=poly, G=G
-    )
+    return SimpleNamespace(make_case=make_case, mean_intersection=mean_intersection, poly=poly, G=G)

@@ -51,7 +51,9 @@ def test_boundary_conditions_hold(bid, terminal, phase):
                 assert to[1, 2] == pytest.approx(0.0, abs=TOL)
             else:
                 apex = to[0, 2] + to[1, 2] ** 2 / (2 * g)
-                assert apex == pytest.approx(_apex_floor(case, i) + case["apex_heights"][i], abs=TOL)
+                assert apex == pytest.approx(
+                    _apex_floor(case, i) + case["apex_heights"][i], abs=TOL
+                )
                 assert to[1, 2] > 0.0
             if i + 1 < n:
                 pos, vel = ballistic_state(to[0], to[1], plan.flight_times[i])
@@ -59,23 +61,27 @@ def test_boundary_conditions_hold(bid, terminal, phase):
                 # fifth horizontal condition (6.18)/(6.19)
                 np.testing.assert_allclose(
                     to[0, :2] + plan.flight_times[i] * to[1, :2],
-                    plan.touchdown_states[i + 1, 0, :2], atol=TOL,
+                    plan.touchdown_states[i + 1, 0, :2],
+                    atol=TOL,
                 )
                 np.testing.assert_allclose(
                     plan.touchdown_times[i + 1] - plan.touchdown_times[i],
-                    T + plan.flight_times[i], atol=TOL,
+                    T + plan.flight_times[i],
+                    atol=TOL,
                 )
 
 
 def _null_direction(T, Tf):
     k = np.arange(6)
-    rows = np.array([
-        np.where(k == 0, 1.0, 0.0),
-        np.where(k == 1, 1.0, 0.0),
-        np.where(k == 2, 2.0, 0.0),
-        np.where(k >= 2, k * (k - 1) * T ** np.maximum(k - 2, 0), 0.0),
-        T**k + Tf * np.where(k >= 1, k * T ** np.maximum(k - 1, 0), 0.0),
-    ])
+    rows = np.array(
+        [
+            np.where(k == 0, 1.0, 0.0),
+            np.where(k == 1, 1.0, 0.0),
+            np.where(k == 2, 2.0, 0.0),
+            np.where(k >= 2, k * (k - 1) * T ** np.maximum(k - 2, 0), 0.0),
+            T**k + Tf * np.where(k >= 1, k * T ** np.maximum(k - 1, 0), 0.0),
+        ]
+    )
     return np.linalg.svd(rows)[2][-1]
 
 
@@ -118,7 +124,9 @@ def test_targets_reached_and_deadbeat(bid, terminal, phase):
         n = len(case["floor_heights"])
         for i in range(n):
             c = plan.coefficients[i]
-            mean, _ = bid.mean_intersection(c[:2], c[2], case["floor_heights"][i], plan.stance_times[i])
+            mean, _ = bid.mean_intersection(
+                c[:2], c[2], case["floor_heights"][i], plan.stance_times[i]
+            )
             np.testing.assert_allclose(mean, plan.footholds[i, :2], atol=TOL)
             if i != plan.free_index:
                 np.testing.assert_allclose(mean, case["desired_footholds"][i], atol=TOL)
@@ -149,15 +157,22 @@ def test_stance_feedback_is_continuous_along_the_plan(bid):
         if terminal == "velocity":  # keep the commanded velocity of the flight plan
             stance["terminal_velocity"] = plan0.terminal_velocity
         td = plan0.touchdown_states[0]
-        at_td = plan_bid(**dict(stance, com_position=td[0], com_velocity=td[1], time_in_phase=0.0),
-                         terminal=terminal)
+        at_td = plan_bid(
+            **dict(stance, com_position=td[0], com_velocity=td[1], time_in_phase=0.0),
+            terminal=terminal,
+        )
         np.testing.assert_allclose(at_td.coefficients, plan0.coefficients, atol=TOL)
         frozen = at_td.coefficients[0]
         for ts in np.linspace(0.0, plan0.stance_times[0], 7):
             plan = plan_bid(
-                **dict(stance, com_position=plan0.position(ts), com_velocity=plan0.velocity(ts),
-                       time_in_phase=ts),
-                terminal=terminal, current_stance_coefficients=frozen,
+                **dict(
+                    stance,
+                    com_position=plan0.position(ts),
+                    com_velocity=plan0.velocity(ts),
+                    time_in_phase=ts,
+                ),
+                terminal=terminal,
+                current_stance_coefficients=frozen,
             )
             np.testing.assert_allclose(plan.takeoff_states[0], plan0.takeoff_states[0], atol=TOL)
             np.testing.assert_allclose(plan.aim_points, plan0.aim_points, atol=TOL)
@@ -179,10 +194,16 @@ def test_stance_feedback_after_perturbation(bid, propagate):
     plan0 = plan_bid(**case)
     ts = 0.4 * plan0.stance_times[0]
     kick = np.array([0.3, -0.2, 0.1])
-    plan = plan_bid(**dict(case, com_position=plan0.position(ts), time_in_phase=ts,
-                           com_velocity=plan0.velocity(ts) + kick),
-                    current_stance_coefficients=plan0.coefficients[0],
-                    propagate_velocity_error=propagate)
+    plan = plan_bid(
+        **dict(
+            case,
+            com_position=plan0.position(ts),
+            time_in_phase=ts,
+            com_velocity=plan0.velocity(ts) + kick,
+        ),
+        current_stance_coefficients=plan0.coefficients[0],
+        propagate_velocity_error=propagate,
+    )
     rest = plan0.stance_times[0] - ts
     shift = kick * rest if propagate else 0.0 * kick
     np.testing.assert_allclose(
@@ -194,7 +215,9 @@ def test_stance_feedback_after_perturbation(bid, propagate):
         for j in range(steps):  # the acceleration is a cubic: Simpson/RK4 is exact
             t = ts + j * h
             a0, a1, a2 = (plan0.acceleration(t + d) for d in (0.0, h / 2, h))
-            state = state + np.concatenate([h * state[3:] + h * h / 6 * (a0 + 2 * a1), h / 6 * (a0 + 4 * a1 + a2)])
+            state = state + np.concatenate(
+                [h * state[3:] + h * h / 6 * (a0 + 2 * a1), h / 6 * (a0 + 4 * a1 + a2)]
+            )
         np.testing.assert_allclose(state, plan.takeoff_states[0].ravel(), atol=1e-9)
     np.testing.assert_allclose(plan.takeoff_states[-1, 1], 0.0, atol=TOL)
     assert np.linalg.norm(plan.aim_points[1, :2] - plan0.aim_points[1, :2]) > 1e-3
@@ -234,7 +257,8 @@ def test_integrated_force_reproduces_takeoff(bid):
         assert np.all(fz >= -1e-9)
         np.testing.assert_allclose(
             plan.desired_force(0.3 * T, mass) - plan.desired_external_force(0.3 * T, mass),
-            [0.0, 0.0, -mass * 9.81], atol=1e-9,
+            [0.0, 0.0, -mass * 9.81],
+            atol=1e-9,
         )
 
 
@@ -268,31 +292,42 @@ def test_touchdown_safeguard_prevents_non_real_touchdown(bid):
 @pytest.mark.parametrize(
     "change, error, text",
     [
-        (dict(stance_times=[0.25, 0.0, 0.25]), ConfigError, "stance_times[1]"),
-        (dict(stance_times=-0.2), ConfigError, "stance_times[0]"),
-        (dict(apex_heights=[0.8, 1.0, 1.0]), ConfigError, "apex_heights[0]"),
-        (dict(com_velocity=[np.nan, 0.0, 0.0]), ConfigError, "com_velocity"),
-        (dict(desired_footholds=[[0.0, np.nan], [1.0, 0.0], [2.0, 0.0]]), ConfigError,
-         "desired_footholds"),
-        (dict(phase="hop"), ConfigError, "phase"),
-        (dict(terminal="halt"), ConfigError, "terminal"),
-        (dict(floor_heights=[0.0]), ConfigError, "N >= 2"),
-        (dict(touchdown_heights=[0.9, 0.9]), ConfigError, "touchdown_heights"),
-        (dict(phase="stance", time_in_phase=0.1), ConfigError, "current_stance_coefficients"),
-        (dict(phase="stance", time_in_phase=0.5), ConfigError, "time_in_phase"),
-        (dict(floor_heights=[0.0, -0.6, -0.6]), InfeasibleError, "apex"),
-        (dict(desired_footholds=[[0.5, 0.0], [3.0, 0.0], [3.5, 0.0]], max_leg_length=1.2),
-         InfeasibleError, "desired_footholds[1]"),
+        ({"stance_times": [0.25, 0.0, 0.25]}, ConfigError, "stance_times[1]"),
+        ({"stance_times": -0.2}, ConfigError, "stance_times[0]"),
+        ({"apex_heights": [0.8, 1.0, 1.0]}, ConfigError, "apex_heights[0]"),
+        ({"com_velocity": [np.nan, 0.0, 0.0]}, ConfigError, "com_velocity"),
+        (
+            {"desired_footholds": [[0.0, np.nan], [1.0, 0.0], [2.0, 0.0]]},
+            ConfigError,
+            "desired_footholds",
+        ),
+        ({"phase": "hop"}, ConfigError, "phase"),
+        ({"terminal": "halt"}, ConfigError, "terminal"),
+        ({"floor_heights": [0.0]}, ConfigError, "N >= 2"),
+        ({"touchdown_heights": [0.9, 0.9]}, ConfigError, "touchdown_heights"),
+        ({"phase": "stance", "time_in_phase": 0.1}, ConfigError, "current_stance_coefficients"),
+        ({"phase": "stance", "time_in_phase": 0.5}, ConfigError, "time_in_phase"),
+        ({"floor_heights": [0.0, -0.6, -0.6]}, InfeasibleError, "apex"),
+        (
+            {"desired_footholds": [[0.5, 0.0], [3.0, 0.0], [3.5, 0.0]], "max_leg_length": 1.2},
+            InfeasibleError,
+            "desired_footholds[1]",
+        ),
     ],
 )
 def test_invalid_inputs_are_named(change, error, text):
     """Bad or infeasible inputs raise ConfigError/InfeasibleError naming what is wrong."""
-    case = dict(
-        com_position=[0.0, 0.0, 1.0], com_velocity=[1.0, 0.0, 0.2], phase="flight",
-        time_in_phase=0.05, floor_heights=[0.0, 0.0, 0.0], stance_times=0.25,
-        apex_heights=1.0, touchdown_heights=0.9,
-        desired_footholds=[[0.5, 0.1], [1.0, -0.1], [1.5, 0.1]],
-    )
+    case = {
+        "com_position": [0.0, 0.0, 1.0],
+        "com_velocity": [1.0, 0.0, 0.2],
+        "phase": "flight",
+        "time_in_phase": 0.05,
+        "floor_heights": [0.0, 0.0, 0.0],
+        "stance_times": 0.25,
+        "apex_heights": 1.0,
+        "touchdown_heights": 0.9,
+        "desired_footholds": [[0.5, 0.1], [1.0, -0.1], [1.5, 0.1]],
+    }
     case.update(change)
     with pytest.raises(error) as info:
         plan_bid(**case)
