@@ -1,0 +1,260 @@
+"""DCM references of whole-body walking over heel-to-toe eCMP waypoints, with step adjustment.
+
+eCMP waypoints (§5.3.1, (5.34)) follow the gait of :mod:`loco_drake.walking.gait`: with
+``F_j`` the foothold (sole centre) and ``ψ_j`` the yaw of foot ``j``,
+``heel_j = F_j + R(ψ_j) [heel_offset, 0, 0]`` and ``toe_j = F_j + R(ψ_j) [toe_offset, 0, 0]``.
+The global waypoint sequence and its transitions (durations ``T``, ``T_ds``, ``T_ss``) are
+
+    ``mid(F_0, F_1) ─T→ mid(F_0, F_1)``                        step 0, initial double support
+    ``─T_ds→ heel_1 ─T_ss→ toe_1 ─T_ds→ heel_2 ─T_ss→ toe_2 …``  step j: transfer, then roll
+    ``─T_ds→ mid(F_{K-2}, F_{K-1}) ─T_ss→ mid(F_{K-2}, F_{K-1})``  final double support,
+
+so the eCMP stays inside the stance sole in single support and crosses between the feet
+(toe → next heel) in double support, keeping the leg forces continuous.  Waypoint ``2j``
+is ``heel_j`` (reached at ``t_j + T_ds``) and ``2j+1`` is ``toe_j`` (reached at ``t_{j+1}``).
+
+:class:`WalkingDcmPlanner` replans the DCM every call over the receding preview from the
+current transition to the end of step ``k + preview_steps`` (terminal constraint: the DCM
+stops on the last previewed VRP, (5.42)–(5.43)).
+
+Step adjustment (5.64)–(5.67), during single support of step ``k``: the waypoints of the
+next foothold ``F_{k+1}`` (the mask ``{2k+2, 2k+3}``) move by a common ``Δr``; the first
+affected transition is the double support of step ``k+1``.  The offset cancels the DCM
+error (with respect to the leaning-shifted reference, (5.79)) assumed to persist until then:
+``Δr = (ξ - ξ_ref)/α_FA`` (horizontal part).  It is computed each tick from the nominal
+(planned) ``F_{k+1}``, so the adjusted foothold returns to the plan as the error decays;
+the adjusted foothold is clamped to the reach of the stance foot (no crossing), its height
+comes from the ground, and it is frozen ``adjustment_freeze_time`` before touch-down.  For
+the final foothold the shifted waypoints are midpoints, which move by half the foot shift.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from loco_drake.errors import ConfigError
+from loco_drake.tools.validation import check_nonnegative, check_positive
+from loco_drake.walking.dcm_plan import DcmPlan, DcmPlanner, step_adjustment_gains
+from loco_drake.walking.footstep_generation import FootstepLimits, clamp_foothold
+from loco_drake.walking.footsteps import FootstepPlan
+from loco_drake.walking.gait import check_gait_plan
+
+
+@dataclass(frozen=True)
+class WalkingPlanParams:
+    """Parameters of the whole-body walking DCM planner.
+
+    Attributes:
+        dz_vrp: VRP height above the eCMP [m] (mean CoM height above the ground).
+        gravity: gravitational acceleration [m/s²].
+        heel_offset: heel eCMP waypoint along the foot's x axis from the sole centre [m].
+        toe_offset: toe eCMP waypoint along the foot's x axis from the sole centre [m].
+        preview_steps: steps previewed beyond the current one (≥ 3).
+        k_xi: DCM tracking gain k_ξ [1/s] (5.61), used by the force law of the system.
+        step_adjustment: adjust the next foothold in single support (5.64)–(5.67).
+        limits: reach and crossing limits of an adjusted foothold.
+        adjustment_freeze_time: no adjustment in the last part of the swing [s].
+    """
+
+    dz_vrp: float = 0.8
+    gravity: float = 9.81
+    heel_offset: float = -0.03
+    toe_offset: float = 0.05
+    preview_steps: int = 3
+    k_xi: float = 3.0
+    step_adjustment: bool = True
+    limits: FootstepLimits = field(default_factory=FootstepLimits)
+    adjustment_freeze_time: float = 0.05
+
+    def __post_init__(self):
+        check_positive("dz_vrp", self.dz_vrp)
+        check_positive("gravity", self.gravity)
+        check_positive("k_xi", self.k_xi)
+        check_nonnegative("adjustment_freeze_time", self.adjustment_freeze_time)
+        for name in ("heel_offset", "toe_offset"):
+            if not math.isfinite(getattr(self, name)):
+                raise ConfigError(f"{name}={getattr(self, name)!r} must be finite")
+        if self.heel_offset > self.toe_offset:
+            raise ConfigError(
+                f"heel_offset={self.heel_offset!r} must be <= toe_offset={self.toe_offset!r}"
+            )
+        p = self.preview_steps
+        if isinstance(p, bool) or int(p) != p or p < 3:
+            raise ConfigError(f"preview_steps={p!r} must be an integer >= 3")
+
+    @property
+    def b(self) -> float:
+        """DCM time constant ``sqrt(Δz_vrp/g)`` [s]."""
+        return math.sqrt(self.dz_vrp / self.gravity)
+
+
+@dataclass
+class WalkingReference:
+    """References at one instant (world frame) and the plan they come from.
+
+    Attributes:
+        dcm, dcm_rate: ``ξ_ref`` [m] and ``ξ̇_ref`` [m/s] (5.44)–(5.45).
+        vrp, ecmp: ``r_vrp,ref`` and ``r_ecmp,ref`` [m] (5.34), (5.38).
+        step_index: active step ``k``.
+        plan: the receding-preview :class:`DcmPlan`; its time 0 is ``plan_start`` [s].
+        first_waypoint: global index of the plan's first waypoint.
+        footholds: (K, 3) footholds used [m] (executed and adjusted).
+        adjustment: foothold shift applied to ``footholds[k+1]`` this tick [m] (zero if none).
+    """
+
+    dcm: np.ndarray
+    dcm_rate: np.ndarray
+    vrp: np.ndarray
+    ecmp: np.ndarray
+    step_index: int
+    plan: DcmPlan
+    plan_start: float
+    first_waypoint: int
+    footholds: np.ndarray
+    adjustment: np.ndarray
+
+
+def waypoint_times(plan: FootstepPlan) -> np.ndarray:
+    """Global time [s] of each of the ``2K`` eCMP waypoints (see the module docstring)."""
+    K, T, t_ds = plan.num_steps, plan.step_time, plan.double_support_time
+    t_step = plan.start_time + T * np.arange(K + 1)
+    times = np.empty(2 * K)
+    times[0] = plan.start_time
+    times[1::2] = t_step[1:]
+    times[2::2] = t_step[1:K] + t_ds
+    return times
+
+
+def ecmp_waypoints(plan: FootstepPlan, footholds, heel_offset: float, toe_offset: float,
+                   first: int = 0, last: int | None = None) -> np.ndarray:
+    """eCMP waypoints ``first … last`` (global indices, inclusive) [m], shape (n, 3)."""
+    F = np.asarray(footholds, dtype=float)
+    K = plan.num_steps
+    last = 2 * K - 1 if last is None else last
+    out = np.empty((last - first + 1, 3))
+    for row, g in enumerate(range(first, last + 1)):
+        j = g // 2
+        if j == 0:
+            out[row] = 0.5 * (F[0] + F[1])
+        elif j == K - 1:
+            out[row] = 0.5 * (F[K - 2] + F[K - 1])
+        else:
+            off = heel_offset if g % 2 == 0 else toe_offset
+            yaw = plan.yaws[j]
+            out[row] = F[j] + (off * math.cos(yaw), off * math.sin(yaw), 0.0)
+    return out
+
+
+def transition_durations(plan: FootstepPlan, first: int, last: int) -> list:
+    """Durations [s] of global transitions ``first … last-1`` (transition i: waypoint i → i+1)."""
+    T, t_ds = plan.step_time, plan.double_support_time
+    return [T if i == 0 else (t_ds if i % 2 == 1 else T - t_ds) for i in range(first, last)]
+
+
+def current_transition(plan: FootstepPlan, t: float) -> int:
+    """Global index of the eCMP transition active at ``t`` [s] (clamped)."""
+    k = plan.step_index(t)
+    if k == 0:
+        return 0
+    return 2 * k - 1 if t < plan.step_start(k) + plan.double_support_time else 2 * k
+
+
+class WalkingDcmPlanner:
+    """Receding-preview DCM planning over heel-to-toe eCMP waypoints, with step adjustment.
+
+    Stateless: the executed and adjusted footholds are passed in and returned.
+
+    Args:
+        params: planner parameters.
+        ground_height: ``h(x, y)`` [m] for adjusted footholds (None: keep the planned z).
+    """
+
+    def __init__(self, params: WalkingPlanParams | None = None, ground_height=None):
+        self.params = WalkingPlanParams() if params is None else params
+        self.ground_height = ground_height
+        self._planner = DcmPlanner(self.params.dz_vrp, self.params.gravity)
+
+    @property
+    def b(self) -> float:
+        """DCM time constant [s]."""
+        return self._planner.b
+
+    def _window(self, plan: FootstepPlan, t: float):
+        k = plan.step_index(t)
+        first = current_transition(plan, t)
+        last = min(2 * (k + self.params.preview_steps) + 1, 2 * plan.num_steps - 1)
+        return k, first, last
+
+    def _plan(self, plan, footholds, first, last) -> DcmPlan:
+        p = self.params
+        W = ecmp_waypoints(plan, footholds, p.heel_offset, p.toe_offset, first, last)
+        return self._planner.plan(W, transition_durations(plan, first, last), validate=False)
+
+    def reference(self, plan: FootstepPlan, t: float, footholds) -> WalkingReference:
+        """References at ``t`` [s] over ``footholds`` (K, 3) [m] (no adjustment)."""
+        check_gait_plan(plan)
+        F = np.asarray(footholds, dtype=float)
+        if F.shape != plan.footholds.shape:
+            raise ConfigError(f"footholds has shape {F.shape}, expected {plan.footholds.shape}")
+        k, first, last = self._window(plan, t)
+        return self._sample(plan, t, F, k, first, last, np.zeros(3))
+
+    def _sample(self, plan, t, F, k, first, last, adjustment) -> WalkingReference:
+        dcm_plan = self._plan(plan, F, first, last)
+        t0 = float(waypoint_times(plan)[first])
+        xi, xid, vrp = dcm_plan.sample(t - t0)
+        ecmp = vrp.copy()
+        ecmp[2] -= self.params.dz_vrp
+        return WalkingReference(xi, xid, vrp, ecmp, k, dcm_plan, t0, first, F, adjustment)
+
+    def update(self, plan: FootstepPlan, t: float, previous_footholds, dcm,
+               dcm_shift=None) -> WalkingReference:
+        """One tick: merge executed footholds, adjust the next one, return the references.
+
+        Footholds ``0…k`` are taken from ``previous_footholds`` (the last tick's result, which
+        may be shorter, e.g. empty at the start) and thereby frozen; foothold ``k+1`` is
+        adjusted in single support (module docstring), kept during the freeze time before
+        touch-down, and nominal otherwise; later ones are the plan's.
+
+        Args:
+            plan: the footstep plan; t: time [s].
+            previous_footholds: (M, 3) footholds of the previous tick [m].
+            dcm: current DCM ``ξ`` [m].
+            dcm_shift: offset of the tracked DCM reference [m], e.g. the leaning shift
+                ``-(b²/m) F̂`` of (5.79) (None: zero).
+        """
+        check_gait_plan(plan)
+        prev = np.asarray(previous_footholds, dtype=float).reshape(-1, 3)
+        F = np.array(plan.footholds, dtype=float)
+        k, first, last = self._window(plan, t)
+        m = min(k + 1, len(prev), len(F))
+        F[:m] = prev[:m]
+        delta = np.zeros(3)
+        p = self.params
+        in_swing = first == 2 * k and 1 <= k <= plan.num_steps - 2
+        if in_swing and p.step_adjustment:
+            if t < plan.step_start(k + 1) - p.adjustment_freeze_time:
+                nominal = self._sample(plan, t, F, k, first, last, delta)
+                F[k + 1], delta = self._adjusted(plan, k, first, F, nominal, dcm, dcm_shift)
+            elif len(prev) > k + 1:
+                F[k + 1] = prev[k + 1]
+        return self._sample(plan, t, F, k, first, last, delta)
+
+    def _adjusted(self, plan, k, first, F, nominal: WalkingReference, dcm, dcm_shift):
+        """Adjusted ``F_{k+1}`` and its shift (5.64)–(5.67), clamped to the reach."""
+        p = self.params
+        dcm_plan = nominal.plan
+        mask = np.zeros(dcm_plan.ecmp_waypoints.shape[0], dtype=bool)
+        mask[2 * k + 2 - first: 2 * k + 4 - first] = True
+        alpha = step_adjustment_gains(dcm_plan, mask)[2 * k + 1 - first]
+        target = nominal.dcm if dcm_shift is None else nominal.dcm + np.asarray(dcm_shift)
+        error = np.asarray(dcm, dtype=float) - target
+        scale = 0.5 if k + 1 == plan.num_steps - 1 else 1.0
+        shift = np.array([error[0], error[1], 0.0]) / (alpha * scale)
+        new = clamp_foothold(F[k], plan.yaws[k], F[k + 1] + shift, plan.sides[k + 1], p.limits)
+        if self.ground_height is not None:
+            new[2] = float(self.ground_height(new[0], new[1]))
+        return new, new - F[k + 1]
