@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 import shutil
 import subprocess
 from pathlib import Path
@@ -31,10 +32,33 @@ def diagram_svg(name: str) -> str:
     dot = shutil.which("dot")
     if dot is None:
         raise ConfigError("graphviz's 'dot' is not installed (apt-get install graphviz)")
-    graph = BUILDERS[name]().GetGraphvizString(max_depth=MAX_DEPTH)
+    graph = canonical_graphviz(BUILDERS[name]().GetGraphvizString(max_depth=MAX_DEPTH))
     result = subprocess.run([dot, "-Tsvg"], input=graph.encode(), capture_output=True,
                             check=True)
     return result.stdout.decode()
+
+
+_SYSTEM_ID = re.compile(r"\b(s|_|cluster)(\d+)(?=\b|diagram|subsystems)")
+
+
+def canonical_graphviz(graph: str) -> str:
+    """Renumber Drake's system ids in order of appearance and sort the edges, so
+    renderings are reproducible.
+
+    ``GetGraphvizString`` names nodes and clusters after the process-wide system ids, which
+    depend on how many systems were created before.
+    """
+    ids: dict[str, str] = {}
+
+    def renumber(match):
+        number = ids.setdefault(match.group(2), str(len(ids) + 1))
+        return match.group(1) + number
+
+    lines = _SYSTEM_ID.sub(renumber, graph).splitlines()
+    edges = [i for i, line in enumerate(lines) if " -> " in line]
+    for i, line in zip(edges, sorted(lines[i] for i in edges)):
+        lines[i] = line  # edge order follows memory addresses: sort it
+    return "\n".join(lines) + "\n"
 
 
 def default_path(name: str) -> Path:

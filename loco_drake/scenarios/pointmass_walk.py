@@ -198,6 +198,8 @@ def MakePointMassWalkDiagram(scenario: PointMassWalkScenario, meshcat=None):
     if observer is not None:
         logs["perturbation_estimate"] = LogVectorOutput(
             observer.GetOutputPort("perturbation_estimate"), builder, LOG_PERIOD)
+    for name, sink in logs.items():
+        sink.set_name(f"log_{name}")
     diagram = builder.Build()
     diagram.set_name("pointmass_walk")
     return PointMassWalkDiagram(diagram, plant, planner, observer, perturbations, plan,

@@ -63,7 +63,7 @@ def simulate(scenario: PointMassWalkScenario, progress: bool = True):
         simulator.AdvanceTo(end)
         wall = time.perf_counter() - start
     context = simulator.get_context()
-    logs = {k: v.FindLog(built.diagram.GetMutableSubsystemContext(v, context))
+    logs = {k: v.FindLog(context)
             for k, v in built.logs.items()}
     t = logs["state"].sample_times()
     state = logs["state"].data().T
