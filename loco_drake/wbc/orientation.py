@@ -1,0 +1,89 @@
+"""Scalar fast path of the orientation tracking law used by the foot and torso tasks.
+
+:func:`loco_drake.wbc.tasks.orientation_acceleration` composes the array functions of
+``loco_drake.tools.quaternions`` (3.34)-(3.44); per controller tick that costs ~100 µs of
+small-array overhead.  :func:`fast_orientation_acceleration` evaluates the same formulas
+with the quaternion product instead of the 4x4 mapping matrices (``Z(a) b = a ⊗ b``,
+``Z(a)ᵀ b = a* ⊗ b``, ``E(ζ) ω = ½ [0; ω] ⊗ ζ``) on Python floats; a test checks that both
+agree to round-off.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+
+def _mul(a, b):
+    aw, ax, ay, az = a
+    bw, bx, by, bz = b
+    return (aw * bw - ax * bx - ay * by - az * bz,
+            aw * bx + ax * bw + ay * bz - az * by,
+            aw * by - ax * bz + ay * bw + az * bx,
+            aw * bz + ax * by - ay * bx + az * bw)
+
+
+def _conj(a):
+    return (a[0], -a[1], -a[2], -a[3])
+
+
+def _rate(q, w):
+    """``E(ζ) ω = ½ [0; ω] ⊗ ζ`` (3.41)."""
+    r = _mul((0.0, w[0], w[1], w[2]), q)
+    return (0.5 * r[0], 0.5 * r[1], 0.5 * r[2], 0.5 * r[3])
+
+
+def _rate_t(q, x):
+    """``Eᵀ(ζ) x = ½ (-x₀ ε + η x_v + ε × x_v)`` (3x4 transpose of (3.40))."""
+    eta, ex, ey, ez = q
+    x0, xx, xy, xz = x
+    return (0.5 * (-x0 * ex + eta * xx + ey * xz - ez * xy),
+            0.5 * (-x0 * ey + eta * xy + ez * xx - ex * xz),
+            0.5 * (-x0 * ez + eta * xz + ex * xy - ey * xx))
+
+
+def _axpy(*terms):
+    """Σ c_i a_i for pairs ``(c_i, a_i)`` of a scalar and a 4-tuple."""
+    out = [0.0, 0.0, 0.0, 0.0]
+    for c, a in terms:
+        out[0] += c * a[0]
+        out[1] += c * a[1]
+        out[2] += c * a[2]
+        out[3] += c * a[3]
+    return out
+
+
+def fast_orientation_acceleration(quaternion, omega, quaternion_ref, omega_ref, omega_dot_ref,
+                                  kp: float, kd: float, delta_sq: float) -> np.ndarray:
+    """``ω̇_des`` [rad/s²] of quaternion tracking (3.32)-(3.38) mapped by (3.42); same
+    arguments as :func:`loco_drake.wbc.tasks.orientation_acceleration` with the gains
+    ``kp`` [1/s²], ``kd`` [1/s], ``Δ²`` [-] spelled out."""
+    q = tuple(float(x) for x in quaternion)
+    w = tuple(float(x) for x in omega)
+    qr = tuple(float(x) for x in quaternion_ref)
+    wr = tuple(float(x) for x in omega_ref)
+    wdr = tuple(float(x) for x in omega_dot_ref)
+    qd = _rate(q, w)
+    qdr = _rate(qr, wr)
+    qddr = _axpy((1.0, _rate(qdr, wr)), (1.0, _rate(qr, wdr)))
+    s = 1.0 if (qr[0] * q[0] + qr[1] * q[1] + qr[2] * q[2] + qr[3] * q[3]) >= 0.0 else -1.0
+    q_rel = _axpy((s, _mul(_conj(qr), q)))
+    qd_rel = _axpy((s, _mul(_conj(qdr), q)), (s, _mul(_conj(qr), qd)))
+    # Regulation (3.31) of the relative quaternion towards [1, 0, 0, 0].
+    c = q_rel[0]
+    ref0 = 1.0
+    if c < 0.0:
+        ref0, c = -1.0, -c
+    tangent = (ref0 - q_rel[0] * c, -q_rel[1] * c, -q_rel[2] * c, -q_rel[3] * c)
+    norm = math.sqrt(sum(t * t for t in tangent) + delta_sq)
+    arc = math.acos(min(c, 1.0))
+    speed_sq = sum(x * x for x in qd_rel)
+    qdd_rel = _axpy((-speed_sq, q_rel), (kp * arc / norm, tangent), (-kd, qd_rel))
+    # (3.38): ζ̈ = Z_ref (ζ̈_rel - Z̈_refᵀ ζ - 2 Ż_refᵀ ζ̇), Z_ref = s Z(ζ_ref).
+    inner = _axpy((1.0, qdd_rel), (-s, _mul(_conj(qddr), q)), (-2.0 * s, _mul(_conj(qdr), qd)))
+    qdd = _axpy((s, _mul(qr, inner)))
+    # (3.42): ω̇ = 4 Eᵀ (ζ̈ - Ė ω), Ė = E(ζ̇).
+    diff = _axpy((1.0, qdd), (-1.0, _rate(qd, w)))
+    wd = _rate_t(q, diff)
+    return np.array((4.0 * wd[0], 4.0 * wd[1], 4.0 * wd[2]))

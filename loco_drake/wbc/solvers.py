@@ -1,0 +1,233 @@
+"""QP solvers for a ``MathematicalProgram`` of the form
+
+    min ½ xᵀ H x + fᵀ x   s.t.   lb ≤ x ≤ ub,   l ≤ A x ≤ u
+
+* :class:`DaqpProgramSolver` reads the program's current matrices from its bindings
+  (quadratic and linear costs, linear (equality) constraints, bounding boxes), Jacobi-scales
+  them (``x = S x̃`` with ``S = diag(H)^-1/2``, constraint rows normalised) and solves with
+  DAQP's dense active-set method, warm-started from the previous active set.
+* :class:`DrakeProgramSolver` calls Drake's ``OsqpSolver`` or ``ClarabelSolver`` on the
+  program (the cross-check and a selectable alternative).
+
+Both return a :class:`QpResult`; only a fully optimal exit counts as success (OSQP's
+"solved inaccurate", Clarabel's "almost solved", DAQP's non-1 exit flags are failures).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import daqp
+import numpy as np
+from pydrake.solvers import ClarabelSolver, MathematicalProgram, OsqpSolver, SolverOptions
+
+from loco_drake.errors import ConfigError
+from loco_drake.tools.validation import check_choice
+
+#: DAQP's representation of an infinite bound.
+DAQP_INF = 1e30
+
+SOLVERS = ("daqp", "osqp", "clarabel")
+
+#: Tighter-than-default OSQP tolerances (its defaults, 1e-3, are far too loose here).
+_OSQP_DEFAULTS = {"eps_abs": 1e-7, "eps_rel": 1e-7, "polishing": True, "max_iter": 20000}
+#: Clarabel's defaults (1e-8) often end "AlmostSolved" on this QP; 1e-7 converges.
+_CLARABEL_DEFAULTS = {"tol_gap_abs": 1e-7, "tol_gap_rel": 1e-7, "tol_feas": 1e-7}
+
+
+@dataclass
+class QpResult:
+    """Outcome of one QP solve.
+
+    Attributes:
+        x: Solution (n,) (undefined when ``success`` is False).
+        success: True only for a fully optimal exit.
+        status: Solver-specific status (DAQP exit flag, OSQP status value, Clarabel name).
+        solve_time_s: [s] wall time of reading the program and solving.
+        iterations: Solver iterations (-1 if unknown).
+    """
+
+    x: np.ndarray
+    success: bool
+    status: object
+    solve_time_s: float
+    iterations: int = -1
+
+
+class _ProgramMatrices:
+    """Reads a program's current QP data into dense arrays (index maps made once)."""
+
+    def __init__(self, prog: MathematicalProgram) -> None:
+        if prog.linear_complementarity_constraints() or prog.generic_constraints() or \
+                prog.generic_costs() or prog.lorentz_cone_constraints():
+            raise ConfigError("program has constraints or costs that are not a QP's")
+        self.n = prog.num_vars()
+        index = prog.FindDecisionVariableIndices
+        self.quadratic = [(b, np.asarray(index(b.variables()))) for b in prog.quadratic_costs()]
+        self.linear_costs = [(b, np.asarray(index(b.variables()))) for b in prog.linear_costs()]
+        self.rows = [(b, np.asarray(index(b.variables())))
+                     for b in list(prog.linear_constraints())
+                     + list(prog.linear_equality_constraints())]
+        self.boxes = [(b, np.asarray(index(b.variables())))
+                      for b in prog.bounding_box_constraints()]
+        self.num_rows = sum(b.evaluator().num_constraints() for b, _ in self.rows)
+        self._full = np.arange(self.n)
+        self.H = np.zeros((self.n, self.n))
+        self.f = np.zeros(self.n)
+        self.A = np.zeros((self.num_rows, self.n))
+        self.lower = np.zeros(self.num_rows)
+        self.upper = np.zeros(self.num_rows)
+        self.lb = np.zeros(self.n)
+        self.ub = np.zeros(self.n)
+
+    def _is_full(self, idx: np.ndarray) -> bool:
+        return idx.size == self.n and bool(np.all(idx == self._full))
+
+    def read(self) -> None:
+        self.H[:] = 0.0
+        self.f[:] = 0.0
+        for b, idx in self.quadratic:
+            e = b.evaluator()
+            if self._is_full(idx):
+                self.H += e.Q()
+                self.f += e.b()
+            else:
+                self.H[np.ix_(idx, idx)] += e.Q()
+                self.f[idx] += e.b()
+        for b, idx in self.linear_costs:
+            self.f[idx] += b.evaluator().a()
+        row = 0
+        self.A[:] = 0.0
+        for b, idx in self.rows:
+            e = b.evaluator()
+            m = e.num_constraints()
+            if self._is_full(idx):
+                self.A[row:row + m] = e.GetDenseA()
+            else:
+                self.A[row:row + m, idx] = e.GetDenseA()
+            self.lower[row:row + m] = e.lower_bound()
+            self.upper[row:row + m] = e.upper_bound()
+            row += m
+        self.lb[:] = -np.inf
+        self.ub[:] = np.inf
+        for b, idx in self.boxes:
+            e = b.evaluator()
+            self.lb[idx] = np.maximum(self.lb[idx], e.lower_bound())
+            self.ub[idx] = np.minimum(self.ub[idx], e.upper_bound())
+
+
+class DaqpProgramSolver:
+    """Solve a QP ``MathematicalProgram`` with DAQP (dense active set), Jacobi-scaled.
+
+    The program's bindings are fixed at construction (their coefficients may change
+    between solves).  The DAQP workspace is set up on the first solve and then updated, so
+    each solve starts from the previous optimal active set.
+
+    Args:
+        prog: The program (quadratic cost, linear constraints, bounding boxes only).
+        settings: DAQP settings, e.g. ``{"iter_limit": 1000, "primal_tol": 1e-6}``.
+        warm_start: Reuse the workspace and active set between solves.
+    """
+
+    def __init__(self, prog: MathematicalProgram, settings: dict | None = None,
+                 warm_start: bool = True) -> None:
+        self._data = _ProgramMatrices(prog)
+        self._settings = dict(settings or {})
+        self._warm = bool(warm_start)
+        self._model = None
+        n, m = self._data.n, self._data.num_rows
+        self._bupper = np.zeros(n + m)
+        self._blower = np.zeros(n + m)
+
+    def Solve(self) -> QpResult:
+        """Read the program's current data and solve; see :class:`QpResult`."""
+        start = time.perf_counter()
+        data = self._data
+        data.read()
+        H, f, A = data.H, data.f, data.A
+        diag = np.diag(H).copy()
+        s = 1.0 / np.sqrt(np.where(diag > 0.0, diag, 1.0))
+        Hs = H * s[:, None] * s[None, :]
+        Hs = 0.5 * (Hs + Hs.T)
+        fs = f * s
+        As = A * s[None, :]
+        n = data.n
+        row_norm = np.linalg.norm(As, axis=1)
+        r = 1.0 / np.where(row_norm > 0.0, row_norm, 1.0)
+        As *= r[:, None]
+        bu, bl = self._bupper, self._blower
+        bu[:n] = data.ub / s
+        bl[:n] = data.lb / s
+        bu[n:] = data.upper * r
+        bl[n:] = data.lower * r
+        np.clip(bu, -DAQP_INF, DAQP_INF, out=bu)
+        np.clip(bl, -DAQP_INF, DAQP_INF, out=bl)
+        if self._model is None or not self._warm:
+            self._model = daqp.Model()
+            if self._settings:
+                self._model.settings = self._settings
+            flag, _ = self._model.setup(Hs, fs, As, bu.copy(), bl.copy())
+            if flag < 0:
+                self._model = None
+                return QpResult(np.full(n, np.nan), False, flag,
+                                time.perf_counter() - start)
+        else:
+            self._model.update(H=Hs, f=fs, A=As, bupper=bu.copy(), blower=bl.copy())
+        xs, _, exitflag, info = self._model.solve()
+        x = np.asarray(xs) * s
+        success = exitflag == 1 and bool(np.all(np.isfinite(x)))
+        if not success:
+            self._model = None  # start from scratch next time
+        return QpResult(x, success, int(exitflag), time.perf_counter() - start,
+                        int(info.get("iterations", -1)))
+
+
+class DrakeProgramSolver:
+    """Solve the program with Drake's OSQP or Clarabel (never the generic ``Solve``).
+
+    Args:
+        prog: The program.
+        name: ``"osqp"`` or ``"clarabel"``.
+        options: Solver options (name -> value) for that solver.
+    """
+
+    def __init__(self, prog: MathematicalProgram, name: str = "osqp",
+                 options: dict | None = None) -> None:
+        check_choice("solver", name, ("osqp", "clarabel"))
+        self._prog = prog
+        self._name = name
+        self._solver = OsqpSolver() if name == "osqp" else ClarabelSolver()
+        if not self._solver.available():
+            raise ConfigError(f"solver={name!r} is not available in this Drake build")
+        self._options = SolverOptions()
+        defaults = _OSQP_DEFAULTS if name == "osqp" else _CLARABEL_DEFAULTS
+        for key, value in {**defaults, **(options or {})}.items():
+            self._options.SetOption(self._solver.solver_id(), key, value)
+        self._guess = None
+
+    def Solve(self) -> QpResult:
+        """Solve the program's current data; see :class:`QpResult`."""
+        start = time.perf_counter()
+        result = self._solver.Solve(self._prog, self._guess, self._options)
+        details = result.get_solver_details()
+        if self._name == "osqp":
+            status = int(details.status_val)
+            success = result.is_success() and status == 1  # OSQP_SOLVED only
+            iterations = int(details.iter)
+        else:
+            status = str(details.status)
+            success = result.is_success() and status == "Solved"
+            iterations = int(getattr(details, "iterations", -1))
+        x = result.GetSolution()
+        if success:
+            self._guess = x
+        return QpResult(x, success, status, time.perf_counter() - start, iterations)
+
+
+def make_solver(prog: MathematicalProgram, name: str, options: dict | None = None):
+    """The solver ``name`` (one of :data:`SOLVERS`) for ``prog``."""
+    check_choice("solver", name, SOLVERS)
+    if name == "daqp":
+        return DaqpProgramSolver(prog, options)
+    return DrakeProgramSolver(prog, name, options)
