@@ -15,7 +15,7 @@ from loco_drake.walking.swing import FootReferences, FootTrajectoryPlanner, Swin
 class _SwingMemory:
     """Abstract state: the current swing ``(trajectory, step)``, the footholds and plan used."""
 
-    __slots__ = ("swing", "footholds", "plan")
+    __slots__ = ("footholds", "plan", "swing")
 
     def __init__(self, swing, footholds: np.ndarray, plan: FootstepPlan):
         self.swing = swing

@@ -16,7 +16,7 @@ from loco_drake.walking.walking_plan import WalkingDcmPlanner, WalkingPlanParams
 class _PlannerMemory:
     """Abstract state: footholds of the last tick (executed, adjusted, planned) and outputs."""
 
-    __slots__ = ("footholds", "vectors", "updated")
+    __slots__ = ("footholds", "updated", "vectors")
 
     def __init__(self, footholds: np.ndarray, vectors: dict, updated: bool = True):
         self.footholds = footholds
@@ -53,11 +53,12 @@ class WalkingPlanner(LeafSystem):
     ``com_state`` is ``[x; ẋ]`` (6) of the CoM in the world [m, m/s]; ``footstep_plan`` a
     ``FootstepPlan``; ``perturbation_estimate`` the observer's ``F̂`` [N] (zero when
     unconnected).  Every ``period`` [s] a periodic unrestricted update runs
-    :meth:`WalkingDcmPlanner.update <loco_drake.walking.walking_plan.WalkingDcmPlanner.update>`
+    :meth:`~loco_drake.walking.walking_plan.WalkingDcmPlanner.update`
     (step adjustment against the leaning-shifted reference ``ξ_ref - (b²/m) F̂``, (5.79)) and
     the leaning force law (5.86)
 
-        ``F_ext,des = (m/b²)(x - r_vrp,ref - (1 + b k_ξ)(ξ - ξ_ref)) - m g_vec - (1 + b k_ξ) F̂``,
+        ``F_ext,des = (m/b²)(x - r_vrp,ref - (1 + b k_ξ)(ξ - ξ_ref)) - m g_vec
+        - (1 + b k_ξ) F̂``,
 
     and stores the results in the abstract state, which the outputs publish (no direct
     feedthrough).  ``com_force_desired`` (3) [N] is ``F_ext,des``; ``dcm``,

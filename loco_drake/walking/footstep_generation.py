@@ -22,8 +22,8 @@ the last two footholds are the final feet, side by side.  Generators place a foo
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
 
 import numpy as np
 

@@ -149,7 +149,7 @@ def ecmp_waypoints(plan: FootstepPlan, footholds, heel_offset: float, toe_offset
 
 
 def transition_durations(plan: FootstepPlan, first: int, last: int) -> list:
-    """Durations [s] of global transitions ``first … last-1`` (transition i: waypoint i → i+1)."""
+    """Durations [s] of global transitions ``first … last-1`` (i: waypoint i → i+1)."""
     T, t_ds = plan.step_time, plan.double_support_time
     return [T if i == 0 else (t_ds if i % 2 == 1 else T - t_ds) for i in range(first, last)]
 

@@ -45,12 +45,12 @@ def _diagram(source_kind="fixed", com=None, step_adjustment=True):
     builder.Connect(com_source.get_output_port(), planner.GetInputPort("com_state"))
     builder.Connect(planner.GetOutputPort("footholds"), swing.GetInputPort("footholds"))
     diagram = builder.Build()
-    return diagram, dict(gait=gait, planner=planner, swing=swing, source=source, plan=plan)
+    return diagram, {"gait": gait, "planner": planner, "swing": swing, "source": source, "plan": plan}
 
 
 def test_port_sizes_and_no_feedthrough():
     """Outputs have the documented sizes; the stateful planners have no direct feedthrough."""
-    diagram, s = _diagram()
+    _, s = _diagram()
     planner, swing, gait = s["planner"], s["swing"], s["gait"]
     sizes = {"com_force_desired": 3, "dcm": 3, "dcm_reference": 3, "vrp_reference": 3,
              "ecmp_reference": 3, "step_index": 1}

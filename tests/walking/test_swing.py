@@ -33,7 +33,7 @@ def test_boundary_conditions_and_clearance():
         np.testing.assert_allclose(v, 0.0, atol=1e-8)
         np.testing.assert_allclose(a, 0.0, atol=1e-6)
     assert s.position(1.3)[0][2] == pytest.approx(0.24 + 0.08, abs=1e-12)
-    q, w, wd = s.rotation(1.6)
+    q, w, _wd = s.rotation(1.6)
     np.testing.assert_allclose(q, yaw_quaternion(0.5), atol=1e-12)
     np.testing.assert_allclose(w, 0.0, atol=1e-12)
 
@@ -43,7 +43,7 @@ def test_finite_difference_derivatives():
     s = _stairs_swing()
     h = 1e-6
     for t in np.linspace(1.05, 1.55, 7):
-        p0, v0, a0 = s.position(t)
+        _p0, v0, a0 = s.position(t)
         pp, vp, _ = s.position(t + h)
         pm, vm, _ = s.position(t - h)
         np.testing.assert_allclose((pp - pm) / (2 * h), v0, atol=1e-6)
