@@ -6,7 +6,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from pydrake.systems.analysis import Simulator
+from pydrake.systems.analysis import ApplySimulatorConfig, Simulator, SimulatorConfig
 
 from loco_drake.scenarios.output import (
     fall_detected,
@@ -22,6 +22,10 @@ from loco_drake.scenarios.pointmass_walk import (
 
 #: CoM height above the ground [m] under which the point mass counts as fallen.
 FALL_HEIGHT = 0.35
+
+#: Between the 1 ms control updates the leg force changes only with the leg direction, so a
+#: fixed-step second-order integrator at the control period is accurate and cheap.
+SIMULATOR_CONFIG = SimulatorConfig(integration_scheme="runge_kutta2", max_step_size=1e-3)
 
 
 @dataclass
@@ -52,6 +56,7 @@ def simulate(scenario: PointMassWalkScenario, progress: bool = True):
     """Run ``scenario``; return ``(built, log, executed_footholds, wall_time_s)``."""
     built = MakePointMassWalkDiagram(scenario)
     simulator = Simulator(built.diagram)
+    ApplySimulatorConfig(SIMULATOR_CONFIG, simulator)
     simulator.Initialize()
     end = scenario.end_time
     if progress:

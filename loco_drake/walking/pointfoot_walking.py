@@ -32,6 +32,9 @@ from loco_drake.walking.tracking import desired_external_force
 
 _Z = np.array([0.0, 0.0, 1.0])
 
+#: Accuracy of the adjusted foothold's ground intersection [m].
+FOOTHOLD_TOLERANCE = 1e-6
+
 
 @dataclass
 class PointFootWalkingParams:
@@ -205,7 +208,7 @@ class PointFootWalkingController:
         try:
             return adjusted_foothold(
                 x_end, xi_end, dcm_end_next, T, b, p.dz_vrp, self.ground_height,
-                max_reach=p.max_reach,
+                max_reach=p.max_reach, tol=FOOTHOLD_TOLERANCE,
             )
         except ConfigError:
             return previous
