@@ -187,3 +187,42 @@ def test_params_validation():
     with pytest.raises(ConfigError, match="footholds has shape"):
         WalkingDcmPlanner().reference(
             straight_walk(num_steps=5), 0.0, np.zeros((3, 3)))
+
+
+def _push_recovery(step_adjustment: bool) -> tuple[float, float]:
+    """Point mass under the DCM law (5.63), 0.4 m/s push to the swing side 0.2 s before touch-down.
+
+    Returns the largest horizontal distance of the commanded eCMP from its reference and
+    the final DCM error [m].
+    """
+    from loco_drake.walking.tracking import desired_external_force, ecmp_from_force
+
+    m, g, k_xi, dt = 60.0, 9.81, 3.0, 0.005
+    plan = straight_walk(num_steps=7, step_length=0.3, step_time=0.8, double_support_time=0.2)
+    planner = WalkingDcmPlanner(WalkingPlanParams(step_adjustment=step_adjustment, k_xi=k_xi))
+    b = planner.b
+    x, xd = planner.reference(plan, 0.0, plan.footholds).dcm.copy(), np.zeros(3)
+    footholds, deviation = np.zeros((0, 3)), 0.0
+    t_push = plan.step_start(4) - 0.2  # late in the swing of the left foot (step 3)
+    for i in range(int((plan.end_time + 1.0) / dt)):
+        t = i * dt
+        if abs(t - t_push) < 0.5 * dt:
+            xd = xd + [0.0, 0.4, 0.0]
+        xi = x + b * xd
+        ref = planner.update(plan, t, footholds, xi)
+        footholds = ref.footholds
+        f = desired_external_force(x, xi, ref.dcm, ref.vrp, b, k_xi, m, g)
+        deviation = max(deviation, float(np.linalg.norm((ecmp_from_force(x, f, b, m)
+                                                         - ref.ecmp)[:2])))
+        xdd = f / m + [0.0, 0.0, -g]
+        x, xd = x + dt * xd + 0.5 * dt * dt * xdd, xd + dt * xdd
+    return deviation, float(np.linalg.norm(x + b * xd - ref.dcm))
+
+
+def test_step_adjustment_keeps_the_commanded_ecmp_nearer_its_reference():
+    """Closed loop (point mass, lateral push): with step adjustment the commanded eCMP
+    deviates at most 0.7× as far from its reference as without; both recover (< 1 mm)."""
+    without, end_without = _push_recovery(False)
+    with_adjustment, end_with = _push_recovery(True)
+    assert with_adjustment < 0.7 * without
+    assert end_without < 1e-3 and end_with < 1e-3
