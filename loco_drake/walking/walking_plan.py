@@ -131,21 +131,32 @@ def waypoint_times(plan: FootstepPlan) -> np.ndarray:
 def ecmp_waypoints(plan: FootstepPlan, footholds, heel_offset: float, toe_offset: float,
                    first: int = 0, last: int | None = None) -> np.ndarray:
     """eCMP waypoints ``first … last`` (global indices, inclusive) [m], shape (n, 3)."""
-    F = np.asarray(footholds, dtype=float)
+    F = footholds.tolist() if isinstance(footholds, np.ndarray) else list(footholds)
     K = plan.num_steps
     last = 2 * K - 1 if last is None else last
-    out = np.empty((last - first + 1, 3))
-    for row, g in enumerate(range(first, last + 1)):
+    yaws = plan.yaws
+    rows = []
+    for g in range(first, last + 1):
         j = g // 2
-        if j == 0:
-            out[row] = 0.5 * (F[0] + F[1])
-        elif j == K - 1:
-            out[row] = 0.5 * (F[K - 2] + F[K - 1])
+        if j == 0 or j == K - 1:
+            a, b = (F[0], F[1]) if j == 0 else (F[K - 2], F[K - 1])
+            rows.append((0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1]), 0.5 * (a[2] + b[2])))
         else:
             off = heel_offset if g % 2 == 0 else toe_offset
-            yaw = plan.yaws[j]
-            out[row] = F[j] + (off * math.cos(yaw), off * math.sin(yaw), 0.0)
-    return out
+            yaw = float(yaws[j])
+            f = F[j]
+            rows.append((f[0] + off * math.cos(yaw), f[1] + off * math.sin(yaw), f[2]))
+    return np.array(rows)
+
+
+def waypoint_time(plan: FootstepPlan, g: int) -> float:
+    """Global time [s] of waypoint ``g`` (one entry of :func:`waypoint_times`)."""
+    if g == 0:
+        return float(plan.start_time)
+    j = g // 2
+    if g % 2 == 1:
+        return plan.start_time + (j + 1) * plan.step_time
+    return plan.start_time + j * plan.step_time + plan.double_support_time
 
 
 def transition_durations(plan: FootstepPlan, first: int, last: int) -> list:
@@ -204,7 +215,7 @@ class WalkingDcmPlanner:
 
     def _sample(self, plan, t, F, k, first, last, adjustment) -> WalkingReference:
         dcm_plan = self._plan(plan, F, first, last)
-        t0 = float(waypoint_times(plan)[first])
+        t0 = waypoint_time(plan, first)
         xi, xid, vrp = dcm_plan.sample(t - t0)
         ecmp = vrp.copy()
         ecmp[2] -= self.params.dz_vrp

@@ -17,6 +17,7 @@ from loco_drake.walking.walking_plan import (
     WalkingPlanParams,
     current_transition,
     ecmp_waypoints,
+    waypoint_time,
     waypoint_times,
 )
 
@@ -40,6 +41,7 @@ def test_waypoints_heel_to_toe_and_midpoints(plan):
     times = waypoint_times(plan)
     assert times[4] == pytest.approx(plan.step_start(2) + 0.2)
     assert times[5] == pytest.approx(plan.step_start(3))
+    assert [waypoint_time(plan, g) for g in range(len(times))] == pytest.approx(times)
 
 
 def test_reference_continuous_across_steps_and_preview_shift(plan):
