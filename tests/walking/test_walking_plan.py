@@ -4,7 +4,7 @@ import math
 
 import numpy as np
 import pytest
-from scipy.spatial import Delaunay
+from scipy.spatial import ConvexHull
 
 from loco_drake.errors import ConfigError
 from loco_drake.robots import load_robot_config
@@ -92,10 +92,10 @@ def test_ecmp_reference_inside_support_polygon():
                 c, s = math.cos(plan.yaws[j]), math.sin(plan.yaws[j])
                 R = np.array([[c, -s], [s, c]])
                 pts.append(plan.footholds[j, :2] + shrink * corners @ R.T)
-            hulls[feet] = Delaunay(np.vstack(pts))
+            hulls[feet] = ConvexHull(np.vstack(pts)).equations
         hull = hulls[feet]
         r = planner.reference(plan, t, plan.footholds).ecmp
-        assert hull.find_simplex(r[:2]) >= 0, (t, g.phase, r)
+        assert np.all(hull[:, :2] @ r[:2] + hull[:, 2] <= 0.0), (t, g.phase, r)
         assert r[2] == pytest.approx(0.0)
 
 
