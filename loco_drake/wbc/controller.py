@@ -20,10 +20,12 @@ Torso reference (7): ``[ζ (4) wxyz, ω (3) [rad/s]]``.
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass, field
 
 import numpy as np
+from scipy.linalg.lapack import dposv
 
 from loco_drake.errors import ConfigError
 from loco_drake.robots.config import RobotConfig
@@ -35,9 +37,6 @@ from loco_drake.wbc.model import ControllerModel
 from loco_drake.wbc.orientation import fast_orientation_acceleration
 from loco_drake.wbc.qp import WholeBodyQp
 from loco_drake.wbc.tasks import (
-    angular_momentum_torque,
-    contact_wrench,
-    contact_wrench_map,
     pd_acceleration,
 )
 
@@ -99,45 +98,68 @@ class WholeBodyControl:
     """
 
     def __init__(self, robot: RobotConfig, config: WbcConfig | None = None) -> None:
-        self.config = config if config is not None else WbcConfig()
-        self.config.validate()
+        self.config = cfg = config if config is not None else WbcConfig()
+        cfg.validate()
         robot.validate()
         self.robot = robot
         self.model = m = ControllerModel(robot)
         self.layout = lay = DecisionLayout(m.num_actuators)
-        self.edges = pyramid_edges(robot.friction * self.config.friction_margin)
+        self.edges = pyramid_edges(robot.friction * cfg.friction_margin)
         self.E = foot_force_basis(self.edges, lay.corners_per_foot)
         nv, nu, na = m.num_velocities, lay.size, m.num_actuators
         self.num_rows = 21 + na
-        self.qp = WholeBodyQp(lay, na if self.config.joint_limits else 0, self.config.solver)
+        self.qp = WholeBodyQp(lay, na if cfg.joint_limits else 0, cfg.solver)
         self.posture_reference = m.q_nominal[m.q_index].copy()
+        self._q_act = _as_slice(m.q_index)
+        self._v_act = _as_slice(m.v_index)
         self._rhs = np.zeros((nv, nu + 1))
         self._rhs[:, :na] = m.B
-        self._J15 = np.zeros((15, nv))
-        self._bias15 = np.zeros(15)
         self._a15 = np.zeros(15)
         self.D = np.zeros((self.num_rows, nu))
+        self._lever = _lever_basis(self.edges)
+        self.D[3:6, na:] = np.tile(self.edges, (1, 2 * lay.corners_per_foot))  # ΣF rows
         self.d = np.zeros(self.num_rows)
-        self.w = np.zeros(self.num_rows)
-        self.damping = np.concatenate((np.full(na, self.config.torque_damping_weight),
-                                       np.full(lay.num_forces, self.config.force_damping_weight)))
+        self.damping = np.concatenate((np.full(na, cfg.torque_damping_weight),
+                                       np.full(lay.num_forces, cfg.force_damping_weight)))
         self.H = np.zeros((nu, nu))
         self.f = np.zeros(nu)
         self.lb = np.concatenate((-m.torque_limits, np.zeros(lay.num_forces)))
-        self.ub = np.concatenate((m.torque_limits, np.zeros(lay.num_forces)))
+        self._weights = {}
+        self._upper = {}
+        for contact in ((False, False), (True, False), (False, True), (True, True)):
+            self._weights[contact], self._upper[contact] = self._contact_constants(contact)
+        self.w = self._weights[(True, True)]
+        self.ub = self._upper[(True, True)]
         self.limit_rows = np.zeros((na, nu))
         self.limit_lower = np.zeros(na)
         self.limit_upper = np.zeros(na)
-        self._gains_swing = self.config.pd_gains(self.config.swing_eigenvalue)
-        self._gains_posture = self.config.pd_gains(self.config.posture_eigenvalue)
-        self._quat_swing = self.config.quaternion_gains(self.config.swing_eigenvalue)
-        self._quat_torso = self.config.quaternion_gains(self.config.torso_eigenvalue)
-        self._aca = self.config.aca
+        self._gains_swing = cfg.pd_gains(cfg.swing_eigenvalue)
+        self._gains_posture = cfg.pd_gains(cfg.posture_eigenvalue)
+        self._quat_swing = cfg.quaternion_gains(cfg.swing_eigenvalue)
+        self._quat_torso = cfg.quaternion_gains(cfg.torso_eigenvalue)
+        self._aca = cfg.aca
         self._last_torques = None
         self.solves = 0
         self.failures = 0
         self.solve_times: list[float] = []
         self.tick_times: list[float] = []
+
+    def _contact_constants(self, contact) -> tuple[np.ndarray, np.ndarray]:
+        """Row weights ``w`` and the upper box ``ub`` for a contact combination."""
+        cfg, lay = self.config, self.layout
+        w = np.empty(self.num_rows)
+        w[0:3] = cfg.com_torque_weight
+        w[3:6] = cfg.com_force_weight
+        for k in range(2):
+            weight = cfg.stance_foot_weight if contact[k] else cfg.swing_foot_weight
+            w[6 + 6 * k:9 + 6 * k] = weight * cfg.foot_angular_scale
+            w[9 + 6 * k:12 + 6 * k] = weight
+        w[18:21] = cfg.torso_weight
+        w[21:] = cfg.posture_weight
+        ub = np.concatenate((self.model.torque_limits, np.zeros(lay.num_forces)))
+        for k in range(2):
+            ub[lay.foot_forces(k)] = cfg.max_force if contact[k] else 0.0
+        return w, ub
 
     # ------------------------------------------------------------------ assembly
     def assemble(self, q, v, contact, com_force, foot_references=None, torso_reference=None,
@@ -158,66 +180,57 @@ class WholeBodyControl:
             com_force, foot_references, torso_reference, angular_momentum_reference)
         m.update(q, v)
         na, nu = lay.num_torques, lay.size
-        contact = np.asarray(contact, dtype=bool).reshape(2)
+        contact = (bool(contact[0]), bool(contact[1]))
+        # v̇ = Q u + v̇_0 (4.7): one Cholesky solve for all columns.
         rhs = self._rhs
-        for k in range(2):
-            rhs[:, lay.foot_forces(k)] = m.corner_jacobians[k].T @ self.E
+        rhs[:, na:na + lay.forces_per_foot] = m.corner_jacobians[0].T @ self.E
+        rhs[:, na + lay.forces_per_foot:nu] = m.corner_jacobians[1].T @ self.E
         rhs[:, nu] = -m.bias
-        X = np.linalg.solve(m.M, rhs)
+        _, X, info = dposv(m.M, rhs)
+        if info != 0:
+            X = np.linalg.solve(m.M, rhs)
         Q, vdot0 = X[:, :nu], X[:, nu]
         self.Q, self.vdot0 = Q, vdot0
-        D, d, w = self.D, self.d, self.w
-        # CoM wrench (4.11)-(4.13) with angular momentum regulation (4.10).
-        D[0:6, :na] = 0.0
-        D[0:6, na:] = contact_wrench_map(m.corner_positions.reshape(-1, 3), self.edges, m.com)
-        d[0:3] = angular_momentum_torque(m.angular_momentum, L_ref, 0.0,
-                                         cfg.angular_momentum_gain)
+        D, d = self.D, self.d
+        # CoM wrench (4.11)-(4.13) with angular momentum regulation (4.10); the force rows
+        # of D are constant, the torque rows are Σ (p_c - x_com) × U.
+        D[0:3, na:] = _torque_rows(m.corner_positions.reshape(-1, 3) - m.com, self._lever,
+                                   lay.edges_per_corner)
+        d[0:3] = -cfg.angular_momentum_gain * (m.angular_momentum - L_ref)  # (4.10)
         d[3:6] = com_force
-        w[0:3] = cfg.com_torque_weight
-        w[3:6] = cfg.com_force_weight
         # Feet (4.21) and torso (4.24).
-        J15, b15, a15 = self._J15, self._bias15, self._a15
-        J15[0:12] = m.sole_jacobians.reshape(12, -1)
-        J15[12:15] = m.torso_jacobian
-        b15[0:12] = m.sole_bias.reshape(12)
-        b15[12:15] = m.torso_bias
+        a15 = self._a15
         for k in range(2):
-            rows = slice(6 * k, 6 * k + 6)
             if contact[k]:
-                a15[rows] = -cfg.stance_damping * m.sole_velocities[k]
-                weight = cfg.stance_foot_weight
+                a15[6 * k:6 * k + 6] = -cfg.stance_damping * m.task_velocity[6 * k:6 * k + 6]
             else:
-                a15[rows] = self._swing_acceleration(k, foot_references)
-                weight = cfg.swing_foot_weight
-            w[6 + rows.start:9 + rows.start] = weight * cfg.foot_angular_scale
-            w[9 + rows.start:6 + rows.stop] = weight
+                a15[6 * k:6 * k + 6] = self._swing_acceleration(k, foot_references)
         a15[12:15] = self._torso_acceleration(torso_reference)
-        w[18:21] = cfg.torso_weight
+        J15 = m.task_jacobian
         D[6:21] = J15 @ Q
-        d[6:21] = a15 - J15 @ vdot0 - b15
+        d[6:21] = a15 - J15 @ vdot0 - m.task_bias
         # Posture (4.26)-(4.27).
         kp, kd = self._gains_posture
-        qdd_post = -kp * (m.q[m.q_index] - self.posture_reference) - kd * m.v[m.v_index]
-        Qa = Q[m.v_index]
+        q_act, v_act = m.q[self._q_act], m.v[self._v_act]
+        Qa, vdot0_a = Q[self._v_act], vdot0[self._v_act]
         D[21:] = Qa
-        d[21:] = qdd_post - vdot0[m.v_index]
-        w[21:] = cfg.posture_weight
-        # Cost (4.30) and constraints (4.31).
+        d[21:] = -kp * (q_act - self.posture_reference) - kd * v_act - vdot0_a
+        # Cost (4.30) and box (4.31).
+        self.w = w = self._weights[contact]
+        self.ub = self._upper[contact]
         WD = w[:, None] * D
         np.matmul(D.T, WD, out=self.H)
-        self.H[np.diag_indices(nu)] += self.damping
-        np.matmul(WD.T, d, out=self.f)
+        self.H.flat[::nu + 1] += self.damping
+        np.matmul(d, WD, out=self.f)
         np.negative(self.f, out=self.f)
-        for k in range(2):
-            self.ub[lay.foot_forces(k)] = cfg.max_force if contact[k] else 0.0
         if cfg.joint_limits:
-            lower, upper = aca_bounds(m.q[m.q_index], m.v[m.v_index], m.q_lower, m.q_upper,
-                                      m.v_max, self._aca, validate=False)
-            # Rows normalised to unit length (the same constraint, better conditioned).
+            # ACA rows (3.9)-(3.13) on the joint accelerations, normalised to unit length.
+            lower, upper = aca_bounds(q_act, v_act, m.q_lower, m.q_upper, m.v_max, self._aca,
+                                      validate=False)
             scale = 1.0 / np.sqrt(np.einsum("ij,ij->i", Qa, Qa))
-            self.limit_rows = Qa * scale[:, None]
-            self.limit_lower[:] = (lower - vdot0[m.v_index]) * scale
-            self.limit_upper[:] = (upper - vdot0[m.v_index]) * scale
+            np.multiply(Qa, scale[:, None], out=self.limit_rows)
+            self.limit_lower = (lower - vdot0_a) * scale
+            self.limit_upper = (upper - vdot0_a) * scale
         self.qp.update(self.H, self.f, self.lb, self.ub, self.limit_rows, self.limit_lower,
                        self.limit_upper)
 
@@ -228,7 +241,7 @@ class WholeBodyControl:
         else:
             ref = references[k]
         kp, kd = self._gains_swing
-        V = m.sole_velocities[k]
+        V = m.task_velocity[6 * k:6 * k + 6]
         linear = pd_acceleration(m.sole_positions[k], V[3:], ref[0:3], ref[7:10], ref[13:16],
                                  kp, kd)
         g = self._quat_swing
@@ -247,9 +260,12 @@ class WholeBodyControl:
 
     def default_torso_reference(self) -> np.ndarray:
         """Upright torso with the mean yaw of the two sole frames, at rest (7,)."""
-        R = self.model.sole_rotations
-        yaw = np.arctan2(R[:, 1, 0].sum(), R[:, 0, 0].sum())
-        return np.array([np.cos(0.5 * yaw), 0.0, 0.0, np.sin(0.5 * yaw), 0.0, 0.0, 0.0])
+        s = c = 0.0
+        for w, x, y, z in self.model.sole_quaternions.tolist():
+            s += 2.0 * (w * z + x * y)
+            c += 1.0 - 2.0 * (y * y + z * z)
+        half = 0.5 * math.atan2(s, c)
+        return np.array([math.cos(half), 0.0, 0.0, math.sin(half), 0.0, 0.0, 0.0])
 
     # ------------------------------------------------------------------ solve
     def compute(self, q, v, contact, com_force, foot_references=None, torso_reference=None,
@@ -289,10 +305,16 @@ class WholeBodyControl:
     def foot_wrenches(self, forces: np.ndarray) -> np.ndarray:
         """(2, 6) wrench ``[τ; F]`` of each foot about its sole origin (world) from ``p``."""
         m, lay = self.model, self.layout
-        out = np.zeros((2, 6))
+        out = np.empty((2, 6))
         for k in range(2):
-            p = forces[k * lay.forces_per_foot:(k + 1) * lay.forces_per_foot]
-            out[k] = contact_wrench(m.corner_positions[k], self.edges, m.sole_positions[k], p)
+            cols = lay.foot_forces(k)
+            about_com = self.D[0:6, cols] @ forces[cols.start - lay.num_torques:
+                                                   cols.stop - lay.num_torques]
+            r = m.com - m.sole_positions[k]  # shift [τ; F] from the CoM to the sole origin
+            F = about_com[3:]
+            out[k, :3] = about_com[:3] + (r[1] * F[2] - r[2] * F[1], r[2] * F[0] - r[0] * F[2],
+                                          r[0] * F[1] - r[1] * F[0])
+            out[k, 3:] = F
         return out
 
     def reset_statistics(self) -> None:
@@ -302,8 +324,32 @@ class WholeBodyControl:
         self.tick_times.clear()
 
 
+def _as_slice(index: np.ndarray):
+    """A slice equal to a contiguous index array (views instead of copies), else the array."""
+    if index.size and np.array_equal(index, np.arange(index[0], index[0] + index.size)):
+        return slice(int(index[0]), int(index[0]) + index.size)
+    return index
+
+
+def _lever_basis(edges: np.ndarray) -> np.ndarray:
+    """(3, 3 n_e) ``G`` whose row j holds ``e_j × u_e`` (3 x n_e, flattened), so that the
+    torque rows of corner ``c`` are ``(r_c @ G).reshape(3, n_e)``."""
+    ne = edges.shape[1]
+    G = np.zeros((3, 3, ne))
+    for j in range(3):
+        G[j] = np.cross(np.eye(3)[j], edges.T).T  # (3, n_e): e_j × u_e
+    return G.reshape(3, 3 * ne)
+
+
+def _torque_rows(r: np.ndarray, G: np.ndarray, ne: int) -> np.ndarray:
+    """(3, n_c n_e) rows of ``τ = Σ_c r_c × U p_c`` for lever arms ``r`` (n_c, 3)."""
+    return (r @ G).reshape(r.shape[0], 3, ne).transpose(1, 0, 2).reshape(3, -1)
+
+
 def _check_references(com_force, foot_references, torso_reference, angular_momentum):
-    com_force = as_finite_array("com_force_desired", com_force, (3,))
+    force = np.asarray(com_force, dtype=float)
+    if force.shape != (3,) or not np.isfinite(force).all():
+        force = as_finite_array("com_force_desired", com_force, (3,))
     if foot_references is not None:
         foot_references = as_finite_array("foot_references", foot_references,
                                           (2, FOOT_REFERENCE_SIZE))
@@ -317,7 +363,7 @@ def _check_references(com_force, foot_references, torso_reference, angular_momen
         torso_reference = torso_reference.copy()
         torso_reference[:4] /= norm
     if angular_momentum is None:
-        angular_momentum = np.zeros(3)
+        angular_momentum = _ZERO3
     else:
         angular_momentum = as_finite_array("angular_momentum_reference", angular_momentum, (3,))
-    return com_force, foot_references, torso_reference, angular_momentum
+    return force, foot_references, torso_reference, angular_momentum

@@ -8,7 +8,7 @@ own Context evaluates, in Drake's convention ``M v̇ + C v = τ_g + B τ + Σ J�
   spatial Jacobian ``J = [J_ω; J_v]`` of its sole frame and its bias acceleration ``J̇ v``
   (the hybrid velocity of (4.18)-(4.19): angular and translational, both in world);
 * the torso's angular Jacobian and bias (4.22)-(4.23);
-* the CoM, its velocity and the angular momentum about it (4.9).
+* the CoM and the angular momentum about it (4.9).
 
 All work is in generalized velocities ``v`` (Drake's floating base has ``v = [ω_W; v_W]``
 and ``q̇ ≠ v`` for its quaternion), so every acceleration is ``v̇``.
@@ -19,6 +19,8 @@ The object keeps one scratch Context: it is not thread-safe and serves one calle
 from __future__ import annotations
 
 import numpy as np
+from pydrake.common.eigen_geometry import Quaternion
+from pydrake.math import RotationMatrix
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import JacobianWrtVariable
 
@@ -86,25 +88,9 @@ class ControllerModel:
         self._zero3 = np.zeros(3)
         self._corners_F = config.sole_corners_array.T.copy()  # (3, 4) in the foot frame
         n = self.num_velocities
-        nc = self._corners_F.shape[1]
-        self.corner_jacobians = np.zeros((2, 3 * nc, n))
-        self.corner_positions = np.zeros((2, nc, 3))
-        self.sole_jacobians = np.zeros((2, 6, n))
-        self.sole_bias = np.zeros((2, 6))
-        self.sole_positions = np.zeros((2, 3))
-        self.sole_rotations = np.zeros((2, 3, 3))
-        self.sole_quaternions = np.zeros((2, 4))
-        self.sole_velocities = np.zeros((2, 6))
-        self.torso_jacobian = np.zeros((3, n))
-        self.torso_bias = np.zeros(3)
-        self.torso_rotation = np.eye(3)
-        self.torso_quaternion = np.array([1.0, 0.0, 0.0, 0.0])
-        self.torso_angular_velocity = np.zeros(3)
-        self.M = np.zeros((n, n))
-        self.bias = np.zeros(n)
-        self.com = np.zeros(3)
-        self.com_velocity = np.zeros(3)
-        self.angular_momentum = np.zeros(3)
+        #: Stacked task rows: left sole [ω; v] (6), right sole (6), torso ω (3).
+        self.task_jacobian = np.zeros((15, n))
+        self.task_bias = np.zeros(15)
         self.q = np.zeros(self.num_positions)
         self.v = np.zeros(n)
 
@@ -117,40 +103,69 @@ class ControllerModel:
         plant.SetPositionsAndVelocities(ctx, np.concatenate((q, v)))
         self.M = plant.CalcMassMatrix(ctx)
         self.bias = plant.CalcBiasTerm(ctx) - plant.CalcGravityGeneralizedForces(ctx)
-        cj, cp, sj, sb, sp, sr, sq = [], [], [], [], [], [], []
-        for foot, sole in zip(self._feet, self._soles):
-            cj.append(plant.CalcJacobianTranslationalVelocity(ctx, kv, foot, corners, world,
-                                                              world))
-            cp.append(plant.CalcPointsPositions(ctx, foot, corners, world).T)
-            sj.append(plant.CalcJacobianSpatialVelocity(ctx, kv, sole, zero, world, world))
-            sb.append(plant.CalcBiasSpatialAcceleration(ctx, kv, sole, zero, world,
-                                                        world).get_coeffs())
-            X_WS = sole.CalcPoseInWorld(ctx)
-            sp.append(X_WS.translation())
-            R_WS = X_WS.rotation()
-            sr.append(R_WS.matrix())
-            sq.append(R_WS.ToQuaternion().wxyz())
-        self.corner_jacobians = np.array(cj)
-        self.corner_positions = np.array(cp)
-        self.sole_jacobians = np.array(sj)
-        self.sole_bias = np.array(sb)
-        self.sole_positions = np.array(sp)
-        self.sole_rotations = np.array(sr)
-        self.sole_quaternions = np.array(sq)
-        self.sole_velocities = self.sole_jacobians @ v
+        feet, soles = self._feet, self._soles
+        self.corner_jacobians = (
+            plant.CalcJacobianTranslationalVelocity(ctx, kv, feet[0], corners, world, world),
+            plant.CalcJacobianTranslationalVelocity(ctx, kv, feet[1], corners, world, world))
+        self.corner_positions = np.array((
+            plant.CalcPointsPositions(ctx, feet[0], corners, world).T,
+            plant.CalcPointsPositions(ctx, feet[1], corners, world).T))
         torso = self._torso_frame
-        self.torso_jacobian = plant.CalcJacobianSpatialVelocity(
-            ctx, kv, torso, zero, world, world)[:3]
-        self.torso_bias = plant.CalcBiasSpatialAcceleration(
-            ctx, kv, torso, zero, world, world).rotational()
-        R_WT = torso.CalcPoseInWorld(ctx).rotation()
-        self.torso_rotation = R_WT.matrix()
-        self.torso_quaternion = R_WT.ToQuaternion().wxyz()
-        self.torso_angular_velocity = self.torso_jacobian @ v
+        J = self.task_jacobian
+        J[0:6] = plant.CalcJacobianSpatialVelocity(ctx, kv, soles[0], zero, world, world)
+        J[6:12] = plant.CalcJacobianSpatialVelocity(ctx, kv, soles[1], zero, world, world)
+        J[12:15] = plant.CalcJacobianSpatialVelocity(ctx, kv, torso, zero, world, world)[:3]
+        b = self.task_bias
+        b[0:6] = plant.CalcBiasSpatialAcceleration(ctx, kv, soles[0], zero, world,
+                                                   world).get_coeffs()
+        b[6:12] = plant.CalcBiasSpatialAcceleration(ctx, kv, soles[1], zero, world,
+                                                    world).get_coeffs()
+        b[12:15] = plant.CalcBiasSpatialAcceleration(ctx, kv, torso, zero, world,
+                                                     world).rotational()
+        self.task_velocity = J @ v
+        X0, X1 = soles[0].CalcPoseInWorld(ctx), soles[1].CalcPoseInWorld(ctx)
+        self.sole_positions = np.array((X0.translation(), X1.translation()))
+        self.sole_quaternions = np.array((X0.rotation().ToQuaternion().wxyz(),
+                                          X1.rotation().ToQuaternion().wxyz()))
+        self.torso_quaternion = torso.CalcPoseInWorld(ctx).rotation().ToQuaternion().wxyz()
         self.com = plant.CalcCenterOfMassPositionInWorld(ctx)
-        self.com_velocity = plant.CalcCenterOfMassTranslationalVelocityInWorld(ctx)
         self.angular_momentum = plant.CalcSpatialMomentumInWorldAboutPoint(
             ctx, self.com).rotational()
+
+    @property
+    def sole_jacobians(self) -> np.ndarray:
+        """(2, 6, n_v) spatial Jacobians ``[J_ω; J_v]`` of the sole frames (world)."""
+        return self.task_jacobian[:12].reshape(2, 6, -1)
+
+    @property
+    def sole_bias(self) -> np.ndarray:
+        """(2, 6) bias accelerations ``J̇ v`` of the sole frames."""
+        return self.task_bias[:12].reshape(2, 6)
+
+    @property
+    def sole_velocities(self) -> np.ndarray:
+        """(2, 6) spatial velocities ``[ω; v]`` of the sole frames."""
+        return self.task_velocity[:12].reshape(2, 6)
+
+    @property
+    def sole_rotations(self) -> np.ndarray:
+        """(2, 3, 3) rotation matrices ``R_WS`` of the sole frames."""
+        return np.array([RotationMatrix(Quaternion(q)).matrix() for q in self.sole_quaternions])
+
+    @property
+    def torso_jacobian(self) -> np.ndarray:
+        """(3, n_v) angular Jacobian of the torso (world)."""
+        return self.task_jacobian[12:15]
+
+    @property
+    def torso_bias(self) -> np.ndarray:
+        """(3,) angular bias acceleration of the torso."""
+        return self.task_bias[12:15]
+
+    @property
+    def torso_angular_velocity(self) -> np.ndarray:
+        """(3,) ``ω_W`` of the torso [rad/s]."""
+        return self.task_velocity[12:15]
 
     @property
     def joint_positions(self) -> np.ndarray:

@@ -15,6 +15,10 @@ import math
 import numpy as np
 
 
+def _floats(a):
+    return a.tolist() if isinstance(a, np.ndarray) else [float(x) for x in a]
+
+
 def _mul(a, b):
     aw, ax, ay, az = a
     bw, bx, by, bz = b
@@ -59,11 +63,8 @@ def fast_orientation_acceleration(quaternion, omega, quaternion_ref, omega_ref, 
     """``ω̇_des`` [rad/s²] of quaternion tracking (3.32)-(3.38) mapped by (3.42); same
     arguments as :func:`loco_drake.wbc.tasks.orientation_acceleration` with the gains
     ``kp`` [1/s²], ``kd`` [1/s], ``Δ²`` [-] spelled out."""
-    q = tuple(float(x) for x in quaternion)
-    w = tuple(float(x) for x in omega)
-    qr = tuple(float(x) for x in quaternion_ref)
-    wr = tuple(float(x) for x in omega_ref)
-    wdr = tuple(float(x) for x in omega_dot_ref)
+    q, w, qr, wr, wdr = (_floats(a) for a in (quaternion, omega, quaternion_ref, omega_ref,
+                                              omega_dot_ref))
     qd = _rate(q, w)
     qdr = _rate(qr, wr)
     qddr = _axpy((1.0, _rate(qdr, wr)), (1.0, _rate(qr, wdr)))

@@ -25,9 +25,6 @@ from pydrake.solvers import ClarabelSolver, MathematicalProgram, OsqpSolver, Sol
 from loco_drake.errors import ConfigError
 from loco_drake.tools.validation import check_choice
 
-#: DAQP's representation of an infinite bound.
-DAQP_INF = 1e30
-
 SOLVERS = ("daqp", "osqp", "clarabel")
 
 #: Tighter-than-default OSQP tolerances (its defaults, 1e-3, are far too loose here).
@@ -56,69 +53,77 @@ class QpResult:
 
 
 class _ProgramMatrices:
-    """Reads a program's current QP data into dense arrays (index maps made once)."""
+    """Reads a program's current QP data into dense arrays (index maps made once).
+
+    The common case (one quadratic cost, one linear constraint and one bounding box, each
+    over all variables in order) reads the bindings' arrays directly without scattering.
+    """
 
     def __init__(self, prog: MathematicalProgram) -> None:
         if prog.linear_complementarity_constraints() or prog.generic_constraints() or \
                 prog.generic_costs() or prog.lorentz_cone_constraints():
             raise ConfigError("program has constraints or costs that are not a QP's")
-        self.n = prog.num_vars()
+        self.n = n = prog.num_vars()
         index = prog.FindDecisionVariableIndices
-        self.quadratic = [(b, np.asarray(index(b.variables()))) for b in prog.quadratic_costs()]
-        self.linear_costs = [(b, np.asarray(index(b.variables()))) for b in prog.linear_costs()]
-        self.rows = [(b, np.asarray(index(b.variables())))
-                     for b in list(prog.linear_constraints())
-                     + list(prog.linear_equality_constraints())]
-        self.boxes = [(b, np.asarray(index(b.variables())))
-                      for b in prog.bounding_box_constraints()]
-        self.num_rows = sum(b.evaluator().num_constraints() for b, _ in self.rows)
-        self._full = np.arange(self.n)
-        self.H = np.zeros((self.n, self.n))
-        self.f = np.zeros(self.n)
-        self.A = np.zeros((self.num_rows, self.n))
+        full = np.arange(n)
+
+        def indexed(bindings):
+            return [(b.evaluator(), np.asarray(index(b.variables()))) for b in bindings]
+
+        self.quadratic = indexed(prog.quadratic_costs())
+        self.linear_costs = indexed(prog.linear_costs())
+        self.rows = indexed(list(prog.linear_constraints())
+                            + list(prog.linear_equality_constraints()))
+        self.boxes = indexed(prog.bounding_box_constraints())
+        self.num_rows = sum(e.num_constraints() for e, _ in self.rows)
+        self.fast = (len(self.quadratic) == 1 and not self.linear_costs and len(self.rows) <= 1
+                     and len(self.boxes) == 1
+                     and all(idx.size == n and np.array_equal(idx, full)
+                             for _, idx in self.quadratic + self.rows + self.boxes))
+        self.A = np.zeros((self.num_rows, n))
         self.lower = np.zeros(self.num_rows)
         self.upper = np.zeros(self.num_rows)
-        self.lb = np.zeros(self.n)
-        self.ub = np.zeros(self.n)
-
-    def _is_full(self, idx: np.ndarray) -> bool:
-        return idx.size == self.n and bool(np.all(idx == self._full))
 
     def read(self) -> None:
-        self.H[:] = 0.0
-        self.f[:] = 0.0
-        for b, idx in self.quadratic:
-            e = b.evaluator()
-            if self._is_full(idx):
-                self.H += e.Q()
-                self.f += e.b()
-            else:
-                self.H[np.ix_(idx, idx)] += e.Q()
-                self.f[idx] += e.b()
-        for b, idx in self.linear_costs:
-            self.f[idx] += b.evaluator().a()
+        """Set ``H, f, A, lower, upper, lb, ub`` from the bindings' current coefficients."""
+        if self.fast:
+            cost = self.quadratic[0][0]
+            self.H, self.f = cost.Q(), cost.b()
+            if self.rows:
+                e = self.rows[0][0]
+                self.A, self.lower, self.upper = e.GetDenseA(), e.lower_bound(), e.upper_bound()
+            box = self.boxes[0][0]
+            self.lb, self.ub = box.lower_bound(), box.upper_bound()
+            return
+        n = self.n
+        self.H = np.zeros((n, n))
+        self.f = np.zeros(n)
+        for e, idx in self.quadratic:
+            self.H[np.ix_(idx, idx)] += e.Q()
+            self.f[idx] += e.b()
+        for e, idx in self.linear_costs:
+            self.f[idx] += e.a()
         row = 0
-        self.A[:] = 0.0
-        for b, idx in self.rows:
-            e = b.evaluator()
+        self.A = np.zeros((self.num_rows, n))
+        for e, idx in self.rows:
             m = e.num_constraints()
-            if self._is_full(idx):
-                self.A[row:row + m] = e.GetDenseA()
-            else:
-                self.A[row:row + m, idx] = e.GetDenseA()
+            self.A[row:row + m, idx] = e.GetDenseA()
             self.lower[row:row + m] = e.lower_bound()
             self.upper[row:row + m] = e.upper_bound()
             row += m
-        self.lb[:] = -np.inf
-        self.ub[:] = np.inf
-        for b, idx in self.boxes:
-            e = b.evaluator()
+        self.lb = np.full(n, -np.inf)
+        self.ub = np.full(n, np.inf)
+        for e, idx in self.boxes:
             self.lb[idx] = np.maximum(self.lb[idx], e.lower_bound())
             self.ub[idx] = np.minimum(self.ub[idx], e.upper_bound())
 
 
 class DaqpProgramSolver:
     """Solve a QP ``MathematicalProgram`` with DAQP (dense active set), Jacobi-scaled.
+
+    Scaling: ``x = S x̃`` with ``S = diag(H)^-1/2`` gives ``H̃ = S H S`` (unit diagonal),
+    ``f̃ = S f``, bounds ``lb/s ≤ x̃ ≤ ub/s`` and rows ``A S`` normalised to unit length.
+    DAQP reads the upper triangle of ``H̃``.
 
     The program's bindings are fixed at construction (their coefficients may change
     between solves).  The DAQP workspace is set up on the first solve and then updated, so
@@ -136,51 +141,44 @@ class DaqpProgramSolver:
         self._settings = dict(settings or {})
         self._warm = bool(warm_start)
         self._model = None
-        n, m = self._data.n, self._data.num_rows
-        self._bupper = np.zeros(n + m)
-        self._blower = np.zeros(n + m)
 
     def Solve(self) -> QpResult:
         """Read the program's current data and solve; see :class:`QpResult`."""
         start = time.perf_counter()
         data = self._data
         data.read()
-        H, f, A = data.H, data.f, data.A
-        diag = np.diag(H).copy()
-        s = 1.0 / np.sqrt(np.where(diag > 0.0, diag, 1.0))
-        Hs = H * s[:, None] * s[None, :]
-        Hs = 0.5 * (Hs + Hs.T)
-        fs = f * s
-        As = A * s[None, :]
-        n = data.n
-        row_norm = np.linalg.norm(As, axis=1)
-        r = 1.0 / np.where(row_norm > 0.0, row_norm, 1.0)
+        H = data.H
+        diag = H.diagonal()
+        if np.all(diag > 0.0):
+            s = 1.0 / np.sqrt(diag)
+        else:
+            s = 1.0 / np.sqrt(np.where(diag > 0.0, diag, 1.0))
+        Hs = H * np.outer(s, s)
+        fs = data.f * s
+        As = data.A * s
+        r = np.sqrt(np.einsum("ij,ij->i", As, As))
+        r = 1.0 / np.where(r > 0.0, r, 1.0)
         As *= r[:, None]
-        bu, bl = self._bupper, self._blower
-        bu[:n] = data.ub / s
-        bl[:n] = data.lb / s
-        bu[n:] = data.upper * r
-        bl[n:] = data.lower * r
-        np.clip(bu, -DAQP_INF, DAQP_INF, out=bu)
-        np.clip(bl, -DAQP_INF, DAQP_INF, out=bl)
+        bu = np.concatenate((data.ub / s, data.upper * r))  # DAQP accepts ±inf
+        bl = np.concatenate((data.lb / s, data.lower * r))
         if self._model is None or not self._warm:
             self._model = daqp.Model()
             if self._settings:
                 self._model.settings = self._settings
-            flag, _ = self._model.setup(Hs, fs, As, bu.copy(), bl.copy())
+            flag, _ = self._model.setup(Hs, fs, As, bu, bl)
             if flag < 0:
                 self._model = None
-                return QpResult(np.full(n, np.nan), False, flag,
+                return QpResult(np.full(data.n, np.nan), False, flag,
                                 time.perf_counter() - start)
         else:
-            self._model.update(H=Hs, f=fs, A=As, bupper=bu.copy(), blower=bl.copy())
+            self._model.update(H=Hs, f=fs, A=As, bupper=bu, blower=bl)
         xs, _, exitflag, info = self._model.solve()
-        x = np.asarray(xs) * s
-        success = exitflag == 1 and bool(np.all(np.isfinite(x)))
+        x = xs * s
+        success = exitflag == 1 and bool(np.isfinite(x).all())
         if not success:
             self._model = None  # start from scratch next time
         return QpResult(x, success, int(exitflag), time.perf_counter() - start,
-                        int(info.get("iterations", -1)))
+                        int(info["iterations"]))
 
 
 class DrakeProgramSolver:

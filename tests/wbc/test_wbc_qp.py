@@ -106,6 +106,24 @@ def test_contact_wrench_about_com_matches_drake(wbc):
     np.testing.assert_allclose(ours, rate, rtol=1e-8, atol=1e-6)
 
 
+def test_assembled_com_rows_equal_the_wrench_map(wbc):
+    """The CoM rows of the assembled D are [0 | A] with A the wrench map (4.12) about the
+    CoM at the current state, and the diagnostics foot wrenches sum to A p."""
+    rng = np.random.default_rng(6)
+    q, v = perturbed_state(wbc, rng)
+    sol = wbc.compute(q, v, (1, 1), weight_force(wbc))
+    m, na = wbc.model, wbc.layout.num_torques
+    A = contact_wrench_map(m.corner_positions.reshape(-1, 3), wbc.edges, m.com)
+    np.testing.assert_allclose(wbc.D[0:6, na:], A, atol=1e-12)
+    np.testing.assert_allclose(wbc.D[0:6, :na], 0.0)
+    about_com = A @ sol.forces
+    total_force = sol.foot_wrenches[:, 3:].sum(axis=0)
+    np.testing.assert_allclose(total_force, about_com[3:], atol=1e-9)
+    shifted = sum(np.cross(m.sole_positions[k] - m.com, sol.foot_wrenches[k, 3:])
+                  + sol.foot_wrenches[k, :3] for k in range(2))
+    np.testing.assert_allclose(shifted, about_com[:3], atol=1e-8)
+
+
 def _recorded_qp(robot, solver="daqp"):
     """A controller whose program holds a QP recorded at a perturbed single-stance state."""
     wbc = WholeBodyControl(robot, WbcConfig(solver=solver))
