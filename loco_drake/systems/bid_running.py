@@ -1,0 +1,366 @@
+"""Per-tick BID running control of the point-foot biped (thesis §6.3–6.6, §6.8.1).
+
+:class:`BidRunningController` is the pure kernel behind
+:class:`~loco_drake.systems.bid_planner.BidPlanner`: every control tick it takes the measured
+CoM state and the gait phase, asks a target source for the previewed footholds, re-plans with
+:func:`~loco_drake.running.plan_bid` (flight: first foothold free; stance: the profile frozen
+at touch-down and the second foothold free, (6.42)–(6.43)) and returns a new immutable
+:class:`RunMemory` holding the plan, the feet, and the per-stance records.
+
+The commanded stance force is the frozen profile (6.44)–(6.45) evaluated at the current time
+(:func:`stance_leg_force`), optionally projected onto the leg (6.46). Planning failures
+(:class:`~loco_drake.errors.LocoDrakeError`) never propagate: the previous plan is kept and
+the failure counted. The touch-down safeguard (6.8) acts inside the planner and is counted.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from math import sqrt
+
+import numpy as np
+
+from loco_drake.errors import ConfigError, LocoDrakeError
+from loco_drake.running import GRAVITY, plan_bid, plan_bid_with_leg_length_limit
+from loco_drake.systems.running_gait import STANCE, GaitState
+from loco_drake.tools.validation import check_choice, check_positive
+
+_G_VEC = np.array([0.0, 0.0, -GRAVITY])
+TERMINALS = ("stop", "velocity", "periodic")
+
+
+@dataclass
+class BidPlannerParams:
+    """Parameters of the point-mass BID running controller.
+
+    Attributes:
+        mass: CoM mass m [kg].
+        stance_time: T_s [s].
+        touchdown_height: Δz_TD, CoM height above the floor at touch-down [m].
+        apex_height: Δz_apex, apex height above the floor of the next stance [m].
+        num_stances: previewed stance phases N (≥ 2).
+        terminal: terminal constraint of the preview: ``"stop"`` (the thesis' full stop),
+            ``"velocity"`` (take-off velocity from the targets' spacing, see
+            :func:`~loco_drake.running.plan_bid`) or ``"periodic"`` (the take-off velocity
+            of the periodic gait through the targets, :func:`periodic_takeoff_gains`).
+        min_apex_above_touchdown: safeguard margin Δz_apex,TD,min of (6.8) [m].
+        project_to_leg: command the point-foot projection (6.46) instead of F_ext,des.
+        max_touchdown_leg_length: if set, the touch-down height reduction (6.53) [m].
+        propagate_velocity_error: stance-feedback variant of (6.43).
+        period: control period [s].
+        swing_height: height of the swing-foot arc [m] (visual only).
+    """
+
+    mass: float = 50.0  # [kg]
+    stance_time: float = 0.25  # [s]
+    touchdown_height: float = 0.9  # [m]
+    apex_height: float = 1.0  # [m]
+    num_stances: int = 3
+    terminal: str = "periodic"
+    min_apex_above_touchdown: float = 0.02  # [m]
+    project_to_leg: bool = True
+    max_touchdown_leg_length: float | None = None  # [m]
+    propagate_velocity_error: bool = False
+    period: float = 1e-3  # [s]
+    swing_height: float = 0.1  # [m]
+
+    def __post_init__(self) -> None:
+        for name in ("mass", "stance_time", "touchdown_height", "apex_height",
+                     "min_apex_above_touchdown", "period"):
+            check_positive(name, getattr(self, name))
+        check_choice("terminal", self.terminal, TERMINALS)
+        if int(self.num_stances) != self.num_stances or self.num_stances < 2:
+            raise ConfigError(
+                f"num_stances={self.num_stances!r} must be an integer >= 2")
+        if not self.apex_height - self.touchdown_height > self.min_apex_above_touchdown:
+            raise ConfigError(
+                f"apex_height={self.apex_height!r} must exceed touchdown_height="
+                f"{self.touchdown_height!r} by more than min_apex_above_touchdown")
+        if self.max_touchdown_leg_length is not None:
+            check_positive("max_touchdown_leg_length", self.max_touchdown_leg_length)
+
+    @property
+    def flight_time(self) -> float:
+        """Nominal flight time on flat ground, ``2 sqrt(2 (Δz_apex - Δz_TD) / g)`` [s] (6.47)."""
+        return 2.0 * sqrt(2.0 * (self.apex_height - self.touchdown_height) / GRAVITY)
+
+    @property
+    def stride_time(self) -> float:
+        """Nominal T_s + T_f [s]."""
+        return self.stance_time + self.flight_time
+
+
+def periodic_takeoff_gains(params: BidPlannerParams) -> tuple[float, float]:
+    """Gains ``(c_a, c_b)`` of the periodic take-off velocity ``v_TO = c_a Δ_a + c_b Δ_b``.
+
+    For the nominal stance (touch-down after an apex ``Δz_apex - Δz_TD`` above it, take-off to
+    the same apex) the horizontal maps (6.37)–(6.39) give ``TO = S TD + m f``, and the flight
+    ``TD' = F TO`` with ``F = [[1, T_f], [0, 1]]``. Relative to its foot the touch-down state
+    ``e = TD - [f; 0]`` obeys ``e' = F S e - [Δ; 0]`` (``Δ`` the step to the next foot), so
+    a gait whose steps alternate ``Δ_b`` (onto this foot) and ``Δ_a`` (off it) repeats with
+    ``e = -(I - (F S)²)⁻¹ (F S [Δ_a; 0] + [Δ_b; 0])`` and leaves with ``v_TO = S[1] e``; per
+    horizontal axis, identical for x and y.
+    """
+    from loco_drake.running.preview import horizontal_stance_maps, vertical_stance
+
+    fall = sqrt(2.0 * GRAVITY * (params.apex_height - params.touchdown_height))
+    a, u, _ = vertical_stance(params.touchdown_height, -fall, params.stance_time,
+                              params.apex_height)
+    flight = (u + fall) / GRAVITY
+    maps = horizontal_stance_maps(params.touchdown_height, -fall, a, params.stance_time,
+                                  flight, 0.0)
+    S = np.array(maps.state_map).reshape(2, 2)
+    M = np.array([[1.0, flight], [0.0, 1.0]]) @ S
+    A = np.linalg.inv(np.eye(2) - M @ M)
+    return float(-(S[1] @ A @ M[:, 0])), float(-(S[1] @ A[:, 0]))
+
+
+@dataclass(frozen=True)
+class StanceRecord:
+    """What happened at one touch-down.
+
+    Attributes:
+        index: stance index j.
+        side: +1 left foot, -1 right foot.
+        time: touch-down time [s].
+        foothold: executed foot position [m], (3,).
+        target: the target of this stance at touch-down [m], (3,).
+        safeguard: True if (6.8) lowered the touch-down height of this stance.
+        apex: highest CoM point of the flight before it [m] (NaN for the first).
+        apex_target: the planned apex of that flight [m] (NaN for the first).
+        com_state: CoM ``[x; ẋ]`` at touch-down [m, m/s], (6,).
+    """
+
+    index: int
+    side: int
+    time: float
+    foothold: np.ndarray
+    target: np.ndarray
+    safeguard: bool
+    apex: float
+    apex_target: float
+    com_state: np.ndarray
+
+
+@dataclass(frozen=True)
+class RunMemory:
+    """Controller state between ticks (treated as immutable; replaced every tick)."""
+
+    phase: int = -1  # gait phase of the last tick (-1 before the first)
+    index: int = 0  # stance index (current or upcoming) of the last tick
+    plan: object = None  # the last successful BidPlan
+    plan_time: float = 0.0  # [s] when it was made
+    plan_index: int = 0  # stance index of its stance 0
+    frozen: np.ndarray | None = None  # profile of the current stance (3, 6)
+    touchdown_time: float = 0.0  # [s] of the current stance
+    stance_foot: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(3))
+    targets: np.ndarray | None = None  # (N, 3) of the last tick
+    aim: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros((2, 3)))
+    feet: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros((2, 3)))
+    lift: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros((2, 3)))
+    lift_time: tuple = (0.0, 0.0)
+    contact: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(2))
+    gait_timing: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(2))
+    flight_max_z: float = float("nan")
+    apex_target: float = float("nan")
+    flight_safeguard: bool = False
+    safeguard_ticks: int = 0
+    failures: int = 0
+    records: tuple = ()
+
+    def __deepcopy__(self, memo):
+        return self  # never mutated in place
+
+    def replace(self, **changes) -> RunMemory:
+        """A copy with ``changes``."""
+        return dataclasses.replace(self, **changes)
+
+
+def stance_leg_force(memory: RunMemory, time: float, mass: float, project: bool) -> np.ndarray:
+    """Commanded leg force [N] at ``time`` [s] of the current stance, (3,).
+
+    ``F_ext,des = m (ẍ_plan(τ) - g_vec)`` of the frozen profile at ``τ = time - t_TD``
+    (clamped to ``[0, T_s]``), (6.44)–(6.45); with ``project`` its component along the unit
+    vector from the planned CoM to the stance foot, ``u uᵀ F`` (6.46). Zero in flight.
+    """
+    c = memory.frozen
+    if c is None or memory.phase != STANCE:
+        return np.zeros(3)
+    tau = min(max(time - memory.touchdown_time, 0.0), float(memory.gait_timing[1]))
+    t2 = tau * tau
+    acc_row = np.array([0.0, 0.0, 2.0, 6.0 * tau, 12.0 * t2, 20.0 * t2 * tau])
+    force = mass * (c @ acc_row - _G_VEC)
+    if not project:
+        return force
+    pos_row = np.array([1.0, tau, t2, t2 * tau, t2 * t2, t2 * t2 * tau])
+    leg = memory.stance_foot - c @ pos_row
+    length = sqrt(float(leg @ leg))
+    if length < 1e-9:
+        return np.zeros(3)
+    u = leg / length
+    return u * float(u @ force)
+
+
+def _swing(start, start_time, goal, goal_time, time, height) -> np.ndarray:
+    """Swing-foot point between ``start`` and ``goal`` with a sine arc [m]."""
+    span = goal_time - start_time
+    s = 1.0 if span <= 1e-9 else min(max((time - start_time) / span, 0.0), 1.0)
+    p = (1.0 - s) * start + s * goal
+    p[2] += height * np.sin(np.pi * s)
+    return p
+
+
+class BidRunningController:
+    """Pure per-tick BID running control (see module docstring).
+
+    Args:
+        params: controller parameters.
+        targets: a target source (``footholds(first_index, touchdown_times, previous)`` and
+            ``side(index)``, see :mod:`loco_drake.scenarios.running_targets`).
+    """
+
+    def __init__(self, params: BidPlannerParams, targets) -> None:
+        self.params = params
+        self.targets = targets
+        self._gains = periodic_takeoff_gains(params) if params.terminal == "periodic" else None
+
+    def initial_memory(self, com_state, feet) -> RunMemory:
+        """Memory before the first tick: feet at ``feet`` (2, 3) [m], gait timing nominal."""
+        com = np.asarray(com_state, dtype=float)
+        first = self.targets.footholds(0, self._nominal_times(com, None, 0.0))[0]
+        feet = np.array(feet, dtype=float)
+        timing = np.array([first[2] + self.params.touchdown_height, self.params.stance_time])
+        return RunMemory(feet=feet, lift=feet.copy(), gait_timing=timing,
+                         stance_foot=feet[0].copy())
+
+    def _nominal_times(self, com, floor, now) -> np.ndarray:
+        p = self.params
+        z_td = (0.0 if floor is None else floor) + p.touchdown_height
+        z, zd = float(com[2]), float(com[5])
+        rad = max(2.0 * max(z - z_td, 0.0) / GRAVITY + (zd / GRAVITY) ** 2, 0.0)
+        first = now + max(zd / GRAVITY + sqrt(rad), 0.0)
+        return first + p.stride_time * np.arange(p.num_stances)
+
+    def _touchdown_times(self, memory: RunMemory, index: int, com, now) -> np.ndarray:
+        """Absolute previewed touch-down times of stances ``index …`` from the last plan."""
+        p = self.params
+        if memory.plan is None:
+            return self._nominal_times(com, None, now)
+        times = memory.plan_time + memory.plan.touchdown_times[index - memory.plan_index:]
+        extra = p.num_stances - times.size
+        if extra > 0:
+            times = np.append(times, times[-1] + p.stride_time * np.arange(1, extra + 1))
+        return times
+
+    def step(self, memory: RunMemory, time: float, com_state, gait: GaitState) -> RunMemory:
+        """One control tick at ``time`` [s] with CoM ``[x; ẋ]`` and the current gait phase."""
+        p = self.params
+        com = np.asarray(com_state, dtype=float)
+        j, stance = gait.stance_index, gait.phase == STANCE
+        touchdown = stance and (memory.phase != STANCE or memory.index != j)
+        takeoff = (not stance) and memory.phase == STANCE
+        m = memory
+        if touchdown:
+            m = self._on_touchdown(m, j, time, com, gait)
+        elif takeoff:
+            m = self._on_takeoff(m, time, com)
+        elif not stance:
+            m = m.replace(flight_max_z=max(m.flight_max_z, float(com[2])))
+        times = self._touchdown_times(m, j, com, time)
+        previous = m.records[-1].foothold if (m.records and not stance) else (
+            m.stance_foot if stance else None)
+        targets = self.targets.footholds(j, times, previous)
+        feet_xy = targets[:, :2].copy()
+        if stance:
+            feet_xy[0] = m.stance_foot[:2]
+        fresh = touchdown or (stance and m.frozen is None)  # plan a stance from now
+        if stance:
+            t_phase = 0.0 if fresh else min(max(time - m.touchdown_time, 0.0), p.stance_time)
+        else:
+            t_phase = max(time - gait.start_time, 0.0)
+        arguments = {
+            "com_position": com[:3], "com_velocity": com[3:],
+            "phase": "stance" if stance else "flight", "time_in_phase": t_phase,
+            "floor_heights": targets[:, 2], "stance_times": p.stance_time,
+            "apex_heights": p.apex_height, "touchdown_heights": p.touchdown_height,
+            "desired_footholds": feet_xy, "terminal": "stop" if p.terminal == "stop" else "velocity",
+            "terminal_velocity": self._terminal_velocity(feet_xy),
+            "current_stance_coefficients": None if fresh else m.frozen,
+            "min_apex_above_touchdown": p.min_apex_above_touchdown,
+            "propagate_velocity_error": p.propagate_velocity_error,
+        }
+        try:
+            if p.max_touchdown_leg_length is not None:
+                plan = plan_bid_with_leg_length_limit(p.max_touchdown_leg_length, **arguments)
+            else:
+                plan = plan_bid(**arguments)
+        except LocoDrakeError:
+            return self._publish(m.replace(failures=m.failures + 1, phase=gait.phase, index=j,
+                                           targets=targets), time, j, stance)
+        changes = {"plan": plan, "plan_time": time, "plan_index": j, "targets": targets,
+                       "aim": plan.aim_points, "phase": gait.phase, "index": j}
+        if fresh:
+            changes.update(frozen=plan.coefficients[0], touchdown_time=time)
+        if stance:
+            changes["gait_timing"] = np.array([plan.touchdown_states[1, 0, 2], p.stance_time])
+        else:
+            guarded = bool(plan.safeguard_active[0])
+            changes.update(
+                gait_timing=np.array([plan.touchdown_states[0, 0, 2], p.stance_time]),
+                flight_safeguard=m.flight_safeguard or guarded,
+                safeguard_ticks=m.safeguard_ticks + int(guarded),
+                apex_target=float(targets[0, 2] + p.apex_height),
+            )
+        return self._publish(m.replace(**changes), time, j, stance)
+
+    def _terminal_velocity(self, feet_xy: np.ndarray) -> np.ndarray | None:
+        """Periodic-gait take-off velocity after the last previewed stance [m/s], (2,)."""
+        if self._gains is None or feet_xy.shape[0] < 3:
+            return None
+        c_a, c_b = self._gains
+        return c_a * (feet_xy[-2] - feet_xy[-3]) + c_b * (feet_xy[-1] - feet_xy[-2])
+
+    def _on_touchdown(self, m: RunMemory, j: int, time: float, com, gait) -> RunMemory:
+        target = (m.targets[0] if m.targets is not None and m.index == j
+                  else self.targets.footholds(j, [time] * self.params.num_stances)[0])
+        foot = m.aim[0].copy() if m.plan is not None and m.index == j else target.copy()
+        foot[2] = target[2]
+        first = j == 0  # the drop before the first stance was not planned
+        record = StanceRecord(
+            j, self.targets.side(j), time, foot, target.copy(), m.flight_safeguard,
+            float("nan") if first else m.flight_max_z,
+            float("nan") if first else m.apex_target, com.copy())
+        return m.replace(records=m.records + (record,), stance_foot=foot,
+                         touchdown_time=gait.start_time, frozen=None, flight_safeguard=False)
+
+    def _on_takeoff(self, m: RunMemory, time: float, com) -> RunMemory:
+        k = 0 if self.targets.side(m.index) > 0 else 1
+        lift = m.lift.copy()
+        lift[k] = m.stance_foot
+        lift_time = list(m.lift_time)
+        lift_time[k] = time
+        return m.replace(lift=lift, lift_time=tuple(lift_time), frozen=None,
+                         flight_max_z=float(com[2]))
+
+    def _publish(self, m: RunMemory, time: float, j: int, stance: bool) -> RunMemory:
+        """Feet and contact flags of this tick."""
+        k = 0 if self.targets.side(j) > 0 else 1
+        o = 1 - k
+        feet = m.feet.copy()
+        h = self.params.swing_height
+        plan = m.plan
+        if plan is None:
+            return m.replace(feet=feet, contact=np.zeros(2))
+        t_next = m.plan_time + plan.touchdown_times[1]
+        if stance:
+            feet[k] = m.stance_foot
+            feet[o] = _swing(m.lift[o], m.lift_time[o], m.aim[1], t_next, time, h)
+        else:
+            t_land = m.plan_time + plan.touchdown_times[0]
+            feet[k] = _swing(m.lift[k], m.lift_time[k], m.aim[0], t_land, time, h)
+            feet[o] = _swing(m.lift[o], m.lift_time[o], m.aim[1], t_next, time, h)
+        contact = np.zeros(2)
+        if stance and m.frozen is not None:
+            contact[k] = 1.0
+        return m.replace(feet=feet, contact=contact)
