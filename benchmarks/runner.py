@@ -215,6 +215,7 @@ def machine() -> dict:
         "loco_drake": _version("loco-drake"),
         "git_commit": _git_commit(),
         "date": datetime.now(timezone.utc).isoformat(timespec="seconds"),
+        "load_average_1min": os.getloadavg()[0] if hasattr(os, "getloadavg") else None,
     }
 
 
@@ -262,7 +263,10 @@ def markdown(report: dict) -> str:
             f"{m['date']} (commit {m['git_commit'] or 'unknown'})."
         ),
         "",
-        f"- CPU: {m['cpu_model']}, {m['cores']} cores ({m['cores_usable']} usable)",
+        (
+            f"- CPU: {m['cpu_model']}, {m['cores']} cores ({m['cores_usable']} usable), "
+            f"load average {_fmt(m.get('load_average_1min'))} at the start"
+        ),
         f"- {m['platform']}",
         f"- Python {m['python']}, numpy {m['numpy']}, Drake {m['drake']}",
         "",
