@@ -92,3 +92,56 @@ class PerturbationSchedule(LeafSystem):
 
     def _calc_dv(self, context, output):
         output.SetFromVector(self.velocity_change_at(context.get_time()))
+
+
+class BodyForceSchedule(LeafSystem):
+    """Scheduled world-frame forces on a point of a MultibodyPlant body.
+
+    .. pydrake_system::
+
+        name: BodyForceSchedule
+        output_ports:
+        - applied_spatial_force
+        - force
+
+    ``applied_spatial_force`` feeds the plant's input of that name; ``force`` (3) [N] is the
+    applied force (for logging and for judging an observer).
+
+    Args:
+        body: the plant body pushed.
+        forces: :class:`ForceInterval` s (summed).
+        point: application point in the body frame [m].
+    """
+
+    def __init__(self, body, forces=(), point=(0.0, 0.0, 0.0)):
+        super().__init__()
+        from pydrake.common.value import Value
+        from pydrake.multibody.plant import ExternallyAppliedSpatialForce
+
+        self._body_index = body.index()
+        self._forces = list(forces)
+        self._point = as_finite_array("point", point, (3,))
+        self.DeclareAbstractOutputPort(
+            "applied_spatial_force", lambda: Value([ExternallyAppliedSpatialForce()]),
+            self._calc_spatial)
+        self.DeclareVectorOutputPort("force", BasicVector(3), self._calc_force)
+
+    def force_at(self, t: float) -> np.ndarray:
+        """Total force at ``t`` [N]."""
+        total = np.zeros(3)
+        for f in self._forces:
+            total += f.value(t)
+        return total
+
+    def _calc_spatial(self, context, output):
+        from pydrake.multibody.math import SpatialForce
+        from pydrake.multibody.plant import ExternallyAppliedSpatialForce
+
+        push = ExternallyAppliedSpatialForce()
+        push.body_index = self._body_index
+        push.p_BoBq_B = self._point
+        push.F_Bq_W = SpatialForce(np.zeros(3), self.force_at(context.get_time()))
+        output.set_value([push])
+
+    def _calc_force(self, context, output):
+        output.SetFromVector(self.force_at(context.get_time()))
