@@ -200,7 +200,7 @@ def _agreement_rows(case: str, W, T, dt: float) -> list[dict]:
         rows.append(
             {
                 "case": case,
-                "metric": f"CoM difference max |x|,|y|, whole plan, {label}",
+                "metric": f"CoM difference max over x and y, whole plan, {label}",
                 "unit": "m",
                 "value": a["max_whole"],
                 "peer": PEER,

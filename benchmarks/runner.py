@@ -297,10 +297,8 @@ def markdown(report: dict) -> str:
             target = r.get("target", "")
             if "target_met" in r:
                 target += " ✓" if r["target_met"] else " ✗"
-            lines.append(
-                f"| {r['case']} | {r['metric']} | {ours} | {r.get('peer', '')} | "
-                f"{peer} | {ratio} | {target} |"
-            )
+            cells = (r["case"], r["metric"], ours, r.get("peer", ""), peer, ratio, target)
+            lines.append("| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |")
         notes = [f"- {r['case']}, {r['metric']}: {r['note']}" for r in res["rows"] if "note" in r]
         lines += ["", *notes] if notes else []
     return "\n".join(lines) + "\n"
