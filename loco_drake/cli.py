@@ -12,10 +12,6 @@ from pathlib import Path
 
 from loco_drake.errors import LocoDrakeError
 
-#: Diagram names and the module function that builds each (for ``loco-drake diagram``).
-DIAGRAMS = {
-    "pointmass-walk": "loco_drake.scenarios.diagrams:pointmass_walk_diagram",
-}
 
 
 class _Parser(argparse.ArgumentParser):
@@ -42,8 +38,25 @@ def build_parser() -> argparse.ArgumentParser:
     _add_common(walk, "pointmass-walk")
     walk.add_argument("--no-observer", action="store_true",
                       help="switch the disturbance observer (and leaning) off")
+    walk = sub.add_parser("walk", help="whole-body DCM walking of the humanoid")
+    _add_common(walk, "walk")
+    walk.add_argument("--robot", default=None, help="robot YAML or bundled robot name")
+    walk.add_argument("--push-force", type=float, default=None, help="torso push [N]")
+    walk.add_argument("--push-direction", default=None, help="x, y, -x or -y")
+    walk.add_argument("--no-observer", action="store_true", help="switch the observer off")
+    walk.add_argument("--bisect-push", action="store_true",
+                      help="find the largest survived 0.1 s push forward and sideways")
+    stand = sub.add_parser("stand", help="standing balance under the whole-body QP")
+    stand.add_argument("--duration", type=float, default=10.0, help="simulated time [s]")
+    stand.add_argument("--push-force", type=float, default=0.0, help="torso push [N]")
+    stand.add_argument("--push-direction", default="x", help="x, y, -x or -y")
+    stand.add_argument("--push-duration", type=float, default=0.1, help="push length [s]")
+    stand.add_argument("--push-time", type=float, default=1.0, help="push start [s]")
+    stand.add_argument("--robot", default="loco_humanoid", help="robot YAML or bundled name")
+    stand.add_argument("--out", type=Path, default=None, help="output directory")
+    stand.add_argument("--no-html", action="store_true", help="do not write replay.html")
     diagram = sub.add_parser("diagram", help="render a system diagram to SVG")
-    diagram.add_argument("name", help=f"one of: {', '.join(DIAGRAMS)}")
+    diagram.add_argument("name", help="walk, stand, pointmass-walk, ...")
     diagram.add_argument("--out", type=Path, default=None, help="SVG file (default diagrams/)")
     sub.add_parser("scenarios", help="list every scenario with a one-line description")
     return parser
@@ -66,10 +79,50 @@ def _pointmass_walk(args) -> int:
     return 0
 
 
+def _walk(args) -> int:
+    from loco_drake.scenarios.output import default_out_dir
+    from loco_drake.scenarios.walk import make_scenario
+    from loco_drake.scenarios.walk_run import largest_survived_push, run_walk
+
+    overrides = {}
+    for name in ("duration", "push_force", "push_direction", "robot"):
+        if getattr(args, name) is not None:
+            overrides[name] = getattr(args, name)
+    if args.no_observer:
+        overrides["observer"] = False
+    scenario = make_scenario(args.scenario, **overrides)
+    if args.bisect_push:
+        for direction in ("x", "y"):
+            force = largest_survived_push(scenario, direction)
+            print(f"largest survived {scenario.push_duration:g} s push along {direction}: "
+                  f"{force:.0f} N")
+        return 0
+    out = args.out or default_out_dir("walk", args.scenario)
+    _summary(run_walk(scenario, out, html=not args.no_html), out)
+    return 0
+
+
+def _stand(args) -> int:
+    from loco_drake.scenarios.output import default_out_dir
+    from loco_drake.scenarios.stand import StandScenario
+    from loco_drake.scenarios.stand_run import run_stand
+
+    scenario = StandScenario(duration=args.duration, push_force=args.push_force,
+                             push_direction=args.push_direction,
+                             push_duration=args.push_duration, push_time=args.push_time,
+                             robot=args.robot)
+    out = args.out or default_out_dir("stand", "push" if args.push_force > 0 else "still")
+    _summary(run_stand(scenario, out, html=not args.no_html), out)
+    return 0
+
+
 def _summary(metrics: dict, out: Path) -> None:
     keys = ("fell", "steps_completed", "dcm_error_rms_m", "foothold_error_max_m",
-            "foothold_error_final_m", "realtime_factor")
+            "foothold_error_final_m", "final_pelvis_error_m", "com_error_end_m",
+            "realtime_factor")
     text = ", ".join(f"{k}={_fmt(metrics[k])}" for k in keys if k in metrics)
+    if "qp" in metrics:
+        text += f", qp.failures={metrics['qp']['failures']}"
     print(f"{metrics['command']} {metrics['scenario']}: {text}")
     print(f"wrote {out}/metrics.json")
 
@@ -87,17 +140,20 @@ def _diagram(args) -> int:
 
 
 def _scenarios(args) -> int:
-    from loco_drake.scenarios import pointmass_walk
+    from loco_drake.scenarios import pointmass_walk, walk
 
+    for name, (_, description) in walk.SCENARIOS.items():
+        print(f"walk --scenario {name:<16} {description}")
+    print("stand [--push-force N ...]          standing balance, optional torso push")
     for name, (_, description) in pointmass_walk.SCENARIOS.items():
-        print(f"pointmass walk --scenario {name:<12} {description}")
+        print(f"pointmass walk --scenario {name:<6} {description}")
     return 0
 
 
 def main(argv=None) -> int:
     """Entry point of ``loco-drake``; returns the exit code."""
     args = build_parser().parse_args(argv)
-    handlers = {"diagram": _diagram, "scenarios": _scenarios}
+    handlers = {"diagram": _diagram, "scenarios": _scenarios, "walk": _walk, "stand": _stand}
     try:
         if args.command == "pointmass":
             return _pointmass_walk(args)

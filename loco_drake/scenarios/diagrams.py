@@ -21,8 +21,24 @@ def pointmass_walk_diagram():
     return MakePointMassWalkDiagram(make_scenario("crater")).diagram
 
 
+def walk_diagram():
+    """The whole-body walking diagram of the ``flat`` scenario."""
+    from loco_drake.scenarios.walk import walk_diagram as build
+
+    return build()
+
+
+def stand_diagram():
+    """The standing-balance diagram."""
+    from loco_drake.scenarios.stand import stand_diagram as build
+
+    return build()
+
+
 BUILDERS = {
     "pointmass-walk": pointmass_walk_diagram,
+    "stand": stand_diagram,
+    "walk": walk_diagram,
 }
 
 

@@ -154,10 +154,13 @@ class WalkScenario:
             raise ConfigError("footsteps='velocity' needs velocity_segments")
         self.wbc.validate()
 
-    def planner_params(self, dz_vrp: float, robot) -> WalkingPlanParams:
-        """Parameters of the DCM walking planner for a CoM height ``dz_vrp`` [m]."""
+    def planner_params(self, dz_vrp: float, robot, stance_offset: float = 0.0
+                       ) -> WalkingPlanParams:
+        """Parameters of the DCM walking planner for a CoM height ``dz_vrp`` [m] and the
+        nominal CoM ``stance_offset`` [m] ahead of the feet's midpoint."""
         return WalkingPlanParams(
             dz_vrp=dz_vrp, heel_offset=self.heel_offset, toe_offset=self.toe_offset,
+            stance_offset=stance_offset,
             preview_steps=self.preview_steps, k_xi=self.k_xi,
             step_adjustment=self.step_adjustment,
             limits=steps.FootstepLimits.from_robot(robot))
@@ -246,7 +249,8 @@ def make_footstep_plan(scenario: WalkScenario, step_width: float, limits):
 
 
 def _nominal_stance(plant, robot, instance):
-    """Nominal q0, sole distance [m] and CoM height over the soles [m]."""
+    """Nominal q0, sole distance [m], CoM height over the soles [m] and CoM offset [m]
+    ahead of the soles' midpoint."""
     q0 = nominal_positions(plant, robot, instance)
     context = plant.CreateDefaultContext()
     plant.SetPositions(context, instance, q0)
@@ -254,7 +258,8 @@ def _nominal_stance(plant, robot, instance):
              for f in (robot.left_sole_frame, robot.right_sole_frame)]
     com = plant.CalcCenterOfMassPositionInWorld(context, [instance])
     width = float(np.linalg.norm((soles[0] - soles[1])[:2]))
-    return q0, width, float(com[2] - 0.5 * (soles[0][2] + soles[1][2]))
+    middle = 0.5 * (soles[0] + soles[1])
+    return q0, width, float(com[2] - middle[2]), float(com[0] - middle[0])
 
 
 def MakeWalkingDiagram(scenario: WalkScenario, meshcat=None) -> WalkDiagram:
@@ -268,7 +273,8 @@ def MakeWalkingDiagram(scenario: WalkScenario, meshcat=None) -> WalkDiagram:
     instance = AddHumanoid(plant, robot)
     limits = steps.FootstepLimits.from_robot(robot)
     scratch = _ScratchPlant(robot)
-    q0, step_width, dz_vrp = _nominal_stance(scratch.plant, robot, scratch.instance)
+    q0, step_width, dz_vrp, stance_offset = _nominal_stance(scratch.plant, robot,
+                                                            scratch.instance)
     plan, terrain = make_footstep_plan(scenario, step_width, limits)
     AddTerrain(plant, robot, terrain)
     plant.Finalize()
@@ -280,8 +286,8 @@ def MakeWalkingDiagram(scenario: WalkScenario, meshcat=None) -> WalkDiagram:
     com_state = AddCenterOfMassState(builder, plant, instance)
     source = _add_footstep_source(builder, scenario, plan, step_width, limits, terrain)
     gait = AddGaitStateMachine(builder, plan)
-    planner = AddWalkingPlanner(builder, scenario.planner_params(dz_vrp, robot), mass, plan,
-                                terrain.height, scenario.planner_period)
+    planner = AddWalkingPlanner(builder, scenario.planner_params(dz_vrp, robot, stance_offset),
+                                mass, plan, terrain.height, scenario.planner_period)
     swing = AddSwingFootPlanner(builder, plan, period=scenario.planner_period)
     for system in (gait, planner, swing):
         builder.Connect(source.GetOutputPort("footstep_plan"),

@@ -171,8 +171,9 @@ def compute_metrics(scenario: WalkScenario, built: WalkDiagram, log: WalkLog, wa
 def _final_pelvis_error(built: WalkDiagram, log: WalkLog) -> float:
     """Horizontal distance of the final pelvis from where the plan puts it [m].
 
-    The plan's end is the midpoint of the final feet; the nominal pelvis offset from the
-    midpoint of the feet (robot frame, rotated by the final feet's mean yaw) is added.
+    The plan ends at rest with the CoM over its final eCMP, the final stance point; the
+    pelvis belongs where the initial stance puts it relative to that point: the initial
+    pelvis offset from the initial stance point, rotated by the final feet's mean yaw.
     """
     plan = built.plan
     start_mid = 0.5 * (log.soles[0, 0] + log.soles[0, 1])

@@ -57,6 +57,8 @@ class WalkingPlanParams:
         step_adjustment: adjust the next foothold in single support (5.64)–(5.67).
         limits: reach and crossing limits of an adjusted foothold.
         adjustment_freeze_time: no adjustment in the last part of the swing [s].
+        stance_offset: initial and final eCMP ahead of the feet's midpoint [m] (the
+            nominal CoM's ground projection, so the walk starts and ends at rest).
     """
 
     dz_vrp: float = 0.8
@@ -68,13 +70,14 @@ class WalkingPlanParams:
     step_adjustment: bool = True
     limits: FootstepLimits = field(default_factory=FootstepLimits)
     adjustment_freeze_time: float = 0.05
+    stance_offset: float = 0.0
 
     def __post_init__(self):
         check_positive("dz_vrp", self.dz_vrp)
         check_positive("gravity", self.gravity)
         check_positive("k_xi", self.k_xi)
         check_nonnegative("adjustment_freeze_time", self.adjustment_freeze_time)
-        for name in ("heel_offset", "toe_offset"):
+        for name in ("heel_offset", "toe_offset", "stance_offset"):
             if not math.isfinite(getattr(self, name)):
                 raise ConfigError(f"{name}={getattr(self, name)!r} must be finite")
         if self.heel_offset > self.toe_offset:
@@ -129,8 +132,14 @@ def waypoint_times(plan: FootstepPlan) -> np.ndarray:
 
 
 def ecmp_waypoints(plan: FootstepPlan, footholds, heel_offset: float, toe_offset: float,
-                   first: int = 0, last: int | None = None) -> np.ndarray:
-    """eCMP waypoints ``first … last`` (global indices, inclusive) [m], shape (n, 3)."""
+                   first: int = 0, last: int | None = None,
+                   stance_offset: float = 0.0) -> np.ndarray:
+    """eCMP waypoints ``first … last`` (global indices, inclusive) [m], shape (n, 3).
+
+    The initial and final double-support waypoints lie ``stance_offset`` [m] ahead of the
+    midpoint of the two feet, along their mean heading (where the robot's CoM stands at
+    rest in its nominal posture).
+    """
     F = footholds.tolist() if isinstance(footholds, np.ndarray) else list(footholds)
     K = plan.num_steps
     last = 2 * K - 1 if last is None else last
@@ -139,8 +148,12 @@ def ecmp_waypoints(plan: FootstepPlan, footholds, heel_offset: float, toe_offset
     for g in range(first, last + 1):
         j = g // 2
         if j == 0 or j == K - 1:
-            a, b = (F[0], F[1]) if j == 0 else (F[K - 2], F[K - 1])
-            rows.append((0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1]), 0.5 * (a[2] + b[2])))
+            i = 0 if j == 0 else K - 2
+            a, b = F[i], F[i + 1]
+            yaw = 0.5 * (float(yaws[i]) + float(yaws[i + 1]))
+            rows.append((0.5 * (a[0] + b[0]) + stance_offset * math.cos(yaw),
+                         0.5 * (a[1] + b[1]) + stance_offset * math.sin(yaw),
+                         0.5 * (a[2] + b[2])))
         else:
             off = heel_offset if g % 2 == 0 else toe_offset
             yaw = float(yaws[j])
@@ -201,7 +214,8 @@ class WalkingDcmPlanner:
 
     def _plan(self, plan, footholds, first, last) -> DcmPlan:
         p = self.params
-        W = ecmp_waypoints(plan, footholds, p.heel_offset, p.toe_offset, first, last)
+        W = ecmp_waypoints(plan, footholds, p.heel_offset, p.toe_offset, first, last,
+                           p.stance_offset)
         return self._planner.plan(W, transition_durations(plan, first, last), validate=False)
 
     def reference(self, plan: FootstepPlan, t: float, footholds) -> WalkingReference:
