@@ -25,7 +25,6 @@ import time
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.linalg.lapack import dposv
 
 from loco_drake.errors import ConfigError
 from loco_drake.robots.config import RobotConfig
@@ -181,14 +180,14 @@ class WholeBodyControl:
         m.update(q, v)
         na, nu = lay.num_torques, lay.size
         contact = (bool(contact[0]), bool(contact[1]))
-        # v̇ = Q u + v̇_0 (4.7): one Cholesky solve for all columns.
+        # v̇ = Q u + v̇_0 (4.7): one solve for all columns.  (numpy's LU solve; LAPACK's
+        # dposv via scipy is faster but wakes OpenBLAS worker threads, whose spinning
+        # slows the simulation several-fold on a loaded machine.)
         rhs = self._rhs
         rhs[:, na:na + lay.forces_per_foot] = m.corner_jacobians[0].T @ self.E
         rhs[:, na + lay.forces_per_foot:nu] = m.corner_jacobians[1].T @ self.E
         rhs[:, nu] = -m.bias
-        _, X, info = dposv(m.M, rhs)
-        if info != 0:
-            X = np.linalg.solve(m.M, rhs)
+        X = np.linalg.solve(m.M, rhs)
         Q, vdot0 = X[:, :nu], X[:, nu]
         self.Q, self.vdot0 = Q, vdot0
         D, d = self.D, self.d

@@ -171,7 +171,10 @@ class DaqpProgramSolver:
                 return QpResult(np.full(data.n, np.nan), False, flag,
                                 time.perf_counter() - start)
         else:
-            self._model.update(H=Hs, f=fs, A=As, bupper=bu, blower=bl)
+            if data.num_rows:
+                self._model.update(H=Hs, f=fs, A=As, bupper=bu, blower=bl)
+            else:  # DAQP rejects an empty A in update()
+                self._model.update(H=Hs, f=fs, bupper=bu, blower=bl)
         xs, _, exitflag, info = self._model.solve()
         x = xs * s
         success = exitflag == 1 and bool(np.isfinite(x).all())

@@ -1,0 +1,135 @@
+"""Whole-body QP controller (chapter 4) as a discrete Drake system.
+
+A thin shell around :class:`loco_drake.wbc.WholeBodyControl`: a periodic discrete update
+(default 1 kHz) reads the ports, solves the QP and stores the torques and diagnostics in
+discrete state; the outputs are read from that state (zero-order hold), so no output
+depends directly on an input.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.systems.framework import BasicVector, DiagramBuilder, LeafSystem
+
+from loco_drake.robots.config import RobotConfig
+from loco_drake.tools.validation import check_positive
+from loco_drake.wbc.config import WbcConfig
+from loco_drake.wbc.controller import FOOT_REFERENCE_SIZE, TORSO_REFERENCE_SIZE, WholeBodyControl
+
+#: Layout of the ``qp_diagnostics`` output / state group.
+DIAGNOSTICS = ("success", "solve_time_s", "tick_time_s", "solves", "failures")
+
+
+class WholeBodyController(LeafSystem):
+    """Torque controller solving the whole-body QP (4.31) every ``period`` seconds.
+
+    .. pydrake_system::
+
+        name: WholeBodyController
+        input_ports:
+        - plant_state
+        - com_force_desired
+        - angular_momentum_reference (optional)
+        - contact_state
+        - foot_references (optional)
+        - torso_reference (optional)
+        output_ports:
+        - actuation
+        - qp_status
+        - foot_wrenches
+        - solve_time
+        - qp_diagnostics
+
+    Inputs: ``plant_state`` ``[q; v]`` of the robot (its model instance's state);
+    ``com_force_desired`` (3) desired external CoM force [N]; ``angular_momentum_reference``
+    (3) [kg m²/s], zero when unconnected; ``contact_state`` (2) left/right in contact
+    (> 0.5), both when unconnected; ``foot_references`` (2 x 19, see
+    :func:`loco_drake.wbc.foot_reference`) for swing feet, unconnected: hold the current
+    pose; ``torso_reference`` (7) ``[ζ wxyz; ω]``, unconnected: upright with the feet's yaw.
+
+    Outputs: ``actuation`` (actuator order) [N m]; ``qp_status`` 1 if the last QP was
+    optimal, 0 if the fallback torques are held; ``foot_wrenches`` (12) ``[τ; F]`` of the
+    left and right foot about their sole origins (world) [N m, N]; ``solve_time`` [s] of
+    the last QP; ``qp_diagnostics`` (5) = :data:`DIAGNOSTICS`.
+
+    The kernel (model Context, QP, timing lists) lives on the system: it supports one
+    Context at a time.  ``solves``/``failures`` are also kept in the discrete state.
+
+    Args:
+        robot: Robot description (same model as the simulated plant).
+        config: QP weights, gains and solver.
+        period: [s] update period (1e-3: 1 kHz).
+    """
+
+    def __init__(self, robot: RobotConfig, config: WbcConfig | None = None,
+                 period: float = 1e-3) -> None:
+        super().__init__()
+        self.period = check_positive("period", period)
+        self.kernel = WholeBodyControl(robot, config)
+        m = self.kernel.model
+        self.num_actuators = m.num_actuators
+        n_state = m.num_positions + m.num_velocities
+        self._state_port = self.DeclareVectorInputPort("plant_state", n_state)
+        self._force_port = self.DeclareVectorInputPort("com_force_desired", 3)
+        self._momentum_port = self.DeclareVectorInputPort("angular_momentum_reference", 3)
+        self._contact_port = self.DeclareVectorInputPort("contact_state", 2)
+        self._feet_port = self.DeclareVectorInputPort("foot_references",
+                                                      2 * FOOT_REFERENCE_SIZE)
+        self._torso_port = self.DeclareVectorInputPort("torso_reference", TORSO_REFERENCE_SIZE)
+        self._tau = self.DeclareDiscreteState(m.num_actuators)
+        self._diag = self.DeclareDiscreteState(BasicVector(np.array([0.0, 0.0, 0.0, 0.0, 0.0])))
+        self._wrench = self.DeclareDiscreteState(12)
+        self.DeclarePeriodicDiscreteUpdateEvent(self.period, 0.0, self._update)
+        self.DeclareInitializationDiscreteUpdateEvent(self._update)
+        self.DeclareStateOutputPort("actuation", self._tau)
+        self.DeclareStateOutputPort("foot_wrenches", self._wrench)
+        self.DeclareStateOutputPort("qp_diagnostics", self._diag)
+        ticket = {self.discrete_state_ticket(self._diag)}
+        self.DeclareVectorOutputPort("qp_status", 1, self._calc_status,
+                                     prerequisites_of_calc=ticket)
+        self.DeclareVectorOutputPort("solve_time", 1, self._calc_solve_time,
+                                     prerequisites_of_calc=ticket)
+
+    def _update(self, context, discrete_state) -> None:
+        x = self._state_port.Eval(context)
+        nq = self.kernel.model.num_positions
+        contact = (self._contact_port.Eval(context) > 0.5
+                   if self._contact_port.HasValue(context) else (True, True))
+        feet = (np.reshape(self._feet_port.Eval(context), (2, FOOT_REFERENCE_SIZE))
+                if self._feet_port.HasValue(context) else None)
+        torso = self._torso_port.Eval(context) if self._torso_port.HasValue(context) else None
+        momentum = (self._momentum_port.Eval(context)
+                    if self._momentum_port.HasValue(context) else None)
+        sol = self.kernel.compute(x[:nq], x[nq:], contact, self._force_port.Eval(context),
+                                  feet, torso, momentum)
+        old = context.get_discrete_state(self._diag).get_value()
+        discrete_state.set_value(self._tau, sol.torques)
+        discrete_state.set_value(self._wrench, sol.foot_wrenches.ravel())
+        discrete_state.set_value(self._diag, np.array([
+            1.0 if sol.success else 0.0, sol.solve_time_s, sol.tick_time_s,
+            old[3] + 1.0, old[4] + (0.0 if sol.success else 1.0)]))
+
+    def _calc_status(self, context, output) -> None:
+        output.SetAtIndex(0, context.get_discrete_state(self._diag).get_value()[0])
+
+    def _calc_solve_time(self, context, output) -> None:
+        output.SetAtIndex(0, context.get_discrete_state(self._diag).get_value()[1])
+
+    def counts(self, root_context) -> tuple[int, int]:
+        """``(solves, failures)`` accumulated in the diagram's ``root_context``."""
+        diag = self.GetMyContextFromRoot(root_context).get_discrete_state(self._diag)
+        return int(diag.GetAtIndex(3)), int(diag.GetAtIndex(4))
+
+
+def AddWholeBodyController(builder: DiagramBuilder, plant, robot_instance, robot: RobotConfig,
+                           config: WbcConfig | None = None,
+                           period: float = 1e-3) -> WholeBodyController:
+    """Add a :class:`WholeBodyController` wired to ``plant``'s state and actuation ports of
+    ``robot_instance``; the reference inputs are left to the caller."""
+    controller = builder.AddSystem(WholeBodyController(robot, config, period))
+    controller.set_name("whole_body_controller")
+    builder.Connect(plant.get_state_output_port(robot_instance),
+                    controller.GetInputPort("plant_state"))
+    builder.Connect(controller.GetOutputPort("actuation"),
+                    plant.get_actuation_input_port(robot_instance))
+    return controller
