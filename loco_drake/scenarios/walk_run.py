@@ -217,7 +217,9 @@ def write_plots(out: Path, scenario: WalkScenario, built: WalkDiagram, log: Walk
         shade.append((scenario.push_time, scenario.push_time + scenario.push_duration, "push"))
     if scenario.lean_force > 0:
         shade.append((scenario.lean_start, float(log.t[-1]), "lean force"))
-    ecmp = log.com - (built.dz_vrp / 9.81) * log.com_force_desired / _mass(built)
+    # eCMP of the QP's contact forces (5.33): x − (b²/m) F_contact
+    contact_force = log.foot_wrenches[:, 3:6] + log.foot_wrenches[:, 9:12]
+    ecmp = log.com - (built.dz_vrp / 9.81) * contact_force / _mass(built)
     paths = [plotting.plot_dcm_ecmp_tracking(
         out / "dcm_ecmp_tracking.png", log.t, log.dcm_reference, log.dcm, log.ecmp_reference,
         ecmp, shaded_intervals=shade, title=f"whole-body walking: {scenario.name}")]
