@@ -152,15 +152,20 @@ class PointMassRunScenario:
         check_positive("down_force_tolerance", self.down_force_tolerance)
         lo, hi = (float(v) for v in self.down_force_bracket)
         if not 0.0 <= lo < hi:
-            raise ConfigError(f"down_force_bracket={self.down_force_bracket!r} must be 0 <= lo < hi")
+            raise ConfigError(
+                f"down_force_bracket={self.down_force_bracket!r} must be 0 <= lo < hi"
+            )
         self.controller_params()  # validates the gait fields
 
     def controller_params(self) -> BidPlannerParams:
         """The BID planner's parameters."""
         return BidPlannerParams(
-            mass=self.mass, stance_time=self.stance_time,
-            touchdown_height=self.touchdown_height, apex_height=self.apex_height,
-            num_stances=self.num_stances, terminal=self.terminal,
+            mass=self.mass,
+            stance_time=self.stance_time,
+            touchdown_height=self.touchdown_height,
+            apex_height=self.apex_height,
+            num_stances=self.num_stances,
+            terminal=self.terminal,
             project_to_leg=self.project_to_leg,
             max_touchdown_leg_length=self.max_touchdown_leg_length,
             period=self.control_period,
@@ -182,15 +187,20 @@ class PointMassRunScenario:
     def make_reference(self) -> JoystickReference:
         """The virtual joystick's nominal CoM path (``x_joystick`` of Fig. 6.10)."""
         points = [(0.0, self.initial_speed), (self.ramp_time, self.speed)]
-        return JoystickReference(speed_points=points, yaw_rate_points=self.yaw_rate_points,
-                                 horizon=self.duration + 5.0)
+        return JoystickReference(
+            speed_points=points, yaw_rate_points=self.yaw_rate_points, horizon=self.duration + 5.0
+        )
 
     def make_targets(self):
         """The target source of the planner."""
         if self.course == "stones":
             return PreplannedTargets(self.stones.footholds(), first_side=1)
-        return JoystickTargets(self.make_reference(), self.step_width, first_side=1,
-                               crossover_clearance=self.crossover_clearance)
+        return JoystickTargets(
+            self.make_reference(),
+            self.step_width,
+            first_side=1,
+            crossover_clearance=self.crossover_clearance,
+        )
 
     def initial_state(self) -> np.ndarray:
         """CoM at its apex, ``Δz_apex`` above the first floor, moving with the initial speed.
@@ -202,8 +212,9 @@ class PointMassRunScenario:
         if self.course == "stones":
             first = self.stones.footholds()[0]
             lead = 0.5 * self.stance_time
-            return np.array([first[0] - v * (fall + lead), 0.0, first[2] + self.apex_height,
-                             v, 0.0, 0.0])
+            return np.array(
+                [first[0] - v * (fall + lead), 0.0, first[2] + self.apex_height, v, 0.0, 0.0]
+            )
         return np.array([0.0, 0.0, self.apex_height, v, 0.0, 0.0])
 
     def initial_feet(self) -> np.ndarray:
@@ -214,38 +225,73 @@ class PointMassRunScenario:
         return np.array([[x0[0], w, floor], [x0[0], -w, floor]])
 
 
+#: The stance time the thesis states for Fig. 6.12 (0.16 s), used by ``focus`` and
+#: ``max-down-force``; the other scenarios use the default 0.25 s.
+SHORT_STANCE_TIME = 0.16
+
+
 def _perturbed(axis: int) -> PointMassRunScenario:
     force = [0.0, 0.0, 0.0]
     force[axis] = -50.0
-    return PointMassRunScenario(name=f"perturb-{'xyz'[axis]}",
-                                forces=[ForceInterval(4.0, 8.0, force)])
+    return PointMassRunScenario(
+        name=f"perturb-{'xyz'[axis]}", forces=[ForceInterval(4.0, 8.0, force)]
+    )
 
 
 def _stones(lateral_force: float = 0.0) -> PointMassRunScenario:
     forces = [ForceInterval(3.0, 6.0, [0.0, lateral_force, 0.0])] if lateral_force else []
-    return PointMassRunScenario(name="stones" if not lateral_force else "stones-perturbed",
-                                course="stones", speed=1.5, duration=10.0, forces=forces)
+    return PointMassRunScenario(
+        name="stones" if not lateral_force else "stones-perturbed",
+        course="stones",
+        speed=1.5,
+        duration=10.0,
+        forces=forces,
+    )
 
 
 SCENARIOS = {
-    "flat": (lambda: PointMassRunScenario(name="flat", duration=6.0),
-             "running at 2 m/s on flat ground, no perturbation"),
+    "flat": (
+        lambda: PointMassRunScenario(name="flat", duration=6.0),
+        "running at 2 m/s on flat ground, no perturbation",
+    ),
     "perturb-x": (lambda: _perturbed(0), "Fig. 6.10: -50 N along x from 4 s to 8 s"),
     "perturb-y": (lambda: _perturbed(1), "Fig. 6.10: -50 N along y from 4 s to 8 s"),
     "perturb-z": (lambda: _perturbed(2), "Fig. 6.10: -50 N along z from 4 s to 8 s"),
     "stones": (_stones, "Fig. 6.11: running over 3D stepping stones"),
-    "stones-perturbed": (lambda: _stones(3.0),
-                         "Fig. 6.11: stepping stones with a 3 N lateral force 3-6 s"),
-    "focus": (lambda: PointMassRunScenario(
-        name="focus", project_to_leg=False, start_speed=0.0, ramp_time=2.0, duration=6.0),
-              "Fig. 6.12: unprojected forces, from rest to 2 m/s"),
-    "turn": (lambda: PointMassRunScenario(
-        name="turn", speed=1.5, crossover_clearance=0.05, duration=10.0,
-        yaw_rate_points=[(2.0, 1.5), (4.0, 0.0), (5.0, -1.5), (7.0, 0.0)]),
-             "Fig. 6.7: sharp turns with leg cross-over avoidance"),
-    "max-down-force": (lambda: PointMassRunScenario(name="max-down-force", duration=6.0,
-                                                    down_force_search=True),
-                       "bisection for the strongest permanent downward force survived"),
+    "stones-perturbed": (
+        lambda: _stones(3.0),
+        "Fig. 6.11: stepping stones with a 3 N lateral force 3-6 s",
+    ),
+    "focus": (
+        lambda: PointMassRunScenario(
+            name="focus",
+            project_to_leg=False,
+            start_speed=0.0,
+            ramp_time=2.0,
+            duration=6.0,
+            stance_time=SHORT_STANCE_TIME,
+        ),
+        "Fig. 6.12: unprojected forces, from rest to 2 m/s",
+    ),
+    "turn": (
+        lambda: PointMassRunScenario(
+            name="turn",
+            speed=1.5,
+            crossover_clearance=0.05,
+            duration=10.0,
+            yaw_rate_points=[(2.0, 1.5), (4.0, 0.0), (5.0, -1.5), (7.0, 0.0)],
+        ),
+        "Fig. 6.7: sharp turns with leg cross-over avoidance",
+    ),
+    "max-down-force": (
+        lambda: PointMassRunScenario(
+            name="max-down-force",
+            duration=6.0,
+            stance_time=SHORT_STANCE_TIME,
+            down_force_search=True,
+        ),
+        "bisection for the strongest permanent downward force survived",
+    ),
 }
 
 
@@ -303,16 +349,30 @@ def MakePointMassRunDiagram(scenario: PointMassRunScenario, meshcat=None) -> Poi
         builder.Connect(planner.GetOutputPort(name), plant.GetInputPort(name))
     for name in ("external_force", "velocity_change"):
         builder.Connect(perturbations.GetOutputPort(name), plant.GetInputPort(name))
-    logs = {name: LogVectorOutput(planner.GetOutputPort(name), builder, LOG_PERIOD)
-            for name in ("leg_force_desired", "foot_positions", "contact", "aim_points",
-                         "targets", "phase", "diagnostics")}
+    logs = {
+        name: LogVectorOutput(planner.GetOutputPort(name), builder, LOG_PERIOD)
+        for name in (
+            "leg_force_desired",
+            "foot_positions",
+            "contact",
+            "aim_points",
+            "targets",
+            "phase",
+            "diagnostics",
+        )
+    }
     logs["state"] = LogVectorOutput(plant.GetOutputPort("state"), builder, LOG_PERIOD)
     logs["leg_forces"] = LogVectorOutput(plant.GetOutputPort("leg_forces"), builder, LOG_PERIOD)
     logs["external_force"] = LogVectorOutput(
-        perturbations.GetOutputPort("external_force"), builder, LOG_PERIOD)
+        perturbations.GetOutputPort("external_force"), builder, LOG_PERIOD
+    )
     for name, sink in logs.items():
         sink.set_name(f"log_{name}")
     diagram = builder.Build()
     diagram.set_name("pointmass_run")
-    return PointMassRunDiagram(diagram, plant, gait, planner, perturbations, targets, terrain,
-                               logs)
+    return PointMassRunDiagram(diagram, plant, gait, planner, perturbations, targets, terrain, logs)
+
+
+def pointmass_run_diagram():
+    """The built point-mass running diagram of the ``perturb-x`` scenario (for rendering)."""
+    return MakePointMassRunDiagram(make_scenario("perturb-x")).diagram

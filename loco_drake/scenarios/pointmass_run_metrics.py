@@ -71,14 +71,16 @@ def _force_metrics(result, errors, apex) -> dict:
     before = [r for r in records[1:] if r.time < first]
     out = {"force_start_s": first, "force_end_s": last}
     if before:
-        out["foothold_error_unperturbed_max_m"] = float(_norms(
-            [r.foothold - r.target for r in before]).max())
+        out["foothold_error_unperturbed_max_m"] = float(
+            _norms([r.foothold - r.target for r in before]).max()
+        )
         apex_before = [abs(r.apex - r.apex_target) for r in before if np.isfinite(r.apex)]
         out["apex_error_unperturbed_max_m"] = float(max(apex_before)) if apex_before else 0.0
     after = [r for r in records if r.time >= last]
     if len(after) >= 2:  # the first touch-down after the force, then one step later
         out["foothold_error_one_step_after_force_m"] = float(
-            np.linalg.norm(after[1].foothold - after[1].target))
+            np.linalg.norm(after[1].foothold - after[1].target)
+        )
     if s.course == "joystick" and last < 1e8:
         out.update(_residual(result, first, last))
     return out
@@ -101,7 +103,8 @@ def _residual(result, first: float, last: float) -> dict:
     parity = np.arange(times.size) % 2
     window_end = last + 4.0
     window = (times > window_end - result.scenario.controller_params().stride_time) & (
-        times <= window_end)
+        times <= window_end
+    )
     out = {}
     residual_pos, residual_vel = [], []
     for k in np.flatnonzero(window):
@@ -117,14 +120,15 @@ def _residual(result, first: float, last: float) -> dict:
     during = (times > first + 2.0) & (times <= last)
     if np.any(during):
         ref = e[(times < first)][-2:].mean(axis=0)
-        out["limit_cycle_shift_during_force_m"] = float(np.max(np.linalg.norm(
-            e[during][:, [0, 1, 4]] - ref[[0, 1, 4]], axis=1)))
+        out["limit_cycle_shift_during_force_m"] = float(
+            np.max(np.linalg.norm(e[during][:, [0, 1, 4]] - ref[[0, 1, 4]], axis=1))
+        )
     return out
 
 
 def _joystick_tracking(result) -> dict:
     _, e = touchdown_errors(result)
-    late = e[len(e) // 2:]
+    late = e[len(e) // 2 :]
     return {"touchdown_reference_offset_m": np.round(late[:, :2].mean(axis=0), 4).tolist()}
 
 
@@ -146,8 +150,8 @@ def intersection_deviation(result) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     stance_no = np.cumsum(np.diff(np.concatenate([[0.0], log.phase])) > 0.5)
     for side in (0, 1):
         on = log.contact[:, side] > 0.5
-        force = log.leg_force_desired[:, 3 * side: 3 * side + 3]
-        foot = log.feet[:, 3 * side: 3 * side + 3]
+        force = log.leg_force_desired[:, 3 * side : 3 * side + 3]
+        foot = log.feet[:, 3 * side : 3 * side + 3]
         ok = on & (force[:, 2] > 0.05 * weight)
         height = log.com[ok, 2] - foot[ok, 2]
         x_int = log.com[ok, :2] - force[ok, :2] * (height / force[ok, 2])[:, None]
@@ -155,8 +159,11 @@ def intersection_deviation(result) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         rows_d.append(x_int - foot[ok, :2])
         rows_k.append(stance_no[ok])
     order = np.argsort(np.concatenate(rows_t))
-    return (np.concatenate(rows_t)[order], np.concatenate(rows_d)[order],
-            np.concatenate(rows_k)[order])
+    return (
+        np.concatenate(rows_t)[order],
+        np.concatenate(rows_d)[order],
+        np.concatenate(rows_k)[order],
+    )
 
 
 def _deviation_metrics(result) -> dict:
@@ -169,9 +176,11 @@ def _deviation_metrics(result) -> dict:
     def spread(sel):
         return float(norm[np.isin(k, sel)].max()) if len(sel) else None
 
-    return {"intersection_deviation_first_steps_m": spread(stances[:FIRST_STEPS]),
-            "intersection_deviation_stationary_m": spread(stances[-STATIONARY_STEPS:]),
-            "intersection_deviation_max_m": float(norm.max())}
+    return {
+        "intersection_deviation_first_steps_m": spread(stances[:FIRST_STEPS]),
+        "intersection_deviation_stationary_m": spread(stances[-STATIONARY_STEPS:]),
+        "intersection_deviation_max_m": float(norm.max()),
+    }
 
 
 def crossover_margins(records) -> np.ndarray:
@@ -216,8 +225,14 @@ def down_force_search(scenario, simulate) -> tuple[dict, object]:
     def survives(force):
         result = simulate(with_down_force(scenario, force))
         ok = result.fall_time is None
-        trials.append({"force_n": -force, "fell": not ok, "fall_time_s": result.fall_time,
-                       "safeguard_count": int(sum(r.safeguard for r in result.records))})
+        trials.append(
+            {
+                "force_n": -force,
+                "fell": not ok,
+                "fall_time_s": result.fall_time,
+                "safeguard_count": int(sum(r.safeguard for r in result.records)),
+            }
+        )
         return ok
 
     while survives(hi) and hi < 1e5:
@@ -225,7 +240,10 @@ def down_force_search(scenario, simulate) -> tuple[dict, object]:
     while hi - lo > scenario.down_force_tolerance:
         mid = 0.5 * (lo + hi)
         lo, hi = (mid, hi) if survives(mid) else (lo, mid)
-    figures = {"max_down_force_n": -lo, "first_fatal_down_force_n": -hi,
-               "down_force_trials": trials,
-               "wall_time_search_s": time.perf_counter() - start}
+    figures = {
+        "max_down_force_n": -lo,
+        "first_fatal_down_force_n": -hi,
+        "down_force_trials": trials,
+        "wall_time_search_s": time.perf_counter() - start,
+    }
     return figures, dataclasses.replace(with_down_force(scenario, lo), name=scenario.name)

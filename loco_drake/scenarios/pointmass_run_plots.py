@@ -22,9 +22,16 @@ def write_plots(out: Path, result, metrics: dict) -> list[Path]:
     s, log, records = result.scenario, result.log, result.records
     feet = np.array([r.foothold for r in records]).reshape(-1, 3)
     targets = np.array([r.target for r in records]).reshape(-1, 3)
-    paths = [plotting.plot_pointmass_3d(
-        out / "run_3d.png", result.built.terrain, log.com, footholds_planned=targets,
-        footholds_adjusted=feet, title=f"point-mass running: {s.name}")]
+    paths = [
+        plotting.plot_pointmass_3d(
+            out / "run_3d.png",
+            result.built.terrain,
+            log.com,
+            footholds_planned=targets,
+            footholds_adjusted=feet,
+            title=f"point-mass running: {s.name}",
+        )
+    ]
     paths.append(plot_foot_tracking(out / "foot_tracking.png", result))
     if s.course == "joystick" and len(log.t) > 1:
         paths.append(plot_phase(out / "phase_plots.png", result))
@@ -56,8 +63,10 @@ def _save(fig: Figure, path) -> Path:
 def _joystick_error(result):
     log = result.log
     pos, vel, _ = result.scenario.make_reference().pose(log.t)
-    return (np.column_stack([log.com[:, :2] - pos, log.com[:, 2]]),
-            np.column_stack([log.com_velocity[:, :2] - vel, log.com_velocity[:, 2]]))
+    return (
+        np.column_stack([log.com[:, :2] - pos, log.com[:, 2]]),
+        np.column_stack([log.com_velocity[:, :2] - vel, log.com_velocity[:, 2]]),
+    )
 
 
 def plot_phase(path, result) -> Path:
@@ -78,8 +87,15 @@ def plot_phase(path, result) -> Path:
         for sel, color, label in zip(segments, _SEGMENT_COLORS, labels):
             if np.any(sel):
                 ax.plot(e[sel, k], ed[sel, k], color=color, linewidth=0.8, label=label)
-        ax.plot(e[0, k], ed[0, k], marker="*", color="black", markersize=12, linestyle="none",
-                label="initial state")
+        ax.plot(
+            e[0, k],
+            ed[0, k],
+            marker="*",
+            color="black",
+            markersize=12,
+            linestyle="none",
+            label="initial state",
+        )
         ax.set_xlabel(names[k])
         ax.set_ylabel(rates[k])
         _style(ax)
@@ -94,8 +110,11 @@ def plot_foot_tracking(path, result) -> Path:
     s, log, records = result.scenario, result.log, result.records
     fig = Figure(figsize=(13, 7.5), layout="constrained")
     axes = fig.subplots(3, 2, sharex="col")
-    stance = np.where(log.contact[:, :1] > 0.5, log.feet[:, :3],
-                      np.where(log.contact[:, 1:] > 0.5, log.feet[:, 3:], np.nan))
+    stance = np.where(
+        log.contact[:, :1] > 0.5,
+        log.feet[:, :3],
+        np.where(log.contact[:, 1:] > 0.5, log.feet[:, 3:], np.nan),
+    )
     times = np.array([r.time for r in records])
     errors = np.array([r.foothold - r.target for r in records]).reshape(-1, 3)
     for k in range(3):
@@ -109,8 +128,13 @@ def plot_foot_tracking(path, result) -> Path:
         _shade(ax, s)
         ax.axhline(0.0, **plotting.DESIRED_STYLE)
         if times.size > 1:
-            ax.plot(times[1:], 100.0 * errors[1:, k], marker="o", markersize=3,
-                    color=plotting.AXIS_COLORS[k])
+            ax.plot(
+                times[1:],
+                100.0 * errors[1:, k],
+                marker="o",
+                markersize=3,
+                color=plotting.AXIS_COLORS[k],
+            )
         ax.set_ylabel(f"foot - target {plotting.AXIS_NAMES[k]} [cm]")
         _style(ax)
     axes[0, 0].legend(loc="best", fontsize=8)
@@ -133,8 +157,12 @@ def plot_intersection_deviation(path, result) -> Path:
     for axis, ax in enumerate(axes):
         for number in np.unique(k):
             sel = k == number
-            ax.plot(stance_time[sel], 1000.0 * dev[sel, axis],
-                    color=plotting.AXIS_COLORS[axis], linewidth=1.2)
+            ax.plot(
+                stance_time[sel],
+                1000.0 * dev[sel, axis],
+                color=plotting.AXIS_COLORS[axis],
+                linewidth=1.2,
+            )
         ax.set_ylabel(f"x_int - x_foot, {plotting.AXIS_NAMES[axis]} [mm]")
         _style(ax)
     axes[1].set_xlabel("stance time, stances pieced together [s]")

@@ -123,16 +123,24 @@ def _read_log(built: PointMassRunDiagram, context) -> RunLog:
 
     state = data("state")
     return RunLog(
-        t=t, com=state[:, :3], com_velocity=state[:, 3:],
-        leg_force_desired=data("leg_force_desired"), leg_forces=data("leg_forces"),
-        feet=data("foot_positions"), contact=data("contact"), aim_points=data("aim_points"),
-        targets=data("targets"), phase=data("phase")[:, 0], diagnostics=data("diagnostics"),
+        t=t,
+        com=state[:, :3],
+        com_velocity=state[:, 3:],
+        leg_force_desired=data("leg_force_desired"),
+        leg_forces=data("leg_forces"),
+        feet=data("foot_positions"),
+        contact=data("contact"),
+        aim_points=data("aim_points"),
+        targets=data("targets"),
+        phase=data("phase")[:, 0],
+        diagnostics=data("diagnostics"),
         external_force=data("external_force"),
     )
 
 
-def run_scenario(scenario: PointMassRunScenario, out_dir=None, html: bool = True,
-                 progress: bool = True) -> dict:
+def run_scenario(
+    scenario: PointMassRunScenario, out_dir=None, html: bool = True, progress: bool = True
+) -> dict:
     """Simulate ``scenario``; write metrics, plots, replay and log into ``out_dir``.
 
     For the ``max-down-force`` scenario (``scenario.down_force_search``) a bisection over
@@ -150,8 +158,9 @@ def run_scenario(scenario: PointMassRunScenario, out_dir=None, html: bool = True
     if search is not None:
         metrics.update(search)
         metrics["wall_time_total_s"] = search["wall_time_search_s"] + result.wall_time
-    metrics.update(timing_metrics(float(result.log.t[-1]) if len(result.log.t) else 0.0,
-                                  result.wall_time))
+    metrics.update(
+        timing_metrics(float(result.log.t[-1]) if len(result.log.t) else 0.0, result.wall_time)
+    )
     if out_dir is not None:
         metrics["artifacts"] = write_artifacts(Path(out_dir), result, metrics, html)
         write_metrics(Path(out_dir) / "metrics.json", metrics)
@@ -168,16 +177,28 @@ def write_artifacts(out: Path, result: RunResult, metrics: dict, html: bool) -> 
     records = result.records
     executed = np.array([r.foothold for r in records]).reshape(-1, 3)
     targets = np.array([r.target for r in records]).reshape(-1, 3)
-    extra = {"footholds_executed": executed, "footholds_target": targets,
-             "touchdown_times": np.array([r.time for r in records])}
-    artifacts = {"plots": [Path(p).name for p in written],
-                 "log": save_signal_log(out / "log.npz", **log.arrays(), **extra).name}
+    extra = {
+        "footholds_executed": executed,
+        "footholds_target": targets,
+        "touchdown_times": np.array([r.time for r in records]),
+    }
+    artifacts = {
+        "plots": [Path(p).name for p in written],
+        "log": save_signal_log(out / "log.npz", **log.arrays(), **extra).name,
+    }
     if html and len(log.t) > 1:
         from loco_drake.systems.pointmass_meshcat import write_pointmass_replay
 
-        write_pointmass_replay(out / "replay.html", result.built.terrain, log.t, log.com,
-                               log.feet, log.contact, footholds_planned=targets,
-                               footholds_adjusted=executed)
+        write_pointmass_replay(
+            out / "replay.html",
+            result.built.terrain,
+            log.t,
+            log.com,
+            log.feet,
+            log.contact,
+            footholds_planned=targets,
+            footholds_adjusted=executed,
+        )
         artifacts["html"] = "replay.html"
     else:
         artifacts["html"] = None
@@ -190,5 +211,6 @@ def with_down_force(scenario: PointMassRunScenario, force: float) -> PointMassRu
     from loco_drake.systems.perturbations import ForceInterval
 
     interval = ForceInterval(scenario.down_force_start, 1e9, [0.0, 0.0, -float(force)])
-    return dataclasses.replace(scenario, forces=[*scenario.forces, interval],
-                               down_force_search=False)
+    return dataclasses.replace(
+        scenario, forces=[*scenario.forces, interval], down_force_search=False
+    )

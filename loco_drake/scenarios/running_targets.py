@@ -36,9 +36,15 @@ class JoystickReference:
     the final speed and yaw rate beyond it.
     """
 
-    def __init__(self, start_position=(0.0, 0.0), start_heading: float = 0.0,
-                 speed_points=((0.0, 1.0),), yaw_rate_points=(), horizon: float = 30.0,
-                 resolution: float = 1e-3) -> None:
+    def __init__(
+        self,
+        start_position=(0.0, 0.0),
+        start_heading: float = 0.0,
+        speed_points=((0.0, 1.0),),
+        yaw_rate_points=(),
+        horizon: float = 30.0,
+        resolution: float = 1e-3,
+    ) -> None:
         p0 = as_finite_array("start_position", start_position, (2,))
         speed = as_finite_array("speed_points", speed_points, (None, 2))
         if speed.shape[0] == 0 or np.any(np.diff(speed[:, 0]) < 0.0):
@@ -53,10 +59,12 @@ class JoystickReference:
             self._rate[self._t >= t_start] = rate
         dt = np.diff(self._t)
         self._heading = float(start_heading) + np.concatenate(
-            [[0.0], np.cumsum(0.5 * (self._rate[1:] + self._rate[:-1]) * dt)])
+            [[0.0], np.cumsum(0.5 * (self._rate[1:] + self._rate[:-1]) * dt)]
+        )
         vel = self._speed[:, None] * np.stack([np.cos(self._heading), np.sin(self._heading)], 1)
         position = p0 + np.concatenate(
-            [np.zeros((1, 2)), np.cumsum(0.5 * (vel[1:] + vel[:-1]) * dt[:, None], axis=0)])
+            [np.zeros((1, 2)), np.cumsum(0.5 * (vel[1:] + vel[:-1]) * dt[:, None], axis=0)]
+        )
         # columns: x, y, vx, vy, heading — interpolated together on the uniform grid
         self._table = np.column_stack([position, vel, self._heading]).tolist()
         self._resolution = float(resolution)
@@ -94,17 +102,25 @@ class JoystickTargets:
             previous executed foothold and one extra target beyond the preview anchor it.
     """
 
-    def __init__(self, reference: JoystickReference, step_width: float = 0.2,
-                 first_side: int = 1, floor_height: float = 0.0,
-                 crossover_clearance: float | None = None) -> None:
+    def __init__(
+        self,
+        reference: JoystickReference,
+        step_width: float = 0.2,
+        first_side: int = 1,
+        floor_height: float = 0.0,
+        crossover_clearance: float | None = None,
+    ) -> None:
         if first_side not in (1, -1):
             raise ConfigError(f"first_side={first_side!r} must be +1 (left) or -1 (right)")
         self.reference = reference
         self.step_width = check_nonnegative("step_width", step_width)
         self.first_side = first_side
         self.floor_height = float(floor_height)
-        self.clearance = (None if crossover_clearance is None
-                          else check_nonnegative("crossover_clearance", crossover_clearance))
+        self.clearance = (
+            None
+            if crossover_clearance is None
+            else check_nonnegative("crossover_clearance", crossover_clearance)
+        )
 
     def side(self, index: int) -> int:
         """+1 if the left foot stands in stance ``index``, else -1."""
@@ -118,9 +134,15 @@ class JoystickTargets:
             times = np.append(times, 2.0 * times[-1] - times[-2])
         rows = [self.reference.pose_row(ti) for ti in times.tolist()]
         half = 0.5 * self.step_width
-        xy = np.array([[r[0] - self.side(first_index + i) * half * sin(r[4]),
-                        r[1] + self.side(first_index + i) * half * cos(r[4])]
-                       for i, r in enumerate(rows)])
+        xy = np.array(
+            [
+                [
+                    r[0] - self.side(first_index + i) * half * sin(r[4]),
+                    r[1] + self.side(first_index + i) * half * cos(r[4]),
+                ]
+                for i, r in enumerate(rows)
+            ]
+        )
         sides = np.array([self.side(first_index + i) for i in range(times.size)])
         if self.clearance is not None and previous_foothold is not None:
             chain = np.vstack([np.asarray(previous_foothold, dtype=float)[:2], xy])

@@ -62,8 +62,7 @@ class BidPlanner(LeafSystem):
     ``phase`` (1): 0 flight, 1 stance; ``diagnostics``: see :data:`DIAGNOSTICS`.
     """
 
-    def __init__(self, params: BidPlannerParams, targets, initial_com_state,
-                 initial_feet) -> None:
+    def __init__(self, params: BidPlannerParams, targets, initial_com_state, initial_feet) -> None:
         super().__init__()
         self._params = params
         self._controller = BidRunningController(params, targets)
@@ -85,8 +84,9 @@ class BidPlanner(LeafSystem):
             ("phase", 1, lambda m: [max(m.phase, 0)], state_ticket),
             ("diagnostics", len(DIAGNOSTICS), self._diagnostics, state_ticket),
         ):
-            self.DeclareVectorOutputPort(name, BasicVector(size), self._make_calc(calc, name),
-                                         prerequisites_of_calc=tickets)
+            self.DeclareVectorOutputPort(
+                name, BasicVector(size), self._make_calc(calc, name), prerequisites_of_calc=tickets
+            )
 
     @property
     def params(self) -> BidPlannerParams:
@@ -103,8 +103,9 @@ class BidPlanner(LeafSystem):
 
     def _Update(self, context, state) -> None:
         gait = GaitState.from_vector(self._gait_port.Eval(context))
-        new = self._controller.step(self.memory(context), context.get_time(),
-                                    self._com_port.Eval(context), gait)
+        new = self._controller.step(
+            self.memory(context), context.get_time(), self._com_port.Eval(context), gait
+        )
         state.get_mutable_abstract_state(self._memory_index).set_value(new)
 
     def _make_calc(self, fn, name):
@@ -113,12 +114,14 @@ class BidPlanner(LeafSystem):
 
         def calc(context, output):
             output.SetFromVector(np.asarray(fn(self.memory(context)), dtype=float))
+
         return calc
 
     def _CalcLegForce(self, context, output) -> None:
         memory = self.memory(context)
-        force = stance_leg_force(memory, context.get_time(), self._params.mass,
-                                 self._params.project_to_leg)
+        force = stance_leg_force(
+            memory, context.get_time(), self._params.mass, self._params.project_to_leg
+        )
         out = np.zeros(6)
         if memory.contact[0] > 0.5:
             out[:3] = force
@@ -138,19 +141,23 @@ class BidPlanner(LeafSystem):
         error = 0.0
         if memory.targets is not None:
             error = float(np.linalg.norm(plan.footholds[k, :2] - memory.targets[k, :2]))
-        return np.array([
-            max(plan.time_to_touchdown - (0.0), 0.0),
-            memory.gait_timing[0],
-            float(plan.safeguard_active[k]),
-            memory.safeguard_ticks,
-            memory.failures,
-            memory.index,
-            error,
-        ], dtype=float)
+        return np.array(
+            [
+                max(plan.time_to_touchdown - (0.0), 0.0),
+                memory.gait_timing[0],
+                float(plan.safeguard_active[k]),
+                memory.safeguard_ticks,
+                memory.failures,
+                memory.index,
+                error,
+            ],
+            dtype=float,
+        )
 
 
-def AddBidPlanner(builder, params: BidPlannerParams, targets, initial_com_state,
-                  initial_feet) -> BidPlanner:
+def AddBidPlanner(
+    builder, params: BidPlannerParams, targets, initial_com_state, initial_feet
+) -> BidPlanner:
     """Add a :class:`BidPlanner` named ``bid_planner`` to ``builder``."""
     planner = builder.AddSystem(BidPlanner(params, targets, initial_com_state, initial_feet))
     planner.set_name("bid_planner")

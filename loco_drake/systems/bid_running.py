@@ -15,6 +15,7 @@ the failure counted. The touch-down safeguard (6.8) acts inside the planner and 
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 from dataclasses import dataclass
 from math import sqrt
@@ -66,17 +67,23 @@ class BidPlannerParams:
     swing_height: float = 0.1  # [m]
 
     def __post_init__(self) -> None:
-        for name in ("mass", "stance_time", "touchdown_height", "apex_height",
-                     "min_apex_above_touchdown", "period"):
+        for name in (
+            "mass",
+            "stance_time",
+            "touchdown_height",
+            "apex_height",
+            "min_apex_above_touchdown",
+            "period",
+        ):
             check_positive(name, getattr(self, name))
         check_choice("terminal", self.terminal, TERMINALS)
         if int(self.num_stances) != self.num_stances or self.num_stances < 2:
-            raise ConfigError(
-                f"num_stances={self.num_stances!r} must be an integer >= 2")
+            raise ConfigError(f"num_stances={self.num_stances!r} must be an integer >= 2")
         if not self.apex_height - self.touchdown_height > self.min_apex_above_touchdown:
             raise ConfigError(
                 f"apex_height={self.apex_height!r} must exceed touchdown_height="
-                f"{self.touchdown_height!r} by more than min_apex_above_touchdown")
+                f"{self.touchdown_height!r} by more than min_apex_above_touchdown"
+            )
         if self.max_touchdown_leg_length is not None:
             check_positive("max_touchdown_leg_length", self.max_touchdown_leg_length)
 
@@ -105,11 +112,13 @@ def periodic_takeoff_gains(params: BidPlannerParams) -> tuple[float, float]:
     from loco_drake.running.preview import horizontal_stance_maps, vertical_stance
 
     fall = sqrt(2.0 * GRAVITY * (params.apex_height - params.touchdown_height))
-    a, u, _ = vertical_stance(params.touchdown_height, -fall, params.stance_time,
-                              params.apex_height)
+    a, u, _ = vertical_stance(
+        params.touchdown_height, -fall, params.stance_time, params.apex_height
+    )
     flight = (u + fall) / GRAVITY
-    maps = horizontal_stance_maps(params.touchdown_height, -fall, a, params.stance_time,
-                                  flight, 0.0)
+    maps = horizontal_stance_maps(
+        params.touchdown_height, -fall, a, params.stance_time, flight, 0.0
+    )
     S = np.array(maps.state_map).reshape(2, 2)
     M = np.array([[1.0, flight], [0.0, 1.0]]) @ S
     A = np.linalg.inv(np.eye(2) - M @ M)
@@ -143,9 +152,10 @@ class StanceRecord:
     com_state: np.ndarray
 
 
-@dataclass(frozen=True)
+@dataclass
 class RunMemory:
-    """Controller state between ticks (treated as immutable; replaced every tick)."""
+    """Controller state between ticks; treated as immutable (never changed in place,
+    :meth:`replace` makes the next one), so Drake's state copies can share it."""
 
     phase: int = -1  # gait phase of the last tick (-1 before the first)
     index: int = 0  # stance index (current or upcoming) of the last tick
@@ -173,8 +183,10 @@ class RunMemory:
         return self  # never mutated in place
 
     def replace(self, **changes) -> RunMemory:
-        """A copy with ``changes``."""
-        return dataclasses.replace(self, **changes)
+        """A shallow copy with ``changes`` (faster than ``dataclasses.replace``)."""
+        new = copy.copy(self)
+        new.__dict__.update(changes)
+        return new
 
 
 def stance_leg_force(memory: RunMemory, time: float, mass: float, project: bool) -> np.ndarray:
@@ -231,8 +243,9 @@ class BidRunningController:
         first = self.targets.footholds(0, self._nominal_times(com, None, 0.0))[0]
         feet = np.array(feet, dtype=float)
         timing = np.array([first[2] + self.params.touchdown_height, self.params.stance_time])
-        return RunMemory(feet=feet, lift=feet.copy(), gait_timing=timing,
-                         stance_foot=feet[0].copy())
+        return RunMemory(
+            feet=feet, lift=feet.copy(), gait_timing=timing, stance_foot=feet[0].copy()
+        )
 
     def _nominal_times(self, com, floor, now) -> np.ndarray:
         p = self.params
@@ -247,7 +260,7 @@ class BidRunningController:
         p = self.params
         if memory.plan is None:
             return self._nominal_times(com, None, now)
-        times = memory.plan_time + memory.plan.touchdown_times[index - memory.plan_index:]
+        times = memory.plan_time + memory.plan.touchdown_times[index - memory.plan_index :]
         extra = p.num_stances - times.size
         if extra > 0:
             times = np.append(times, times[-1] + p.stride_time * np.arange(1, extra + 1))
@@ -268,9 +281,15 @@ class BidRunningController:
         elif not stance:
             m = m.replace(flight_max_z=max(m.flight_max_z, float(com[2])))
         times = self._touchdown_times(m, j, com, time)
-        previous = m.records[-1].foothold if (m.records and not stance) else (
-            m.stance_foot if stance else None)
-        targets = self.targets.footholds(j, times, previous)
+        previous = (
+            m.records[-1].foothold
+            if (m.records and not stance)
+            else (m.stance_foot if stance else None)
+        )
+        # one target beyond the preview gives the step after it (terminal velocity)
+        times = np.append(times, times[-1] + p.stride_time)
+        ahead = self.targets.footholds(j, times, previous)
+        targets, beyond = ahead[:-1], ahead[-1, :2]
         feet_xy = targets[:, :2].copy()
         if stance:
             feet_xy[0] = m.stance_foot[:2]
@@ -280,12 +299,17 @@ class BidRunningController:
         else:
             t_phase = max(time - gait.start_time, 0.0)
         arguments = {
-            "com_position": com[:3], "com_velocity": com[3:],
-            "phase": "stance" if stance else "flight", "time_in_phase": t_phase,
-            "floor_heights": targets[:, 2], "stance_times": p.stance_time,
-            "apex_heights": p.apex_height, "touchdown_heights": p.touchdown_height,
-            "desired_footholds": feet_xy, "terminal": "stop" if p.terminal == "stop" else "velocity",
-            "terminal_velocity": self._terminal_velocity(feet_xy),
+            "com_position": com[:3],
+            "com_velocity": com[3:],
+            "phase": "stance" if stance else "flight",
+            "time_in_phase": t_phase,
+            "floor_heights": targets[:, 2],
+            "stance_times": p.stance_time,
+            "apex_heights": p.apex_height,
+            "touchdown_heights": p.touchdown_height,
+            "desired_footholds": feet_xy,
+            "terminal": "stop" if p.terminal == "stop" else "velocity",
+            "terminal_velocity": self._terminal_velocity(feet_xy, beyond),
             "current_stance_coefficients": None if fresh else m.frozen,
             "min_apex_above_touchdown": p.min_apex_above_touchdown,
             "propagate_velocity_error": p.propagate_velocity_error,
@@ -296,10 +320,21 @@ class BidRunningController:
             else:
                 plan = plan_bid(**arguments)
         except LocoDrakeError:
-            return self._publish(m.replace(failures=m.failures + 1, phase=gait.phase, index=j,
-                                           targets=targets), time, j, stance)
-        changes = {"plan": plan, "plan_time": time, "plan_index": j, "targets": targets,
-                       "aim": plan.aim_points, "phase": gait.phase, "index": j}
+            return self._publish(
+                m.replace(failures=m.failures + 1, phase=gait.phase, index=j, targets=targets),
+                time,
+                j,
+                stance,
+            )
+        changes = {
+            "plan": plan,
+            "plan_time": time,
+            "plan_index": j,
+            "targets": targets,
+            "aim": plan.aim_points,
+            "phase": gait.phase,
+            "index": j,
+        }
         if fresh:
             changes.update(frozen=plan.coefficients[0], touchdown_time=time)
         if stance:
@@ -314,25 +349,44 @@ class BidRunningController:
             )
         return self._publish(m.replace(**changes), time, j, stance)
 
-    def _terminal_velocity(self, feet_xy: np.ndarray) -> np.ndarray | None:
-        """Periodic-gait take-off velocity after the last previewed stance [m/s], (2,)."""
-        if self._gains is None or feet_xy.shape[0] < 3:
+    def _terminal_velocity(self, feet_xy: np.ndarray, beyond: np.ndarray) -> np.ndarray | None:
+        """Periodic-gait take-off velocity after the last previewed stance [m/s], (2,).
+
+        ``Δ_b`` is the step onto the last previewed foot, ``Δ_a`` the step from it to the
+        target ``beyond`` the preview (:func:`periodic_takeoff_gains`).
+        """
+        if self._gains is None:
             return None
         c_a, c_b = self._gains
-        return c_a * (feet_xy[-2] - feet_xy[-3]) + c_b * (feet_xy[-1] - feet_xy[-2])
+        return c_a * (beyond - feet_xy[-1]) + c_b * (feet_xy[-1] - feet_xy[-2])
 
     def _on_touchdown(self, m: RunMemory, j: int, time: float, com, gait) -> RunMemory:
-        target = (m.targets[0] if m.targets is not None and m.index == j
-                  else self.targets.footholds(j, [time] * self.params.num_stances)[0])
+        target = (
+            m.targets[0]
+            if m.targets is not None and m.index == j
+            else self.targets.footholds(j, [time] * self.params.num_stances)[0]
+        )
         foot = m.aim[0].copy() if m.plan is not None and m.index == j else target.copy()
         foot[2] = target[2]
         first = j == 0  # the drop before the first stance was not planned
         record = StanceRecord(
-            j, self.targets.side(j), time, foot, target.copy(), m.flight_safeguard,
+            j,
+            self.targets.side(j),
+            time,
+            foot,
+            target.copy(),
+            m.flight_safeguard,
             float("nan") if first else m.flight_max_z,
-            float("nan") if first else m.apex_target, com.copy())
-        return m.replace(records=m.records + (record,), stance_foot=foot,
-                         touchdown_time=gait.start_time, frozen=None, flight_safeguard=False)
+            float("nan") if first else m.apex_target,
+            com.copy(),
+        )
+        return m.replace(
+            records=m.records + (record,),
+            stance_foot=foot,
+            touchdown_time=gait.start_time,
+            frozen=None,
+            flight_safeguard=False,
+        )
 
     def _on_takeoff(self, m: RunMemory, time: float, com) -> RunMemory:
         k = 0 if self.targets.side(m.index) > 0 else 1
@@ -340,8 +394,9 @@ class BidRunningController:
         lift[k] = m.stance_foot
         lift_time = list(m.lift_time)
         lift_time[k] = time
-        return m.replace(lift=lift, lift_time=tuple(lift_time), frozen=None,
-                         flight_max_z=float(com[2]))
+        return m.replace(
+            lift=lift, lift_time=tuple(lift_time), frozen=None, flight_max_z=float(com[2])
+        )
 
     def _publish(self, m: RunMemory, time: float, j: int, stance: bool) -> RunMemory:
         """Feet and contact flags of this tick."""

@@ -54,6 +54,10 @@ class GaitState(NamedTuple):
         return GaitState(round(value[0]), float(value[1]), round(value[2]))
 
 
+#: Default start: in flight since t = 0, no touch-down yet.
+INITIAL_GAIT_STATE = GaitState(FLIGHT, 0.0, 0)
+
+
 def running_gait_transition(
     state: GaitState,
     time: float,
@@ -113,7 +117,7 @@ class RunningGaitStateMachine(LeafSystem):
     def __init__(
         self,
         period: float = 1e-3,
-        initial_state: GaitState = GaitState(FLIGHT, 0.0, 0),
+        initial_state: GaitState = INITIAL_GAIT_STATE,
     ) -> None:
         super().__init__()
         check_positive("period", period)
