@@ -1,0 +1,161 @@
+"""Benchmark of the whole-body QP controller: tick time per solver and standing real-time
+factor.
+
+Run from the repository root::
+
+    python -m benchmarks.bench_wbc [--ticks N] [--stand-duration S] [--json FILE]
+
+1. States are recorded from a short standing run with a torso push (so that the QP sees
+   varying states and active sets).
+2. For each solver path (DAQP adapter, OSQP and Clarabel through ``MathematicalProgram``)
+   the controller tick is replayed over those states: median and p99 of the whole tick and
+   of its parts (model evaluation, assembly, QP solve).
+3. The standing simulation (plant at 1 ms, controller at 1 kHz, DAQP) is timed for its
+   real-time factor, next to the plant alone with constant torques for reference.
+
+Targets on the development machine: tick median <= 0.5 ms, standing RTF >= 1.5.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+
+import numpy as np
+from pydrake.systems.analysis import Simulator
+
+from loco_drake.robots.config import load_robot_config
+from loco_drake.scenarios.stand import MakeStandDiagram, StandScenario
+from loco_drake.wbc.config import WbcConfig
+from loco_drake.wbc.controller import WholeBodyControl
+
+TARGET_TICK_MS = 0.5
+TARGET_RTF = 1.5
+
+
+def record_states(duration: float = 1.5) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(q, v, F_des) samples of a standing run with a 100 N push at 0.5 s."""
+    scenario = StandScenario(duration=duration, push_force=100.0, push_time=0.5,
+                             log_period=0.005)
+    built = MakeStandDiagram(scenario)
+    simulator = Simulator(built.diagram)
+    simulator.Initialize()
+    simulator.AdvanceTo(duration)
+    ctx = simulator.get_context()
+    x = built.logs["state"].FindLog(ctx).data().T
+    force = built.logs["force_desired"].FindLog(ctx).data().T
+    n = min(len(x), len(force))
+    nq = built.plant.num_positions(built.robot_instance)
+    return x[:n, :nq], x[:n, nq:], force[:n]
+
+
+def _stats(values) -> dict:
+    ms = np.asarray(values) * 1e3
+    return {"median_ms": float(np.median(ms)), "p99_ms": float(np.percentile(ms, 99))}
+
+
+def bench_ticks(solver: str, states, ticks: int) -> dict:
+    """Replay ``ticks`` controller ticks over the recorded states with ``solver``."""
+    robot = load_robot_config("loco_humanoid")
+    wbc = WholeBodyControl(robot, WbcConfig(solver=solver))
+    q, v, force = states
+    for i in range(20):  # warm up (workspace allocation, caches)
+        wbc.compute(q[i % len(q)], v[i % len(q)], (1, 1), force[i % len(q)])
+    wbc.reset_statistics()
+    model_t, assemble_t = [], []
+    for i in range(ticks):
+        k = i % len(q)
+        start = time.perf_counter()
+        wbc.model.update(q[k], v[k])
+        model_t.append(time.perf_counter() - start)
+        start = time.perf_counter()
+        wbc.assemble(q[k], v[k], (1, 1), force[k])
+        assemble_t.append(time.perf_counter() - start)
+    wbc.reset_statistics()
+    for i in range(ticks):
+        k = i % len(q)
+        wbc.compute(q[k], v[k], (1, 1), force[k])
+    return {"solver": solver, "ticks": ticks, "failures": wbc.failures,
+            "tick": _stats(wbc.tick_times), "solve": _stats(wbc.solve_times),
+            "model": _stats(model_t), "assembly_incl_model": _stats(assemble_t)}
+
+
+def bench_stand(duration: float) -> dict:
+    """Real-time factor of the standing simulation (controller at 1 kHz, DAQP)."""
+    scenario = StandScenario(duration=duration)
+    built = MakeStandDiagram(scenario)
+    simulator = Simulator(built.diagram)
+    simulator.Initialize()
+    start = time.perf_counter()
+    simulator.AdvanceTo(duration)
+    wall = time.perf_counter() - start
+    kernel = built.controller.kernel
+    return {"sim_time_s": duration, "wall_time_s": wall, "realtime_factor": duration / wall,
+            "controller_wall_s": float(np.sum(kernel.tick_times)),
+            "tick": _stats(kernel.tick_times), "failures": kernel.failures}
+
+
+def bench_plant_only(duration: float = 0.5) -> dict:
+    """Real-time factor of the same plant with the controller replaced by constant torques
+    (the nominal QP torques): the simulation cost without the controller."""
+    from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
+    from pydrake.systems.framework import DiagramBuilder
+    from pydrake.systems.primitives import ConstantVectorSource
+
+    from loco_drake.robots.model import AddGround, AddHumanoid
+
+    built = MakeStandDiagram(StandScenario(duration=duration))
+    kernel = built.controller.kernel
+    m = kernel.model
+    tau = kernel.compute(m.q_nominal, np.zeros(m.num_velocities), (1, 1),
+                         [0.0, 0.0, m.mass * m.gravity]).torques
+    builder = DiagramBuilder()
+    plant, _ = AddMultibodyPlant(MultibodyPlantConfig(time_step=1e-3,
+                                                      discrete_contact_approximation="lagged"),
+                                 builder)
+    instance = AddHumanoid(plant, built.robot_config)
+    AddGround(plant, built.robot_config)
+    plant.Finalize()
+    plant.SetDefaultPositions(instance, built.q0)
+    source = builder.AddSystem(ConstantVectorSource(tau))
+    builder.Connect(source.get_output_port(), plant.get_actuation_input_port(instance))
+    simulator = Simulator(builder.Build())
+    simulator.Initialize()
+    start = time.perf_counter()
+    simulator.AdvanceTo(duration)
+    wall = time.perf_counter() - start
+    return {"sim_time_s": duration, "wall_time_s": wall, "realtime_factor": duration / wall,
+            "step_ms": wall / duration}
+
+
+def main(argv=None) -> dict:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--ticks", type=int, default=2000, help="ticks per solver")
+    parser.add_argument("--stand-duration", type=float, default=5.0, help="[s]")
+    parser.add_argument("--solvers", default="daqp,osqp,clarabel")
+    parser.add_argument("--json", default=None, help="write the results to this file")
+    args = parser.parse_args(argv)
+    states = record_states()
+    results = {"ticks": [bench_ticks(s, states, args.ticks) for s in args.solvers.split(",")],
+               "stand": bench_stand(args.stand_duration),
+               "plant_only": bench_plant_only()}
+    print(f"{'solver':10s} {'tick med':>9s} {'tick p99':>9s} {'solve med':>9s} "
+          f"{'solve p99':>9s} {'model':>7s} {'assembly':>9s}  [ms]")
+    for r in results["ticks"]:
+        print(f"{r['solver']:10s} {r['tick']['median_ms']:9.3f} {r['tick']['p99_ms']:9.3f} "
+              f"{r['solve']['median_ms']:9.3f} {r['solve']['p99_ms']:9.3f} "
+              f"{r['model']['median_ms']:7.3f} {r['assembly_incl_model']['median_ms']:9.3f}"
+              f"   failures {r['failures']}")
+    stand, plant = results["stand"], results["plant_only"]
+    print(f"standing RTF {stand['realtime_factor']:.2f} (target >= {TARGET_RTF}); "
+          f"tick median {stand['tick']['median_ms']:.3f} ms (target <= {TARGET_TICK_MS}); "
+          f"plant alone RTF {plant['realtime_factor']:.2f} ({plant['step_ms']:.3f} ms/step)")
+    if args.json:
+        with open(args.json, "w") as f:
+            json.dump(results, f, indent=2)
+    return results
+
+
+if __name__ == "__main__":
+    main()
