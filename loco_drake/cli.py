@@ -38,6 +38,10 @@ def build_parser() -> argparse.ArgumentParser:
     _add_common(walk, "pointmass-walk")
     walk.add_argument("--no-observer", action="store_true",
                       help="switch the disturbance observer (and leaning) off")
+    run = pm_sub.add_parser("run", help="BID running of a point mass on point feet (§6.8.1)")
+    _add_common(run, "pointmass-run")
+    run.add_argument("--lateral-force", type=float, default=None,
+                     help="lateral perturbation [N] of the stepping-stones scenarios")
     walk = sub.add_parser("walk", help="whole-body DCM walking of the humanoid")
     _add_common(walk, "walk")
     walk.add_argument("--robot", default=None, help="robot YAML or bundled robot name")
@@ -116,10 +120,26 @@ def _stand(args) -> int:
     return 0
 
 
+def _pointmass_run(args) -> int:
+    from loco_drake.scenarios.output import default_out_dir
+    from loco_drake.scenarios.pointmass_run import make_scenario
+    from loco_drake.scenarios.pointmass_run_run import run_scenario
+
+    overrides = {}
+    if args.duration is not None:
+        overrides["duration"] = args.duration
+    if args.lateral_force is not None:
+        overrides["lateral_force"] = args.lateral_force
+    scenario = make_scenario(args.scenario, **overrides)
+    out = args.out or default_out_dir("pointmass-run", args.scenario)
+    _summary(run_scenario(scenario, out, html=not args.no_html), out)
+    return 0
+
+
 def _summary(metrics: dict, out: Path) -> None:
     keys = ("fell", "steps_completed", "dcm_error_rms_m", "foothold_error_max_m",
             "foothold_error_final_m", "final_pelvis_error_m", "com_error_end_m",
-            "realtime_factor")
+            "apex_error_max_m", "max_down_force_n", "realtime_factor")
     text = ", ".join(f"{k}={_fmt(metrics[k])}" for k in keys if k in metrics)
     if "qp" in metrics:
         text += f", qp.failures={metrics['qp']['failures']}"
@@ -140,13 +160,15 @@ def _diagram(args) -> int:
 
 
 def _scenarios(args) -> int:
-    from loco_drake.scenarios import pointmass_walk, walk
+    from loco_drake.scenarios import pointmass_run, pointmass_walk, walk
 
     for name, (_, description) in walk.SCENARIOS.items():
         print(f"walk --scenario {name:<16} {description}")
     print("stand [--push-force N ...]          standing balance, optional torso push")
     for name, (_, description) in pointmass_walk.SCENARIOS.items():
         print(f"pointmass walk --scenario {name:<6} {description}")
+    for name, (_, description) in pointmass_run.SCENARIOS.items():
+        print(f"pointmass run --scenario {name:<16} {description}")
     return 0
 
 
@@ -156,7 +178,7 @@ def main(argv=None) -> int:
     handlers = {"diagram": _diagram, "scenarios": _scenarios, "walk": _walk, "stand": _stand}
     try:
         if args.command == "pointmass":
-            return _pointmass_walk(args)
+            return _pointmass_walk(args) if args.gait == "walk" else _pointmass_run(args)
         return handlers[args.command](args)
     except LocoDrakeError as exc:
         print(f"loco-drake: error: {exc}", file=sys.stderr)

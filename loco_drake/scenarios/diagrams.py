@@ -35,7 +35,15 @@ def stand_diagram():
     return build()
 
 
+def pointmass_run_diagram():
+    """The point-mass BID running diagram."""
+    from loco_drake.scenarios.pointmass_run import pointmass_run_diagram as build
+
+    return build()
+
+
 BUILDERS = {
+    "pointmass-run": pointmass_run_diagram,
     "pointmass-walk": pointmass_walk_diagram,
     "stand": stand_diagram,
     "walk": walk_diagram,
