@@ -1,0 +1,360 @@
+"""Whole-body BID running of the humanoid (thesis ch. 6 embedded in the ch. 4 QP, §6.8.2).
+
+``MakeRunningDiagram(scenario, meshcat=None)`` wires::
+
+    plant ─► CoM state ─► running gait state machine (flight ⇄ stance from the CoM) ─┐
+      │          │                     ▲ gait timing [z_TD, T_s]                    │
+      │          └──────► whole-body running planner (BID + swing references) ◄─────┘
+      │                        │ F_ext,des, contact state, sole and torso references
+      └───────────────────► whole-body QP controller ─► plant actuation
+
+around a discrete ``MultibodyPlant`` (SAP) on flat ground, with a scheduled force on the
+pelvis for pushes. The run starts at an apex in the air, at rest horizontally (or with the
+start speed), and a virtual joystick ramps the speed to the target; the feet aim at the
+BID aim points.
+
+Gait state machine (flight → stance): the CoM reaches the planned touch-down height while
+descending (the instant the ballistic prediction (6.6) planned the swing foot to arrive;
+the flight of the whole-body CoM is exactly ballistic, so the foot and the CoM meet the
+plan together); stance → flight when the stance time is over.
+
+No ``from __future__ import annotations``: ``yaml_load_typed`` reads the field types.
+"""
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import LogVectorOutput
+
+from loco_drake.errors import ConfigError
+from loco_drake.robots.config import load_robot_config
+from loco_drake.robots.model import AddHumanoid, nominal_positions
+from loco_drake.running.wb_gait import GaitScaling, running_gait_for_speed, scaled_gait_design
+from loco_drake.running.wb_swing import RunningSwingParams
+from loco_drake.scenarios.ground import AddTerrain
+from loco_drake.scenarios.running_targets import JoystickReference, JoystickTargets
+from loco_drake.scenarios.terrain import Terrain
+from loco_drake.systems.bid_running import BidPlannerParams
+from loco_drake.systems.com_state import AddCenterOfMassState
+from loco_drake.systems.perturbations import BodyForceSchedule, ForceInterval
+from loco_drake.systems.running_controller import AddWholeBodyRunningPlanner
+from loco_drake.systems.running_gait import AddRunningGaitStateMachine
+from loco_drake.systems.whole_body_controller import AddWholeBodyController
+from loco_drake.tools.validation import check_choice, check_nonnegative, check_positive
+from loco_drake.wbc.config import WbcConfig
+
+#: Torque limit used for every joint when ``torque_limits="off"`` [N m].
+UNLIMITED_TORQUE = 1.0e4
+#: Period of the signal log [s].
+LOG_PERIOD = 0.002
+
+
+def _running_wbc() -> WbcConfig:
+    return WbcConfig()
+
+
+@dataclass
+class RunScenario:
+    """A whole-body running run.
+
+    Attributes:
+        name: scenario name (metrics, output folder).
+        robot: bundled robot name or robot YAML path.
+        speed: target forward speed of the joystick [m/s].
+        start_speed: speed at t = 0 [m/s] (the CoM starts with it).
+        ramp_start, ramp_time: the speed ramps linearly from ``start_speed`` to ``speed``
+            from ``ramp_start`` over ``ramp_time`` [s].
+        yaw_rate_points: joystick yaw rate, rows ``[t_start s, ω rad/s]``.
+        step_width: lateral distance of left and right targets [m].
+        crossover_clearance: leg cross-over avoidance margin (Fig. 6.7) [m]; < 0: off.
+        flight_fraction: f_flight of the gait design (6.49), (6.52) [-].
+        touchdown_leg_ratio: l_leg,TD,max over the straight-leg CoM–sole distance [-].
+        apex_above_touchdown: Δz_TD,apex,nominal [m].
+        design_speed: speed the gait design is made for [m/s]; 0: ``speed``.
+        leg_length_limit: the active touch-down height reduction (6.53).
+        terminal: BID preview terminal, ``"velocity"``, ``"periodic"`` or ``"stop"``.
+        num_stances: previewed stances N.
+        project_to_leg: command the point-foot projection (6.46) of the force.
+        swing_clearance: sole height at mid-swing [m].
+        torque_limits: ``"model"`` (the robot's) or ``"off"`` (every joint
+            :data:`UNLIMITED_TORQUE`, as in the thesis' TORO runs).
+        forces: rows ``[t_start s, t_end s, F_x N, F_y N, F_z N]`` on the pelvis.
+        duration: simulated time [s].
+        time_step: plant step [s] (discrete SAP).
+        contact_approximation: Drake's discrete contact approximation.
+        controller_period: QP, planner and gait-state-machine period [s].
+        fall_height: pelvis height under which the robot has fallen [m].
+        wbc: whole-body QP parameters.
+    """
+
+    name: str = "flat"
+    robot: str = "loco_humanoid"
+    speed: float = 2.0
+    start_speed: float = 0.0
+    ramp_start: float = 0.5
+    ramp_time: float = 3.0
+    yaw_rate_points: list[list[float]] = field(default_factory=list)
+    step_width: float = 0.16
+    crossover_clearance: float = -1.0
+    flight_fraction: float = 0.5
+    touchdown_leg_ratio: float = 0.97
+    apex_above_touchdown: float = 0.06
+    design_speed: float = 0.0
+    leg_length_limit: bool = True
+    terminal: str = "velocity"
+    num_stances: int = 3
+    project_to_leg: bool = False
+    swing_clearance: float = 0.12
+    torque_limits: str = "model"
+    forces: list[list[float]] = field(default_factory=list)
+    duration: float = 10.0
+    time_step: float = 1e-3
+    contact_approximation: str = "lagged"
+    controller_period: float = 1e-3
+    fall_height: float = 0.5
+    wbc: WbcConfig = field(default_factory=_running_wbc)
+
+    def __post_init__(self) -> None:
+        self.validate()
+
+    def validate(self) -> None:
+        """Raise :class:`ConfigError` naming the first invalid field."""
+        for name in ("speed", "start_speed", "ramp_start", "ramp_time", "design_speed",
+                     "step_width"):
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and math.isfinite(value)) or value < 0:
+                raise ConfigError(f"{name}={value!r} must be a finite number >= 0")
+        for name in ("duration", "time_step", "controller_period", "fall_height",
+                     "swing_clearance"):
+            check_positive(name, getattr(self, name))
+        check_choice("torque_limits", self.torque_limits, ("model", "off"))
+        check_choice("terminal", self.terminal, ("velocity", "periodic", "stop"))
+        for i, row in enumerate(self.forces):
+            if len(row) != 5 or not all(math.isfinite(v) for v in row) or row[1] <= row[0]:
+                raise ConfigError(f"forces[{i}]={row!r} must be [t_start, t_end > t_start, "
+                                  "F_x, F_y, F_z]")
+        for i, row in enumerate(self.yaw_rate_points):
+            if len(row) != 2 or not all(math.isfinite(v) for v in row):
+                raise ConfigError(f"yaw_rate_points[{i}]={row!r} must be [t_start, ω]")
+        self.scaling  # validates the gait scaling fields
+        self.wbc.validate()
+
+    @property
+    def scaling(self) -> GaitScaling:
+        """The TORO → model gait scaling."""
+        return GaitScaling(self.flight_fraction, self.touchdown_leg_ratio,
+                           self.apex_above_touchdown)
+
+    @property
+    def gait_speed(self) -> float:
+        """Speed the gait design is made for [m/s]."""
+        return self.design_speed if self.design_speed > 0 else self.speed
+
+    def make_reference(self, start_position) -> JoystickReference:
+        """The joystick's nominal CoM path."""
+        points = [(0.0, self.start_speed), (self.ramp_start, self.start_speed),
+                  (self.ramp_start + self.ramp_time, self.speed)]
+        return JoystickReference(start_position=start_position, speed_points=points,
+                                 yaw_rate_points=[tuple(r) for r in self.yaw_rate_points],
+                                 horizon=self.duration + 5.0)
+
+
+SCENARIOS = {
+    "flat": (dict(), "speed ramp from rest to 2 m/s on flat ground, then steady"),
+    "hop": (dict(speed=0.0, duration=4.0), "running in place (hopping from foot to foot)"),
+    "push": (dict(speed=2.0, duration=8.0, ramp_time=2.0,
+                  forces=[[3.0, 4.5, -150.0, 0.0, 0.0], [5.5, 6.5, 0.0, 80.0, 0.0]]),
+             "Fig. 6.15 protocol: -150 N backwards 3-4.5 s, 80 N sideways 5.5-6.5 s"),
+    "turn": (dict(speed=1.5, duration=10.0, ramp_time=2.0, crossover_clearance=0.05,
+                  yaw_rate_points=[[3.0, 0.5], [6.0, 0.0]]),
+             "curving run, 0.5 rad/s for 3 s, leg cross-over avoidance"),
+}
+
+
+def make_scenario(name: str, **overrides) -> RunScenario:
+    """A named scenario (see :data:`SCENARIOS`) with fields overridden.
+
+    Raises:
+        ConfigError: unknown name or invalid field.
+        InfeasibleError: a speed the gait design cannot make feasible.
+    """
+    check_choice("scenario", name, SCENARIOS.keys())
+    fields = dict(SCENARIOS[name][0], name=name)
+    fields.update(overrides)
+    scenario = RunScenario(**fields)
+    straight = _straight_leg_length(load_robot_config(scenario.robot))
+    running_gait_for_speed(scaled_gait_design(straight, scenario.scaling), scenario.gait_speed)
+    return scenario
+
+
+@dataclass
+class RunDiagram:
+    """The built running diagram and handles to its parts."""
+
+    diagram: object
+    plant: object
+    scene_graph: object
+    robot_instance: object
+    robot_config: object
+    controller: object
+    planner: object
+    gait: object
+    design: object
+    running_gait: object
+    reference: JoystickReference
+    terrain: Terrain
+    logs: dict
+    visualizer: object
+    mass: float
+    x0: np.ndarray
+
+
+def _straight_leg_length(robot) -> float:
+    """CoM–sole distance [m] of ``robot`` standing with straight legs."""
+    from pydrake.multibody.plant import MultibodyPlant
+
+    plant = MultibodyPlant(0.0)
+    instance = AddHumanoid(plant, robot)
+    plant.Finalize()
+    straight = dataclasses.replace(robot, nominal_posture={})
+    context = plant.CreateDefaultContext()
+    plant.SetPositions(context, nominal_positions(plant, straight, instance))
+    com = plant.CalcCenterOfMassPositionInWorld(context, [instance])
+    sole = plant.GetFrameByName(robot.left_sole_frame, instance).CalcPoseInWorld(context)
+    return float(com[2] - sole.translation()[2])
+
+
+def _robot(scenario: RunScenario):
+    robot = load_robot_config(scenario.robot)
+    if scenario.torque_limits == "off":
+        robot = dataclasses.replace(
+            robot, torque_limits={k: UNLIMITED_TORQUE for k in robot.torque_limits})
+    return robot
+
+
+def initial_state(plant, instance, robot, apex_height: float, speed: float) -> np.ndarray:
+    """Robot state ``[q; v]`` in the nominal posture with the CoM at ``apex_height`` [m]
+    above the sole midpoint's ground, translating with ``speed`` [m/s] along x."""
+    q = nominal_positions(plant, robot, instance)
+    context = plant.CreateDefaultContext()
+    plant.SetPositions(context, instance, q)
+    com = plant.CalcCenterOfMassPositionInWorld(context, [instance])
+    q[6] += apex_height - com[2]  # floating base [qw qx qy qz x y z]
+    v = np.zeros(plant.num_velocities(instance))
+    v[3] = speed  # [ω; v] of the floating base
+    return np.concatenate([q, v])
+
+
+def MakeRunningDiagram(scenario: RunScenario, meshcat=None) -> RunDiagram:
+    """Build the whole-body running diagram of ``scenario`` (recorded into ``meshcat``)."""
+    scenario.validate()
+    robot = _robot(scenario)
+    design = scaled_gait_design(_straight_leg_length(robot), scenario.scaling)
+    gait = running_gait_for_speed(design, scenario.gait_speed)
+    builder = DiagramBuilder()
+    plant, scene_graph = AddMultibodyPlant(MultibodyPlantConfig(
+        time_step=scenario.time_step,
+        discrete_contact_approximation=scenario.contact_approximation), builder)
+    instance = AddHumanoid(plant, robot)
+    terrain = Terrain.flat()
+    AddTerrain(plant, robot, terrain)
+    plant.Finalize()
+    x0 = initial_state(plant, instance, robot, gait.apex_height, scenario.start_speed)
+    nq = plant.num_positions(instance)
+    plant.SetDefaultPositions(instance, x0[:nq])
+    context = plant.CreateDefaultContext()
+    plant.SetPositionsAndVelocities(context, instance, x0)
+    mass = plant.CalcTotalMass(context, [instance])
+    com0 = np.concatenate([plant.CalcCenterOfMassPositionInWorld(context, [instance]),
+                           plant.CalcCenterOfMassTranslationalVelocityInWorld(context,
+                                                                              [instance])])
+    soles0 = np.array([plant.GetFrameByName(f, instance).CalcPoseInWorld(context).translation()
+                       for f in robot.sole_frames])
+    reference = scenario.make_reference(com0[:2])
+    targets = JoystickTargets(
+        reference, scenario.step_width, first_side=1,
+        crossover_clearance=(scenario.crossover_clearance
+                             if scenario.crossover_clearance >= 0 else None))
+    params = BidPlannerParams(
+        mass=mass, stance_time=gait.stance_time, touchdown_height=gait.touchdown_height,
+        apex_height=gait.apex_height, num_stances=scenario.num_stances,
+        terminal=scenario.terminal, project_to_leg=scenario.project_to_leg,
+        max_touchdown_leg_length=(design.max_touchdown_leg_length
+                                  if scenario.leg_length_limit else None),
+        period=scenario.controller_period)
+
+    controller = AddWholeBodyController(builder, plant, instance, robot, scenario.wbc,
+                                        scenario.controller_period)
+    com_state = AddCenterOfMassState(builder, plant, instance)
+    running_gait = AddRunningGaitStateMachine(builder, scenario.controller_period)
+    heading = lambda t: float(reference.pose_row(float(t))[4])  # noqa: E731
+    planner = AddWholeBodyRunningPlanner(
+        builder, params, targets, plant, instance, robot, com0, soles0,
+        RunningSwingParams(clearance=scenario.swing_clearance), heading,
+        scenario.project_to_leg)
+    builder.Connect(com_state.get_output_port(), running_gait.GetInputPort("com_state"))
+    builder.Connect(com_state.get_output_port(), planner.GetInputPort("com_state"))
+    builder.Connect(plant.get_state_output_port(instance), planner.GetInputPort("plant_state"))
+    builder.Connect(planner.GetOutputPort("gait_timing"),
+                    running_gait.GetInputPort("gait_timing"))
+    builder.Connect(running_gait.GetOutputPort("gait_state"), planner.GetInputPort("gait_state"))
+    for name in ("com_force_desired", "contact_state", "foot_references", "torso_reference"):
+        builder.Connect(planner.GetOutputPort(name), controller.GetInputPort(name))
+    body = plant.GetBodyByName(robot.pelvis_body, instance)
+    forces = [ForceInterval(r[0], r[1], list(r[2:5])) for r in scenario.forces]
+    perturbation = builder.AddSystem(BodyForceSchedule(body, forces))
+    perturbation.set_name("perturbation")
+    builder.Connect(perturbation.GetOutputPort("applied_spatial_force"),
+                    plant.get_applied_spatial_force_input_port())
+
+    visualizer = None
+    if meshcat is not None:
+        visualizer = _add_visualization(builder, scene_graph, meshcat, plant, instance, robot,
+                                        scenario, planner, controller, com_state)
+    ports = {
+        "state": plant.get_state_output_port(instance),
+        "com_state": com_state.get_output_port(),
+        "gait_state": running_gait.GetOutputPort("gait_state"),
+        "foot_wrenches": controller.GetOutputPort("foot_wrenches"),
+        "actuation": controller.GetOutputPort("actuation"),
+        "qp_diagnostics": controller.GetOutputPort("qp_diagnostics"),
+        "perturbation": perturbation.GetOutputPort("force"),
+    }
+    for name in ("com_force_desired", "contact_state", "foot_references", "aim_points",
+                 "targets", "phase", "diagnostics"):
+        ports[name] = planner.GetOutputPort(name)
+    logs = {}
+    for name, port in ports.items():
+        logs[name] = LogVectorOutput(port, builder, LOG_PERIOD)
+        logs[name].set_name(f"log_{name}")
+    diagram = builder.Build()
+    diagram.set_name("run")
+    return RunDiagram(diagram, plant, scene_graph, instance, robot, controller, planner, gait,
+                      design, running_gait, reference, terrain, logs, visualizer, mass, x0)
+
+
+def _add_visualization(builder, scene_graph, meshcat, plant, instance, robot, scenario,
+                       planner, controller, com_state):
+    from loco_drake.scenarios.replay import AddReplayVisualizer, set_replay_camera
+    from loco_drake.systems.running_markers import RunningMarkers
+
+    visualizer = AddReplayVisualizer(builder, scene_graph, meshcat)
+    set_replay_camera(meshcat, (0.5 * scenario.speed * scenario.duration, 0.0, 0.8),
+                      distance=4.0 + 0.3 * scenario.speed * scenario.duration)
+    markers = builder.AddSystem(RunningMarkers(meshcat, plant, instance, robot))
+    markers.set_name("running_markers")
+    builder.Connect(plant.get_state_output_port(instance), markers.GetInputPort("plant_state"))
+    builder.Connect(com_state.get_output_port(), markers.GetInputPort("com_state"))
+    builder.Connect(planner.GetOutputPort("aim_points"), markers.GetInputPort("aim_points"))
+    builder.Connect(controller.GetOutputPort("foot_wrenches"),
+                    markers.GetInputPort("foot_wrenches"))
+    return visualizer
+
+
+def run_diagram():
+    """The running Diagram of the default scenario (for ``loco-drake diagram run``)."""
+    return MakeRunningDiagram(make_scenario("flat")).diagram

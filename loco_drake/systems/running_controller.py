@@ -1,0 +1,269 @@
+"""BID running embedded in the whole-body QP (thesis ch. 6 in ch. 4, §6.8.2).
+
+:class:`WholeBodyRunningPlanner` turns the point-mass BID controller
+(:class:`~loco_drake.systems.bid_running.BidRunningController`, re-used unchanged) into the
+task references of the :class:`~loco_drake.systems.whole_body_controller.WholeBodyController`:
+
+* stance: the desired external CoM force of the frozen stance polynomial (6.44)–(6.45) is the
+  CoM task, the stance foot is in contact (forces allowed);
+* flight: no foot in contact, so ``p_max = 0`` on both feet and the CoM force rows act on
+  nothing (the CoM task is off; the desired force output is zero);
+* both airborne feet swing to their BID aim points (6.42), the next-landing foot to the
+  first, the other to the second, arriving at the predicted touch-down instants
+  (:func:`~loco_drake.running.wb_swing.swing_step`);
+* the torso stays upright with the reference heading; the angular momentum reference is
+  zero (4.10), so the arms are free to swing against the legs.
+
+At a touch-down the stance foot of the new plan is the *measured* sole position (the aim
+point is frozen shortly before landing, see :mod:`loco_drake.running.wb_swing`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import BasicVector, LeafSystem
+
+from loco_drake.running.wb_swing import FootSwingState, RunningSwingParams, swing_step
+from loco_drake.systems.bid_running import (
+    BidPlannerParams,
+    BidRunningController,
+    RunMemory,
+    stance_leg_force,
+)
+from loco_drake.systems.running_gait import STANCE, GaitState
+from loco_drake.wbc.controller import FOOT_REFERENCE_SIZE
+
+#: Layout of the ``diagnostics`` output.
+DIAGNOSTICS = (
+    "time_to_touchdown",  # [s] until the next touch-down of the plan
+    "touchdown_height",  # absolute z_TD of the next touch-down [m]
+    "failures",  # planning failures so far
+    "stance_index",  # current (stance) or upcoming (flight) stance
+    "leg_length_iterations",  # (6.53) re-plannings of the last plan
+    "safeguard_ticks",  # ticks with an active touch-down safeguard (6.8)
+)
+
+
+@dataclass
+class WholeBodyRunMemory:
+    """Planner state between ticks (never changed in place).
+
+    Attributes:
+        bid: the BID controller memory.
+        feet: left and right sole references.
+    """
+
+    bid: RunMemory
+    feet: tuple
+
+    def __deepcopy__(self, memo):
+        return self
+
+
+def _yaw_quaternion(yaw: float) -> list:
+    return [math.cos(0.5 * yaw), 0.0, 0.0, math.sin(0.5 * yaw)]
+
+
+class WholeBodyRunningPlanner(LeafSystem):
+    """BID planner, running gait bookkeeping and swing references for the whole body.
+
+    .. pydrake_system::
+
+        name: WholeBodyRunningPlanner
+        input_ports:
+        - com_state
+        - gait_state
+        - plant_state
+        output_ports:
+        - com_force_desired
+        - contact_state
+        - foot_references
+        - torso_reference
+        - gait_timing
+        - aim_points
+        - targets
+        - phase
+        - diagnostics
+
+    ``com_state`` ``[x; ẋ]`` (6); ``gait_state`` (3) of the
+    :class:`~loco_drake.systems.running_gait.RunningGaitStateMachine`; ``plant_state`` the
+    robot's ``[q; v]`` (for the measured sole positions at touch-down). A periodic
+    unrestricted update every ``params.period`` [s] runs the BID controller and advances
+    the swing references by one period; outputs are read from that state (and the time, for
+    the force), so none has direct feedthrough. Keeps a scratch plant Context: supports one
+    Context at a time.
+
+    Outputs: ``com_force_desired`` (3) [N] external CoM force; ``contact_state`` (2);
+    ``foot_references`` (2 × 19) sole references ``[p, ζ, v, ω, a, ω̇]``;
+    ``torso_reference`` (7) ``[ζ; ω]``; ``gait_timing`` (2) ``[z_TD, T_s]``;
+    ``aim_points`` (6) [m]; ``targets`` (3 N) [m]; ``phase`` (1) 0 flight, 1 stance;
+    ``diagnostics`` see :data:`DIAGNOSTICS`.
+
+    Args:
+        params: BID controller parameters (``mass`` the robot's total mass).
+        targets: target source (see :mod:`loco_drake.scenarios.running_targets`).
+        plant, robot_instance, robot: the simulated plant, the robot's instance and config.
+        initial_com_state: CoM ``[x; ẋ]`` at t = 0.
+        initial_soles: sole positions at t = 0 [m], (2, 3).
+        swing: swing shaping.
+        heading: function of time → reference yaw [rad] for the feet and the torso.
+        project_to_leg: command the point-foot projection (6.46) of the force.
+    """
+
+    def __init__(self, params: BidPlannerParams, targets, plant, robot_instance, robot,
+                 initial_com_state, initial_soles, swing: RunningSwingParams | None = None,
+                 heading=None, project_to_leg: bool = False) -> None:
+        super().__init__()
+        self._params = params
+        self._swing = swing if swing is not None else RunningSwingParams()
+        self._heading = heading if heading is not None else (lambda t: 0.0)
+        self._project = bool(project_to_leg)
+        self.controller = BidRunningController(params, targets)
+        self.targets = targets
+        self._plant = plant
+        self._instance = robot_instance
+        self._scratch = plant.CreateDefaultContext()
+        self._soles = [plant.GetFrameByName(f, robot_instance) for f in robot.sole_frames]
+        n_state = plant.num_positions(robot_instance) + plant.num_velocities(robot_instance)
+        self._com_port = self.DeclareVectorInputPort("com_state", 6)
+        self._gait_port = self.DeclareVectorInputPort("gait_state", 3)
+        self._plant_port = self.DeclareVectorInputPort("plant_state", n_state)
+        soles = np.asarray(initial_soles, dtype=float)
+        bid = self.controller.initial_memory(initial_com_state, soles)
+        memory = WholeBodyRunMemory(bid, tuple(FootSwingState.at_rest(s) for s in soles))
+        self._index = self.DeclareAbstractState(AbstractValue.Make(memory))
+        self.DeclarePeriodicUnrestrictedUpdateEvent(params.period, 0.0, self._Update)
+        state = {self.abstract_state_ticket(self._index)}
+        n = params.num_stances
+        outputs = (
+            ("com_force_desired", 3, self._CalcForce, state | {self.time_ticket()}),
+            ("contact_state", 2, lambda c, o: o.SetFromVector(self.memory(c).bid.contact),
+             state),
+            ("foot_references", 2 * FOOT_REFERENCE_SIZE, self._CalcFeet, state),
+            ("torso_reference", 7, self._CalcTorso, state | {self.time_ticket()}),
+            ("gait_timing", 2, lambda c, o: o.SetFromVector(self.memory(c).bid.gait_timing),
+             state),
+            ("aim_points", 6, lambda c, o: o.SetFromVector(self.memory(c).bid.aim.reshape(6)),
+             state),
+            ("targets", 3 * n, self._CalcTargets, state),
+            ("phase", 1, lambda c, o: o.SetFromVector([max(self.memory(c).bid.phase, 0)]),
+             state),
+            ("diagnostics", len(DIAGNOSTICS), self._CalcDiagnostics, state),
+        )
+        for name, size, calc, tickets in outputs:
+            self.DeclareVectorOutputPort(name, BasicVector(size), calc,
+                                         prerequisites_of_calc=tickets)
+
+    @property
+    def params(self) -> BidPlannerParams:
+        """The BID controller parameters."""
+        return self._params
+
+    def memory(self, context) -> WholeBodyRunMemory:
+        """The planner memory stored in this system's ``context``."""
+        return context.get_abstract_state(self._index).get_value()
+
+    def stance_records(self, context) -> list:
+        """One :class:`~loco_drake.systems.bid_running.StanceRecord` per touch-down."""
+        return list(self.memory(context).bid.records)
+
+    # ----------------------------------------------------------------- update
+    def _measured_soles(self, context) -> np.ndarray:
+        plant, ctx = self._plant, self._scratch
+        plant.SetPositionsAndVelocities(ctx, self._instance, self._plant_port.Eval(context))
+        return np.array([f.CalcPoseInWorld(ctx).translation() for f in self._soles])
+
+    def _Update(self, context, state) -> None:
+        t = context.get_time()
+        memory = self.memory(context)
+        gait = GaitState.from_vector(self._gait_port.Eval(context))
+        com = self._com_port.Eval(context)
+        bid = memory.bid
+        j, stance = gait.stance_index, gait.phase == STANCE
+        k = 0 if self.targets.side(j) > 0 else 1  # foot of stance j
+        if stance and (bid.phase != STANCE or bid.index != j) and bid.plan is not None:
+            aim = bid.aim.copy()  # the executed foothold is the measured sole
+            aim[0, :2] = self._measured_soles(context)[k, :2]
+            bid = bid.replace(aim=aim)
+        new = self.controller.step(bid, t, com, gait)
+        feet = list(memory.feet)
+        if (not stance) and memory.bid.phase == STANCE:  # take-off of foot k' of the stance
+            k_up = 0 if self.targets.side(memory.bid.index) > 0 else 1
+            f = feet[k_up]
+            feet[k_up] = FootSwingState(f.position, f.velocity, f.acceleration, t, f.goal)
+        plan = new.plan
+        if plan is not None:
+            dt = self._params.period
+            t_first = new.plan_time + float(plan.touchdown_times[0])
+            t_next = new.plan_time + float(plan.touchdown_times[1])
+            floors = plan.footholds[:, 2]
+            o = 1 - k
+            if stance:
+                foot = new.stance_foot
+                feet[k] = FootSwingState(np.array(foot, dtype=float), np.zeros(3), np.zeros(3),
+                                         feet[k].lift_time, np.array(foot, dtype=float))
+            else:
+                feet[k] = swing_step(feet[k], t, dt, new.aim[0], t_first, floors[0],
+                                     self._swing)
+            feet[o] = swing_step(feet[o], t, dt, new.aim[1], t_next, floors[1], self._swing)
+        state.get_mutable_abstract_state(self._index).set_value(
+            WholeBodyRunMemory(new, tuple(feet)))
+
+    # ----------------------------------------------------------------- outputs
+    def _CalcForce(self, context, output) -> None:
+        bid = self.memory(context).bid
+        force = stance_leg_force(bid, context.get_time(), self._params.mass, self._project)
+        output.SetFromVector(force if bid.contact.any() else np.zeros(3))
+
+    def _foot_yaw(self, memory: WholeBodyRunMemory, k: int) -> float:
+        plan = memory.bid.plan
+        if plan is None:
+            return float(self._heading(0.0))
+        j = memory.bid.index
+        first = 0 if self.targets.side(j) > 0 else 1
+        stance_offset = 0 if k == first else 1
+        t = memory.bid.plan_time + float(plan.touchdown_times[stance_offset])
+        return float(self._heading(max(t, 0.0)))
+
+    def _CalcFeet(self, context, output) -> None:
+        memory = self.memory(context)
+        out = np.zeros(2 * FOOT_REFERENCE_SIZE)
+        for k, f in enumerate(memory.feet):
+            row = out[k * FOOT_REFERENCE_SIZE:(k + 1) * FOOT_REFERENCE_SIZE]
+            row[0:3] = f.position
+            row[3:7] = _yaw_quaternion(self._foot_yaw(memory, k))
+            row[7:10] = f.velocity
+            row[13:16] = f.acceleration
+        output.SetFromVector(out)
+
+    def _CalcTorso(self, context, output) -> None:
+        yaw = float(self._heading(context.get_time()))
+        output.SetFromVector(_yaw_quaternion(yaw) + [0.0, 0.0, 0.0])
+
+    def _CalcTargets(self, context, output) -> None:
+        bid = self.memory(context).bid
+        n = self._params.num_stances
+        output.SetFromVector(np.zeros(3 * n) if bid.targets is None
+                             else bid.targets.reshape(3 * n))
+
+    def _CalcDiagnostics(self, context, output) -> None:
+        bid = self.memory(context).bid
+        plan = bid.plan
+        if plan is None:
+            output.SetFromVector(np.zeros(len(DIAGNOSTICS)))
+            return
+        output.SetFromVector([
+            max(plan.time_to_touchdown, 0.0), bid.gait_timing[0], bid.failures, bid.index,
+            plan.leg_length_iterations, bid.safeguard_ticks])
+
+
+def AddWholeBodyRunningPlanner(builder, *args, **kwargs) -> WholeBodyRunningPlanner:
+    """Add a :class:`WholeBodyRunningPlanner` named ``running_planner`` to ``builder``."""
+    system = builder.AddSystem(WholeBodyRunningPlanner(*args, **kwargs))
+    system.set_name("running_planner")
+    return system
+
