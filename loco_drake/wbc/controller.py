@@ -302,18 +302,22 @@ class WholeBodyControl:
         return np.clip(self.model.B.T @ self.model.bias, -limits, limits)
 
     def foot_wrenches(self, forces: np.ndarray) -> np.ndarray:
-        """(2, 6) wrench ``[τ; F]`` of each foot about its sole origin (world) from ``p``."""
+        """(2, 6) wrench ``[τ; F]`` of each foot about its sole origin (world) from ``p``.
+
+        Uses the CoM rows of ``D`` (the wrench map about the CoM) and shifts the torque to
+        each sole origin: ``τ_S = τ_com + (x_com - p_S) × F``.
+        """
         m, lay = self.model, self.layout
+        A = self.D[0:6, lay.num_torques:]
+        n = lay.forces_per_foot
         out = np.empty((2, 6))
-        for k in range(2):
-            cols = lay.foot_forces(k)
-            about_com = self.D[0:6, cols] @ forces[cols.start - lay.num_torques:
-                                                   cols.stop - lay.num_torques]
-            r = m.com - m.sole_positions[k]  # shift [τ; F] from the CoM to the sole origin
-            F = about_com[3:]
-            out[k, :3] = about_com[:3] + (r[1] * F[2] - r[2] * F[1], r[2] * F[0] - r[0] * F[2],
-                                          r[0] * F[1] - r[1] * F[0])
-            out[k, 3:] = F
+        out[0] = A[:, :n] @ forces[:n]
+        out[1] = A[:, n:] @ forces[n:]
+        lever = (m.com - m.sole_positions).tolist()
+        for k, ((rx, ry, rz), (fx, fy, fz)) in enumerate(zip(lever, out[:, 3:].tolist())):
+            out[k, 0] += ry * fz - rz * fy
+            out[k, 1] += rz * fx - rx * fz
+            out[k, 2] += rx * fy - ry * fx
         return out
 
     def reset_statistics(self) -> None:

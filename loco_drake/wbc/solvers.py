@@ -29,7 +29,7 @@ SOLVERS = ("daqp", "osqp", "clarabel")
 
 #: Tighter-than-default OSQP tolerances (its defaults, 1e-3, are far too loose here);
 #: no polishing (it prints to stdout whenever no constraint is active).
-_OSQP_DEFAULTS = {"eps_abs": 1e-7, "eps_rel": 1e-7, "max_iter": 20000}
+_OSQP_DEFAULTS = {"eps_abs": 1e-7, "eps_rel": 1e-7, "max_iter": 20000, "polishing": 0}
 #: Clarabel's defaults (1e-8) often end "AlmostSolved" on this QP; 1e-7 converges.
 _CLARABEL_DEFAULTS = {"tol_gap_abs": 1e-7, "tol_gap_rel": 1e-7, "tol_feas": 1e-7}
 

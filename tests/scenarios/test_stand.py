@@ -2,6 +2,7 @@
 
 import dataclasses
 import json
+from pathlib import Path
 
 import pytest
 
@@ -31,7 +32,7 @@ def test_stand_2s_writes_contract_outputs(tmp_path):
     assert CONTRACT_KEYS <= written.keys()
     assert {"solves", "failures", "solve_ms_median", "solve_ms_p99"} <= written["qp"].keys()
     for plot in written["artifacts"]["plots"]:
-        assert (tmp_path / plot).exists() or __import__("pathlib").Path(plot).exists()
+        assert Path(plot).exists() and Path(plot).parent == tmp_path
     assert written["artifacts"]["html"] is None
     assert (tmp_path / "log.npz").exists()
 
