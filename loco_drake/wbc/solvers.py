@@ -126,22 +126,29 @@ class DaqpProgramSolver:
     ``f̃ = S f``, bounds ``lb/s ≤ x̃ ≤ ub/s`` and rows ``A S`` normalised to unit length.
     DAQP reads the upper triangle of ``H̃``.
 
+    Warm start: each solve passes DAQP the previous optimal active set (constraint
+    ``sense`` flags from the signs of the previous multipliers), so a tick whose active
+    set did not change takes one iteration.  (DAQP's one-shot ``solve`` with these flags
+    measured faster here than updating a persistent ``daqp.Model``.)
+
     The program's bindings are fixed at construction (their coefficients may change
-    between solves).  The DAQP workspace is set up on the first solve and then updated, so
-    each solve starts from the previous optimal active set.
+    between solves).
 
     Args:
         prog: The program (quadratic cost, linear constraints, bounding boxes only).
         settings: DAQP settings, e.g. ``{"iter_limit": 1000, "primal_tol": 1e-6}``.
-        warm_start: Reuse the workspace and active set between solves.
+        warm_start: Start from the previous active set.
     """
+
+    #: DAQP constraint-sense bits: active, and active at its upper bound.
+    _ACTIVE, _UPPER = 1, 2
 
     def __init__(self, prog: MathematicalProgram, settings: dict | None = None,
                  warm_start: bool = True) -> None:
         self._data = _ProgramMatrices(prog)
         self._settings = dict(settings or {})
         self._warm = bool(warm_start)
-        self._model = None
+        self._sense = None
 
     def Solve(self) -> QpResult:
         """Read the program's current data and solve; see :class:`QpResult`."""
@@ -162,25 +169,19 @@ class DaqpProgramSolver:
         As *= r[:, None]
         bu = np.concatenate((data.ub / s, data.upper * r))  # DAQP accepts ±inf
         bl = np.concatenate((data.lb / s, data.lower * r))
-        if self._model is None or not self._warm:
-            self._model = daqp.Model()
-            if self._settings:
-                self._model.settings = self._settings
-            flag, _ = self._model.setup(Hs, fs, As, bu, bl)
-            if flag < 0:
-                self._model = None
-                return QpResult(np.full(data.n, np.nan), False, flag,
-                                time.perf_counter() - start)
+        if self._warm and self._sense is not None:
+            xs, _, exitflag, info = daqp.solve(Hs, fs, As, bu, bl, self._sense,
+                                               **self._settings)
         else:
-            if data.num_rows:
-                self._model.update(H=Hs, f=fs, A=As, bupper=bu, blower=bl)
-            else:  # DAQP rejects an empty A in update()
-                self._model.update(H=Hs, f=fs, bupper=bu, blower=bl)
-        xs, _, exitflag, info = self._model.solve()
+            xs, _, exitflag, info = daqp.solve(Hs, fs, As, bu, bl, **self._settings)
         x = xs * s
         success = exitflag == 1 and bool(np.isfinite(x).all())
-        if not success:
-            self._model = None  # start from scratch next time
+        if success and self._warm:
+            lam = info["lam"]
+            self._sense = ((lam != 0.0) * self._ACTIVE + (lam < 0.0) * self._UPPER).astype(
+                np.int32)
+        else:
+            self._sense = None  # start from scratch next time
         return QpResult(x, success, int(exitflag), time.perf_counter() - start,
                         int(info["iterations"]))
 
