@@ -201,7 +201,10 @@ class WholeBodyControl:
         a15 = self._a15
         for k in range(2):
             if contact[k]:
-                a15[6 * k:6 * k + 6] = -cfg.stance_damping * m.task_velocity[6 * k:6 * k + 6]
+                if cfg.stance_damping:
+                    a15[6 * k:6 * k + 6] = -cfg.stance_damping * m.task_velocity[6 * k:6 * k + 6]
+                else:
+                    a15[6 * k:6 * k + 6] = 0.0
             else:
                 a15[6 * k:6 * k + 6] = self._swing_acceleration(k, foot_references)
         a15[12:15] = self._torso_acceleration(torso_reference)
@@ -279,9 +282,10 @@ class WholeBodyControl:
         self.solves += 1
         if result.success:
             u = result.x
-            torques = np.clip(u[lay.torques], self.lb[:lay.num_torques],
-                              self.ub[:lay.num_torques])
-            forces = np.clip(u[lay.forces], 0.0, None)
+            # Remove solver round-off outside the box (np.clip is slower for small arrays).
+            torques = np.minimum(np.maximum(u[lay.torques], self.lb[:lay.num_torques]),
+                                 self.ub[:lay.num_torques])
+            forces = np.maximum(u[lay.forces], 0.0)
             self._last_torques = torques
         else:
             self.failures += 1
