@@ -22,6 +22,9 @@ from loco_drake.errors import ConfigError, InfeasibleError
 from loco_drake.running.feasibility import GaitDesignConfig, RunningGait, design_gait
 from loco_drake.tools.validation import check_positive
 
+#: Smallest apex above touch-down a gait may have [m] (the planner's safeguard margin (6.8)).
+MIN_APEX_ABOVE_TOUCHDOWN = 0.02
+
 #: TORO's running parameters of §6.8.2.
 TORO_GAIT = GaitDesignConfig(
     flight_fraction=0.7,
@@ -84,11 +87,21 @@ def running_gait_for_speed(config: GaitDesignConfig, speed: float) -> RunningGai
 
     Raises:
         ConfigError: a negative or non-finite speed.
-        InfeasibleError: a speed the design cannot make feasible (names the limit).
+        InfeasibleError: a speed the design cannot make feasible (names the limit): the
+            stride limit leaves no apex above the safeguard margin, or the stance travel
+            needs a touch-down height below half the leg.
     """
     if not (isinstance(speed, (int, float)) and math.isfinite(speed)) or speed < 0.0:
         raise ConfigError(f"speed={speed!r} must be a finite number >= 0 [m/s]")
     gait = design_gait(config, float(speed))
+    apex = gait.apex_height - gait.touchdown_height
+    if apex <= MIN_APEX_ABOVE_TOUCHDOWN:
+        v_max = config.flight_fraction * config.max_stride / math.sqrt(
+            8.0 * MIN_APEX_ABOVE_TOUCHDOWN / 9.81)
+        raise InfeasibleError(
+            f"speed={speed!r} m/s is infeasible: max_stride={config.max_stride:.3f} m leaves an "
+            f"apex {apex:.4f} m above touch-down (6.49), not above the safeguard margin "
+            f"{MIN_APEX_ABOVE_TOUCHDOWN} m (limit: {v_max:.2f} m/s)")
     if gait.touchdown_height <= 0.5 * config.max_touchdown_leg_length:
         raise InfeasibleError(
             f"speed={speed!r} m/s is infeasible: the touch-down height "

@@ -1,18 +1,293 @@
-"""Run a whole-body running scenario: metrics, thesis-style plots, replay, signal log."""
+"""Run a whole-body running scenario: metrics, thesis-style plots, replay, signal log.
+
+``run_run(scenario, out_dir, html, progress) -> metrics``. Besides the CONTRACT keys the
+metrics hold ``speed_steady_mps`` (mean forward CoM speed over the steady window, from the
+end of the speed ramp + 1 s to the end), ``flight_fraction`` (mean over the steady strides
+of the time with both soles off the ground per stride, touch-down to touch-down),
+``foothold_error_max_m`` (distance of each landed sole from the BID aim point it was sent
+to), ``target_deviation_max_m`` (landed sole from the joystick target), and
+``arm_swing_amplitude_rad`` (half the peak-to-peak shoulder pitch in the steady window).
+"""
 
 from __future__ import annotations
 
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
 import numpy as np
+from pydrake.systems.analysis import Simulator
+
+from loco_drake.scenarios.output import (
+    fall_detected,
+    save_signal_log,
+    simulate_with_progress,
+    timing_metrics,
+    write_metrics,
+)
+from loco_drake.scenarios.run import MakeRunningDiagram, RunDiagram, RunScenario
+
+#: A sole higher than this above the floor is off the ground [m].
+AIRBORNE_HEIGHT = 0.01
 
 
-def sole_positions(built, state: np.ndarray) -> np.ndarray:
+@dataclass
+class RunLog:
+    """Signals of a run sampled at the times ``t`` (T,)."""
+
+    t: np.ndarray
+    state: np.ndarray
+    com: np.ndarray
+    com_velocity: np.ndarray
+    com_force_desired: np.ndarray
+    contact_state: np.ndarray
+    phase: np.ndarray
+    foot_wrenches: np.ndarray
+    foot_references: np.ndarray
+    aim_points: np.ndarray
+    actuation: np.ndarray
+    qp_success: np.ndarray
+    perturbation: np.ndarray
+    reference: np.ndarray  # (T, 5) joystick [x, y, vx, vy, heading]
+    pelvis: np.ndarray
+    soles: np.ndarray  # (T, 2, 3)
+    shoulder_pitch: np.ndarray  # (T, 2) left, right [rad]
+
+    def arrays(self) -> dict:
+        """The signals as a dict (for ``save_signal_log``)."""
+        return dict(self.__dict__)
+
+
+def sole_positions(built: RunDiagram, state: np.ndarray) -> np.ndarray:
     """Sole-frame positions (T, 2, 3) [m] over a state log (T, n)."""
+    return _kinematics(built, state)[1]
+
+
+def _kinematics(built: RunDiagram, state: np.ndarray):
     plant, instance, robot = built.plant, built.robot_instance, built.robot_config
     context = plant.CreateDefaultContext()
+    nq = plant.num_positions(instance)
     frames = [plant.GetFrameByName(f, instance) for f in robot.sole_frames]
-    out = np.empty((len(state), 2, 3))
+    pelvis = plant.GetBodyByName(robot.pelvis_body, instance)
+    p_pelvis = np.empty((len(state), 3))
+    soles = np.empty((len(state), 2, 3))
     for i, x in enumerate(state):
-        plant.SetPositionsAndVelocities(context, instance, x)
+        plant.SetPositions(context, instance, x[:nq])
+        p_pelvis[i] = plant.EvalBodyPoseInWorld(context, pelvis).translation()
         for k, frame in enumerate(frames):
-            out[i, k] = frame.CalcPoseInWorld(context).translation()
-    return out
+            soles[i, k] = frame.CalcPoseInWorld(context).translation()
+    return p_pelvis, soles
+
+
+def simulate_run(scenario: RunScenario, meshcat=None, progress: bool = True):
+    """Simulate ``scenario``; return ``(built, log, wall_time_s, root_context)``.
+
+    Stops early (with a short tail) once the pelvis is below the fall height.
+    """
+    built = MakeRunningDiagram(scenario, meshcat)
+    simulator = Simulator(built.diagram)
+    simulator.Initialize()
+    context = simulator.get_context()
+    plant_context = built.plant.GetMyContextFromRoot(context)
+    nq_base = 6  # floating base z index in q
+    start = time.perf_counter()
+    t, chunk = 0.0, 0.25
+    bar = None
+    if progress:
+        from loco_drake.scenarios.output import ProgressBar
+
+        bar = ProgressBar(scenario.duration, f"run {scenario.name}")
+    while t < scenario.duration - 1e-9:
+        t = min(t + chunk, scenario.duration)
+        simulator.AdvanceTo(t)
+        if bar is not None:
+            bar.update(t)
+        q = built.plant.GetPositions(plant_context, built.robot_instance)
+        if q[nq_base] < 0.5 * scenario.fall_height:
+            break
+    if bar is not None:
+        bar.close()
+    wall = time.perf_counter() - start
+    return built, _collect_log(built, context), wall, context
+
+
+def _collect_log(built: RunDiagram, root_context) -> RunLog:
+    data = {k: v.FindLog(root_context) for k, v in built.logs.items()}
+    t = data["state"].sample_times()
+    n = t.size
+
+    def rows(name):
+        return data[name].data().T[:n]
+
+    state = rows("state")
+    pelvis, soles = _kinematics(built, state)
+    plant, instance = built.plant, built.robot_instance
+    shoulder = []
+    for side in ("left", "right"):
+        joint = plant.GetJointByName(f"{side}_shoulder_pitch", instance)
+        shoulder.append(state[:, joint.position_start() - _first_position(plant, instance)])
+    com = rows("com_state")
+    reference = np.array([built.reference.pose_row(float(ti)) for ti in t])
+    return RunLog(
+        t=t, state=state, com=com[:, :3], com_velocity=com[:, 3:],
+        com_force_desired=rows("com_force_desired"), contact_state=rows("contact_state"),
+        phase=rows("phase")[:, 0], foot_wrenches=rows("foot_wrenches"),
+        foot_references=rows("foot_references"), aim_points=rows("aim_points"),
+        actuation=rows("actuation"), qp_success=rows("qp_diagnostics")[:, 0],
+        perturbation=rows("perturbation"), reference=reference, pelvis=pelvis, soles=soles,
+        shoulder_pitch=np.stack(shoulder, axis=1))
+
+
+def _first_position(plant, instance) -> int:
+    """Index of the instance's first position in the full plant q."""
+    return int(min(plant.get_joint(j).position_start()
+                   for j in plant.GetJointIndices(instance)))
+
+
+# ---------------------------------------------------------------------------- metrics
+def steady_window(scenario: RunScenario) -> float:
+    """Start of the steady window [s]: 1 s after the speed ramp ends."""
+    return scenario.ramp_start + scenario.ramp_time + 1.0
+
+
+def stride_flight_fractions(log: RunLog, t_from: float, t_to: float) -> np.ndarray:
+    """Per stride (touch-down to touch-down of the measured soles, inside ``[t_from,
+    t_to]``): the fraction of its time with both soles off the ground [-]."""
+    down = np.min(log.soles[:, :, 2], axis=1) <= AIRBORNE_HEIGHT
+    starts = np.flatnonzero(down[1:] & ~down[:-1]) + 1  # touch-down samples
+    starts = starts[(log.t[starts] >= t_from) & (log.t[starts] <= t_to)]
+    out = []
+    for a, b in zip(starts[:-1], starts[1:]):
+        out.append(float(np.mean(~down[a:b])))
+    return np.array(out)
+
+
+def touchdown_errors(built: RunDiagram, root_context) -> tuple[np.ndarray, np.ndarray]:
+    """Per touch-down after the first: landed sole to its aim point, and to the joystick
+    target [m] (horizontal)."""
+    records = built.planner.stance_records(built.planner.GetMyContextFromRoot(root_context))
+    memory = built.planner.memory(built.planner.GetMyContextFromRoot(root_context))
+    to_target = np.array([np.linalg.norm(r.foothold[:2] - r.target[:2]) for r in records[1:]])
+    del memory
+    return to_target
+
+
+def compute_metrics(scenario: RunScenario, built: RunDiagram, log: RunLog, wall: float,
+                    root_context) -> dict:
+    """The CONTRACT metrics of a running run plus its own figures."""
+    fell, fall_time = fall_detected(log.t, log.pelvis[:, 2], scenario.fall_height)
+    t_end = fall_time if fell else float(log.t[-1])
+    t_steady = min(steady_window(scenario), max(t_end - 2.0, 0.0))
+    steady = (log.t >= t_steady) & (log.t <= t_end)
+    kernel = built.controller.kernel
+    solves, failures = built.controller.counts(root_context)
+    solve_ms = np.asarray(kernel.solve_times) * 1e3
+    tick_ms = np.asarray(kernel.tick_times) * 1e3
+    planner_context = built.planner.GetMyContextFromRoot(root_context)
+    records = built.planner.stance_records(planner_context)
+    memory = built.planner.memory(planner_context)
+    aim_errors = _aim_errors(log, records)
+    target_dev = np.array([np.linalg.norm(r.foothold[:2] - r.target[:2]) for r in records[2:]])
+    fractions = stride_flight_fractions(log, t_steady, t_end)
+    speed = _steady_speed(log, steady)
+    arms = log.shoulder_pitch[steady]
+    arm_amp = float(np.max(np.ptp(arms, axis=0)) / 2.0) if arms.size else 0.0
+    return {
+        "command": "run",
+        "scenario": scenario.name,
+        "robot": built.robot_config.name,
+        "torque_limits": scenario.torque_limits,
+        "speed_target_mps": scenario.speed,
+        "fell": fell,
+        "fall_time_s": fall_time,
+        "steps_completed": len(records),
+        "steady_window_s": [float(t_steady), float(t_end)],
+        "speed_steady_mps": speed,
+        "flight_fraction": float(np.mean(fractions)) if fractions.size else 0.0,
+        "flight_fraction_min": float(np.min(fractions)) if fractions.size else 0.0,
+        "strides_measured": int(fractions.size),
+        "foothold_error_max_m": float(np.max(aim_errors)) if aim_errors.size else None,
+        "target_deviation_max_m": float(np.max(target_dev)) if target_dev.size else None,
+        "arm_swing_amplitude_rad": arm_amp,
+        "gait": {"stance_time_s": built.gait.stance_time,
+                 "flight_time_s": built.gait.flight_time,
+                 "touchdown_height_m": built.gait.touchdown_height,
+                 "apex_height_m": built.gait.apex_height,
+                 "flight_fraction_design": scenario.flight_fraction,
+                 "max_touchdown_leg_length_m": built.design.max_touchdown_leg_length,
+                 "max_stride_m": built.design.max_stride},
+        "planner_failures": int(memory.bid.failures),
+        "safeguard_ticks": int(memory.bid.safeguard_ticks),
+        "qp": {"solves": solves, "failures": failures,
+               "solve_ms_median": _percentile(solve_ms, 50),
+               "solve_ms_p99": _percentile(solve_ms, 99), "solver": scenario.wbc.solver},
+        "controller_tick_ms_median": _percentile(tick_ms, 50),
+        "controller_tick_ms_p99": _percentile(tick_ms, 99),
+        "torque_ratio_max": float(np.max(np.abs(log.actuation) / kernel.model.torque_limits)),
+        **timing_metrics(float(log.t[-1]), wall),
+    }
+
+
+def _aim_errors(log: RunLog, records) -> np.ndarray:
+    """Landed sole (record) to the aim point commanded 0.05 s before its touch-down [m]."""
+    out = []
+    for r in records[1:]:
+        i = int(np.searchsorted(log.t, r.time - 0.05))
+        if i <= 0:
+            continue
+        k = 0 if r.side > 0 else 1
+        # in flight, aim_points[0] is the foot that lands next
+        aim = log.aim_points[i, 0:3]
+        sole_ref = log.foot_references[i, 19 * k:19 * k + 2]
+        del sole_ref
+        out.append(float(np.linalg.norm(r.foothold[:2] - aim[:2])))
+    return np.array(out)
+
+
+def _steady_speed(log: RunLog, steady: np.ndarray) -> float:
+    """Mean forward CoM speed [m/s] along the reference heading over the window."""
+    if np.count_nonzero(steady) < 2:
+        return 0.0
+    v = log.com_velocity[steady, :2]
+    heading = log.reference[steady, 4]
+    forward = v[:, 0] * np.cos(heading) + v[:, 1] * np.sin(heading)
+    return float(np.mean(forward))
+
+
+def _percentile(values: np.ndarray, q: float):
+    return float(np.percentile(values, q)) if values.size else None
+
+
+# ---------------------------------------------------------------------------- driver
+def run_run(scenario: RunScenario, out_dir=None, html: bool = True,
+            progress: bool = True) -> dict:
+    """Simulate ``scenario``; with ``out_dir`` write metrics, plots, replay and log.
+
+    Returns:
+        The metrics dict (CONTRACT keys plus the running figures).
+    """
+    meshcat = None
+    if html and out_dir is not None:
+        from pydrake.geometry import Meshcat
+
+        meshcat = Meshcat()
+    built, log, wall, context = simulate_run(scenario, meshcat, progress)
+    metrics = compute_metrics(scenario, built, log, wall, context)
+    if out_dir is not None:
+        from loco_drake.scenarios.run_plots import write_plots
+
+        out = Path(out_dir)
+        out.mkdir(parents=True, exist_ok=True)
+        records = built.planner.stance_records(built.planner.GetMyContextFromRoot(context))
+        artifacts = {
+            "plots": [Path(p).name for p in write_plots(out, scenario, log, records)],
+            "log": Path(save_signal_log(out / "log.npz", **log.arrays())).name,
+            "html": None}
+        if meshcat is not None:
+            from loco_drake.scenarios.replay import save_replay_html
+
+            save_replay_html(built.visualizer, meshcat, out / "replay.html")
+            artifacts["html"] = "replay.html"
+        metrics["artifacts"] = artifacts
+        write_metrics(out / "metrics.json", metrics)
+    return metrics

@@ -1,0 +1,99 @@
+"""Kernels of whole-body running: receding swing quintic, swing step, scaled gait design."""
+
+import numpy as np
+import pytest
+
+from loco_drake.errors import ConfigError, InfeasibleError
+from loco_drake.running.wb_gait import (
+    TORO_GAIT,
+    GaitScaling,
+    running_gait_for_speed,
+    scaled_gait_design,
+)
+from loco_drake.running.wb_swing import (
+    FootSwingState,
+    RunningSwingParams,
+    quintic_step,
+    swing_step,
+)
+
+
+def test_quintic_step_meets_both_ends():
+    """The quintic starts at (p0, v0, a0) and ends at (p1, v1, 0) after its duration."""
+    rng = np.random.default_rng(0)
+    p0, v0, a0, p1, v1 = rng.normal(size=(5, 3))
+    T = 0.37
+    p, v, a = quintic_step(p0, v0, a0, p1, v1, T, 1e-12)
+    np.testing.assert_allclose([p, v, a], [p0, v0, a0], atol=1e-9)
+    p, v, a = quintic_step(p0, v0, a0, p1, v1, T, T * (1 - 1e-12))
+    np.testing.assert_allclose(p, p1, atol=1e-9)
+    np.testing.assert_allclose(v, v1, atol=1e-8)
+    np.testing.assert_allclose(a, 0.0, atol=1e-7)
+
+
+def test_quintic_step_derivatives_agree_with_finite_differences():
+    """Velocity and acceleration are the time derivatives of the position."""
+    args = (0.1, -0.4, 2.0, 0.8, 0.3, 0.5)
+    h, t = 1e-6, 0.21
+    p_minus = quintic_step(*args, t - h)
+    p_plus = quintic_step(*args, t + h)
+    _, v, a = quintic_step(*args, t)
+    assert abs((p_plus[0] - p_minus[0]) / (2 * h) - v) < 1e-6
+    assert abs((p_plus[1] - p_minus[1]) / (2 * h) - a) < 1e-5
+
+
+def test_receding_swing_reaches_a_fixed_aim_at_touchdown():
+    """Stepping the receding swing every 1 ms lands the sole on the aim, clearance at mid-swing,
+    never below the floor target."""
+    params = RunningSwingParams(clearance=0.1, penetration=0.005)
+    state = FootSwingState.at_rest([0.0, 0.1, 0.0], time=0.0)
+    dt, t_td, aim = 1e-3, 0.5, np.array([0.9, 0.08, 0.0])
+    heights = []
+    t = 0.0
+    while t < t_td - 1e-9:
+        state = swing_step(state, t, dt, aim, t_td, 0.0, params)
+        t += dt
+        heights.append(state.position[2])
+    np.testing.assert_allclose(state.position, [0.9, 0.08, -0.005], atol=1e-6)
+    assert np.linalg.norm(state.velocity) < 1e-3
+    assert abs(max(heights) - 0.1) < 0.005
+    assert min(heights) >= -0.005 - 1e-12
+
+
+def test_swing_goal_is_frozen_before_touchdown():
+    """Inside the freeze time a moved aim point no longer changes the goal."""
+    params = RunningSwingParams(freeze_time=0.03)
+    state = FootSwingState.at_rest([0.0, 0.0, 0.0])
+    state = swing_step(state, 0.0, 1e-3, [0.5, 0.0], 0.3, 0.0, params)
+    frozen = swing_step(state, 0.28, 1e-3, [0.7, 0.2], 0.3, 0.0, params)
+    np.testing.assert_allclose(frozen.goal, state.goal)
+
+
+def test_scaled_design_maps_toro_lengths_to_the_model():
+    """Leg length and touch-down height are the ratio times the straight leg; the stride
+    scales with them; the flight fraction and apex are the scaling's."""
+    design = scaled_gait_design(0.95, GaitScaling(0.4, 0.9, 0.05))
+    assert design.max_touchdown_leg_length == pytest.approx(0.855)
+    assert design.nominal_touchdown_height == pytest.approx(0.855)
+    assert design.max_stride == pytest.approx(TORO_GAIT.max_stride * 0.855 / 0.86)
+    assert design.flight_fraction == 0.4 and design.nominal_apex_above_touchdown == 0.05
+
+
+def test_gait_for_speed_rejects_bad_speeds():
+    """A negative speed is a ConfigError, an unreachable speed an InfeasibleError naming
+    the limit."""
+    design = scaled_gait_design(0.95, GaitScaling())
+    with pytest.raises(ConfigError, match="speed=-1.0"):
+        running_gait_for_speed(design, -1.0)
+    with pytest.raises(InfeasibleError, match="max_stride"):
+        running_gait_for_speed(design, 50.0)
+    gait = running_gait_for_speed(design, 2.0)
+    assert gait.stance_time > 0 and gait.touchdown_height <= design.max_touchdown_leg_length
+
+
+def test_gait_scaling_validates_fields():
+    """Out-of-range scaling fields name themselves."""
+    with pytest.raises(ConfigError, match="flight_fraction"):
+        GaitScaling(flight_fraction=1.0)
+    with pytest.raises(ConfigError, match="touchdown_leg_ratio"):
+        GaitScaling(touchdown_leg_ratio=1.2)
