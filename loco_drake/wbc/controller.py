@@ -26,36 +26,28 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from loco_drake.errors import ConfigError
 from loco_drake.robots.config import RobotConfig
 from loco_drake.tools.aca import aca_bounds
-from loco_drake.tools.validation import as_finite_array
 from loco_drake.wbc.config import WbcConfig
 from loco_drake.wbc.layout import DecisionLayout, foot_force_basis, pyramid_edges
 from loco_drake.wbc.model import ControllerModel
 from loco_drake.wbc.orientation import fast_orientation_acceleration
 from loco_drake.wbc.qp import WholeBodyQp
+from loco_drake.wbc.references import (  # noqa: F401 (re-exported)
+    FOOT_REFERENCE_SIZE,
+    TORSO_REFERENCE_SIZE,
+    check_references,
+    foot_reference,
+)
 from loco_drake.wbc.tasks import (
     pd_acceleration,
 )
 
 _ZERO3 = (0.0, 0.0, 0.0)
-FOOT_REFERENCE_SIZE = 19
-TORSO_REFERENCE_SIZE = 7
 
 #: Row slices of the stacked task matrix.
 TASK_ROWS = {"com": slice(0, 6), "left_foot": slice(6, 12), "right_foot": slice(12, 18),
              "torso": slice(18, 21)}
-
-
-def foot_reference(position, quaternion=(1.0, 0.0, 0.0, 0.0), velocity=(0.0, 0.0, 0.0),
-                   angular_velocity=(0.0, 0.0, 0.0), acceleration=(0.0, 0.0, 0.0),
-                   angular_acceleration=(0.0, 0.0, 0.0)) -> np.ndarray:
-    """Pack one foot's swing reference (19,) in the order documented in the module."""
-    parts = [("position", position, 3), ("quaternion", quaternion, 4), ("velocity", velocity, 3),
-             ("angular_velocity", angular_velocity, 3), ("acceleration", acceleration, 3),
-             ("angular_acceleration", angular_acceleration, 3)]
-    return np.concatenate([as_finite_array(n, v, (k,)) for n, v, k in parts])
 
 
 @dataclass
@@ -175,7 +167,7 @@ class WholeBodyControl:
             angular_momentum_reference: (3,) ``L_ref`` [kg m²/s] (None: 0).
         """
         cfg, m, lay = self.config, self.model, self.layout
-        com_force, foot_references, torso_reference, L_ref = _check_references(
+        com_force, foot_references, torso_reference, L_ref = check_references(
             com_force, foot_references, torso_reference, angular_momentum_reference)
         m.update(q, v)
         na, nu = lay.num_torques, lay.size
@@ -351,26 +343,3 @@ def _lever_basis(edges: np.ndarray) -> np.ndarray:
 def _torque_rows(r: np.ndarray, G: np.ndarray, ne: int) -> np.ndarray:
     """(3, n_c n_e) rows of ``τ = Σ_c r_c × U p_c`` for lever arms ``r`` (n_c, 3)."""
     return (r @ G).reshape(r.shape[0], 3, ne).transpose(1, 0, 2).reshape(3, -1)
-
-
-def _check_references(com_force, foot_references, torso_reference, angular_momentum):
-    force = np.asarray(com_force, dtype=float)
-    if force.shape != (3,) or not np.isfinite(force).all():
-        force = as_finite_array("com_force_desired", com_force, (3,))
-    if foot_references is not None:
-        foot_references = as_finite_array("foot_references", foot_references,
-                                          (2, FOOT_REFERENCE_SIZE))
-    if torso_reference is not None:
-        torso_reference = as_finite_array("torso_reference", torso_reference,
-                                          (TORSO_REFERENCE_SIZE,))
-        norm = np.linalg.norm(torso_reference[:4])
-        if not norm > 1e-9:
-            raise ConfigError(f"torso_reference quaternion={torso_reference[:4].tolist()!r} "
-                              "has zero norm")
-        torso_reference = torso_reference.copy()
-        torso_reference[:4] /= norm
-    if angular_momentum is None:
-        angular_momentum = _ZERO3
-    else:
-        angular_momentum = as_finite_array("angular_momentum_reference", angular_momentum, (3,))
-    return force, foot_references, torso_reference, angular_momentum
