@@ -9,7 +9,7 @@
           │       CoM state ┘            ▼                                 │   │
           └──────────────────────► swing-foot planner ─ feet, torso ───────┘   │
                                                                                 │
-    disturbance observer ◄── QP contact forces, CoM state ─► planner (leaning) ─┘
+    disturbance observer ◄── measured contact force, CoM state ─► planner (leaning)
 
 around a discrete ``MultibodyPlant`` (SAP) with ``SceneGraph``; with a ``Meshcat`` the run
 is recorded for a standalone HTML replay, with markers for CoM, DCM, VRP/eCMP, footholds
@@ -27,7 +27,7 @@ import numpy as np
 from pydrake.common.yaml import yaml_load_typed
 from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
 from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import LogVectorOutput, MatrixGain
+from pydrake.systems.primitives import LogVectorOutput
 
 from loco_drake.errors import ConfigError
 from loco_drake.robots.config import load_robot_config
@@ -48,6 +48,7 @@ from loco_drake.tools.validation import check_choice, check_nonnegative, check_p
 from loco_drake.walking import footstep_generation as steps
 from loco_drake.walking.footsteps import FootstepPlan
 from loco_drake.walking.observer import DisturbanceObserverParams
+from loco_drake.walking.swing import SwingParams
 from loco_drake.walking.walking_plan import WalkingPlanParams
 from loco_drake.wbc.config import WbcConfig
 
@@ -79,6 +80,7 @@ class WalkScenario:
         preview_steps: steps previewed by the DCM planner (≥ 3).
         step_adjustment: adjust the next foothold (5.64–5.67).
         heel_offset, toe_offset: [m] eCMP heel/toe points from the sole centre along the foot.
+        swing_clearance: [m] mid-swing height of the swing sole above the higher foothold.
         observer: estimate the external force and lean against it (5.68–5.86).
         observer_gain: [1/s] k_F of the observer.
         lean_force: [N] lateral force on the pelvis, growing from 0 at ``lean_start`` over
@@ -112,6 +114,7 @@ class WalkScenario:
     step_adjustment: bool = True
     heel_offset: float = -0.03
     toe_offset: float = 0.05
+    swing_clearance: float = 0.08
     observer: bool = True
     observer_gain: float = 10.0
     lean_force: float = 0.0
@@ -140,7 +143,8 @@ class WalkScenario:
             raise ConfigError(f"num_steps={self.num_steps!r} must be an integer >= 4")
         for name in ("step_length", "step_time", "double_support_time", "k_xi",
                      "observer_gain", "lean_ramp", "push_duration", "time_step",
-                     "controller_period", "planner_period", "fall_height", "tread_length"):
+                     "controller_period", "planner_period", "fall_height", "tread_length",
+                     "swing_clearance"):
             check_positive(name, getattr(self, name))
         for name in ("lean_force", "push_force", "lean_start", "push_time", "duration"):
             check_nonnegative(name, getattr(self, name))
@@ -182,7 +186,7 @@ SCENARIOS = {
              "a curved path of radius 1.2 m"),
     "turn-in-place": (dict(footsteps="turn_in_place", num_steps=12),
                       "turning on the spot, 0.35 rad per pair of steps"),
-    "stairs": (dict(footsteps="stairs"),
+    "stairs": (dict(footsteps="stairs", swing_clearance=0.15),
                "the height changes of Fig. 5.12: +12 +12 +12 −12 −12 −12 +10 +5 +3 −18 cm"),
     "lean": (dict(num_steps=22, lean_force=150.0, lean_start=1.0, lean_ramp=10.0),
              "sideways force growing 0 → 150 N over 10 s while walking (Fig. 5.16)"),
@@ -224,6 +228,14 @@ class WalkDiagram:
     q0: np.ndarray
     dz_vrp: float
     perturbation: object
+    footstep_source: object
+
+    def final_plan(self, root_context) -> FootstepPlan:
+        """The footstep plan published at ``root_context``'s time (velocity commands
+        extend and change it while walking)."""
+        source = self.footstep_source
+        return source.GetOutputPort("footstep_plan").Eval(
+            source.GetMyContextFromRoot(root_context))
 
 
 def make_footstep_plan(scenario: WalkScenario, step_width: float, limits):
@@ -288,7 +300,8 @@ def MakeWalkingDiagram(scenario: WalkScenario, meshcat=None) -> WalkDiagram:
     gait = AddGaitStateMachine(builder, plan)
     planner = AddWalkingPlanner(builder, scenario.planner_params(dz_vrp, robot, stance_offset),
                                 mass, plan, terrain.height, scenario.planner_period)
-    swing = AddSwingFootPlanner(builder, plan, period=scenario.planner_period)
+    swing = AddSwingFootPlanner(builder, plan, SwingParams(clearance=scenario.swing_clearance),
+                                period=scenario.planner_period)
     for system in (gait, planner, swing):
         builder.Connect(source.GetOutputPort("footstep_plan"),
                         system.GetInputPort("footstep_plan"))
@@ -301,7 +314,7 @@ def MakeWalkingDiagram(scenario: WalkScenario, meshcat=None) -> WalkDiagram:
                     controller.GetInputPort("foot_references"))
     builder.Connect(swing.GetOutputPort("torso_reference"),
                     controller.GetInputPort("torso_reference"))
-    observer = _add_observer(builder, scenario, mass, controller, com_state, planner)
+    observer = _add_observer(builder, scenario, mass, plant, com_state, planner)
     perturbation = _add_perturbation(builder, scenario, plant, robot, instance)
 
     visualizer = None
@@ -313,7 +326,8 @@ def MakeWalkingDiagram(scenario: WalkScenario, meshcat=None) -> WalkDiagram:
     diagram = builder.Build()
     diagram.set_name("walk")
     return WalkDiagram(diagram, plant, scene_graph, instance, robot, controller, planner,
-                       observer, plan, terrain, logs, visualizer, q0, dz_vrp, perturbation)
+                       observer, plan, terrain, logs, visualizer, q0, dz_vrp, perturbation,
+                       source)
 
 
 class _ScratchPlant:
@@ -342,19 +356,16 @@ def _add_footstep_source(builder, scenario, plan, step_width, limits, terrain):
     return source
 
 
-def _add_observer(builder, scenario, mass, controller, com_state, planner):
-    """Observer on the QP's contact forces (known) and the CoM velocity (5.68–5.76)."""
+def _add_observer(builder, scenario, mass, plant, com_state, planner):
+    """Observer on the measured contact force (known) and the CoM velocity (5.68–5.76)."""
     if not scenario.observer:
         return None
+    from loco_drake.systems.contact_force import AddContactForceSum
+
     observer = AddDisturbanceObserver(builder, DisturbanceObserverParams(
         mass=mass, k_F=scenario.observer_gain, dt=scenario.controller_period,
         force_limit=500.0))
-    select = np.zeros((3, 12))
-    select[:, 3:6] = np.eye(3)
-    select[:, 9:12] = np.eye(3)
-    contact_force = builder.AddSystem(MatrixGain(select))
-    contact_force.set_name("contact_force_sum")
-    builder.Connect(controller.GetOutputPort("foot_wrenches"), contact_force.get_input_port())
+    contact_force = AddContactForceSum(builder, plant)
     builder.Connect(contact_force.get_output_port(), observer.GetInputPort("known_force"))
     builder.Connect(com_state.get_output_port(), observer.GetInputPort("com_state"))
     builder.Connect(observer.GetOutputPort("perturbation_estimate"),

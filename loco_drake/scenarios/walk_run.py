@@ -112,9 +112,8 @@ def _kinematics(built: WalkDiagram, state: np.ndarray):
     return pelvis, soles
 
 
-def _touchdown_errors(built: WalkDiagram, log: WalkLog, executed: np.ndarray, t_end: float):
+def _touchdown_errors(plan, log: WalkLog, executed: np.ndarray, t_end: float):
     """Per completed step: distance of the landed sole from its target and from the plan."""
-    plan = built.plan
     to_target, to_plan, completed = [], [], 0
     for k in range(2, plan.num_steps):
         t_land = touchdown_time(plan, k) + 0.1  # settled on the ground
@@ -136,7 +135,8 @@ def compute_metrics(scenario: WalkScenario, built: WalkDiagram, log: WalkLog, wa
     fell, fall_time = fall_detected(log.t, log.pelvis[:, 2] - ground, scenario.fall_height)
     t_end = fall_time if fell else float(log.t[-1])
     executed = built.planner.footholds(built.planner.GetMyContextFromRoot(root_context))
-    to_target, to_plan, completed = _touchdown_errors(built, log, executed, t_end)
+    plan = built.final_plan(root_context)
+    to_target, to_plan, completed = _touchdown_errors(plan, log, executed, t_end)
     kernel = built.controller.kernel
     solves, failures = built.controller.counts(root_context)
     solve_ms = np.asarray(kernel.solve_times) * 1e3
@@ -150,12 +150,12 @@ def compute_metrics(scenario: WalkScenario, built: WalkDiagram, log: WalkLog, wa
         "fell": fell,
         "fall_time_s": fall_time,
         "steps_completed": completed,
-        "steps_planned": built.plan.num_steps - 2,
+        "steps_planned": plan.num_steps - 2,
         "dcm_error_rms_m": float(np.sqrt(np.mean(dcm_err**2))),
         "dcm_error_max_m": float(np.max(dcm_err)),
         "foothold_error_max_m": float(np.max(to_target)) if to_target.size else None,
         "foothold_deviation_from_plan_max_m": float(np.max(to_plan)) if to_plan.size else None,
-        "final_pelvis_error_m": _final_pelvis_error(built, log),
+        "final_pelvis_error_m": _final_pelvis_error(plan, log),
         "qp": {"solves": solves, "failures": failures,
                "solve_ms_median": _percentile(solve_ms, 50),
                "solve_ms_p99": _percentile(solve_ms, 99), "solver": scenario.wbc.solver},
@@ -168,14 +168,13 @@ def compute_metrics(scenario: WalkScenario, built: WalkDiagram, log: WalkLog, wa
     return metrics
 
 
-def _final_pelvis_error(built: WalkDiagram, log: WalkLog) -> float:
+def _final_pelvis_error(plan, log: WalkLog) -> float:
     """Horizontal distance of the final pelvis from where the plan puts it [m].
 
     The plan ends at rest with the CoM over its final eCMP, the final stance point; the
     pelvis belongs where the initial stance puts it relative to that point: the initial
     pelvis offset from the initial stance point, rotated by the final feet's mean yaw.
     """
-    plan = built.plan
     start_mid = 0.5 * (log.soles[0, 0] + log.soles[0, 1])
     offset = log.pelvis[0, :2] - start_mid[:2]
     yaw = 0.5 * (plan.yaws[-1] + plan.yaws[-2])

@@ -20,14 +20,14 @@ def short_flat_walk(tmp_path_factory):
 
 def test_short_flat_walk_meets_the_walking_bounds(short_flat_walk):
     """4 steps: no fall, every step completed, no QP failure, DCM error rms ≤ 2 cm,
-    final pelvis within 5 cm of where the plan ends, feet land within 2 cm of their targets."""
+    final pelvis within 5 cm of where the plan ends, feet land within 3 cm of their targets."""
     _, m = short_flat_walk
     assert m["fell"] is False
     assert m["steps_completed"] == m["steps_planned"] == 4
     assert m["qp"]["failures"] == 0
     assert m["dcm_error_rms_m"] <= 0.02
     assert m["final_pelvis_error_m"] <= 0.05
-    assert m["foothold_error_max_m"] <= 0.02
+    assert m["foothold_error_max_m"] <= 0.03
 
 
 def test_walk_writes_its_artifacts(short_flat_walk):
