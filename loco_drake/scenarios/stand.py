@@ -186,6 +186,11 @@ class TorsoPush(LeafSystem):
         self._start = float(start)
         self._end = float(start) + float(duration)
         self._point = np.asarray(point, dtype=float)
+        push = ExternallyAppliedSpatialForce()
+        push.body_index = self._body_index
+        push.p_BoBq_B = self._point
+        push.F_Bq_W = SpatialForce(np.zeros(3), self._force)
+        self._active, self._idle = [push], []  # the two possible outputs, built once
         self.DeclareAbstractOutputPort(
             "applied_spatial_force", lambda: Value([ExternallyAppliedSpatialForce()]),
             self._calc_spatial)
@@ -196,11 +201,8 @@ class TorsoPush(LeafSystem):
         return self._force if self._start <= t < self._end else np.zeros(3)
 
     def _calc_spatial(self, context, output) -> None:
-        push = ExternallyAppliedSpatialForce()
-        push.body_index = self._body_index
-        push.p_BoBq_B = self._point
-        push.F_Bq_W = SpatialForce(np.zeros(3), self.force_at(context.get_time()))
-        output.set_value([push])
+        t = context.get_time()
+        output.set_value(self._active if self._start <= t < self._end else self._idle)
 
     def _calc_force(self, context, output) -> None:
         output.SetFromVector(self.force_at(context.get_time()))
