@@ -68,6 +68,9 @@ class RunScenario:
         start_speed: speed at t = 0 [m/s] (the CoM starts with it).
         ramp_start, ramp_time: the speed ramps linearly from ``start_speed`` to ``speed``
             from ``ramp_start`` over ``ramp_time`` [s].
+        speed_points: if given, the joystick speed profile instead of the ramp: rows
+            ``[t s, v m/s]``, piecewise linear (``start_speed`` still sets the initial CoM
+            speed).
         yaw_rate_points: joystick yaw rate, rows ``[t_start s, ω rad/s]``.
         step_width: lateral distance of left and right targets [m].
         crossover_clearance: leg cross-over avoidance margin (Fig. 6.7) [m]; < 0: off.
@@ -97,6 +100,7 @@ class RunScenario:
     start_speed: float = 0.0
     ramp_start: float = 0.5
     ramp_time: float = 3.0
+    speed_points: list[list[float]] = field(default_factory=list)
     yaw_rate_points: list[list[float]] = field(default_factory=list)
     step_width: float = 0.16
     crossover_clearance: float = -1.0
@@ -137,6 +141,9 @@ class RunScenario:
             if len(row) != 5 or not all(math.isfinite(v) for v in row) or row[1] <= row[0]:
                 raise ConfigError(f"forces[{i}]={row!r} must be [t_start, t_end > t_start, "
                                   "F_x, F_y, F_z]")
+        for i, row in enumerate(self.speed_points):
+            if len(row) != 2 or not all(math.isfinite(v) for v in row) or row[1] < 0:
+                raise ConfigError(f"speed_points[{i}]={row!r} must be [t, v >= 0]")
         for i, row in enumerate(self.yaw_rate_points):
             if len(row) != 2 or not all(math.isfinite(v) for v in row):
                 raise ConfigError(f"yaw_rate_points[{i}]={row!r} must be [t_start, ω]")
@@ -158,6 +165,8 @@ class RunScenario:
         """The joystick's nominal CoM path."""
         points = [(0.0, self.start_speed), (self.ramp_start, self.start_speed),
                   (self.ramp_start + self.ramp_time, self.speed)]
+        if self.speed_points:
+            points = [tuple(r) for r in self.speed_points]
         return JoystickReference(start_position=start_position, speed_points=points,
                                  yaw_rate_points=[tuple(r) for r in self.yaw_rate_points],
                                  horizon=self.duration + 5.0)
@@ -169,6 +178,12 @@ SCENARIOS = {
     "push": (dict(speed=2.0, duration=8.0, ramp_time=2.0,
                   forces=[[3.0, 4.5, -150.0, 0.0, 0.0], [5.5, 6.5, 0.0, 80.0, 0.0]]),
              "Fig. 6.15 protocol: -150 N backwards 3-4.5 s, 80 N sideways 5.5-6.5 s"),
+    "walk-run-walk": (dict(speed=2.0, duration=9.0,
+                           speed_points=[[0.0, 0.0], [0.5, 0.0], [2.5, 2.0], [4.5, 2.0],
+                                         [6.5, 0.0]]),
+                      "jog in place, accelerate into a 2 m/s run, slow back to jogging in "
+                      "place (no walking gait: the DCM walking and BID running controllers are "
+                      "not switched)"),
     "turn": (dict(speed=1.5, duration=10.0, ramp_time=2.0, crossover_clearance=0.05,
                   yaw_rate_points=[[3.0, 0.5], [6.0, 0.0]]),
              "curving run, 0.5 rad/s for 3 s, leg cross-over avoidance"),
