@@ -11,7 +11,7 @@ from loco_drake.tools.pseudoinverse import damped_least_squares
 from loco_drake.wbc.config import WbcConfig
 from loco_drake.wbc.controller import TASK_ROWS, WholeBodyControl
 from loco_drake.wbc.solvers import DaqpProgramSolver, DrakeProgramSolver
-from loco_drake.wbc.tasks import contact_wrench_map
+from loco_drake.wbc.tasks import contact_wrench_map, task_cost
 
 BOUND_TOL = 1e-6
 
@@ -122,6 +122,33 @@ def test_assembled_com_rows_equal_the_wrench_map(wbc):
     shifted = sum(np.cross(m.sole_positions[k] - m.com, sol.foot_wrenches[k, 3:])
                   + sol.foot_wrenches[k, :3] for k in range(2))
     np.testing.assert_allclose(shifted, about_com[:3], atol=1e-8)
+
+
+def test_hessian_is_the_sum_of_task_blocks_and_the_program_is_built_once(wbc):
+    """H and f of the program equal Σ_i (D_iᵀ W_i D_i, -D_iᵀ W_i d_i) over the tasks plus the
+    damping Λ (4.28), (4.30); after many ticks the program still holds exactly one cost,
+    one linear constraint and one bounding box (the same binding objects)."""
+    rng = np.random.default_rng(7)
+    prog = wbc.qp.prog
+    bindings = (wbc.qp.cost, wbc.qp.limits, wbc.qp.box)
+    for _ in range(5):
+        q, v = perturbed_state(wbc, rng)
+        wbc.compute(q, v, (1, 0), weight_force(wbc))
+    rows = dict(TASK_ROWS, posture=slice(21, wbc.num_rows))
+    H = np.diag(wbc.damping)
+    f = np.zeros(wbc.layout.size)
+    for name, r in rows.items():
+        Hi, fi = task_cost(wbc.D[r], wbc.d[r], wbc.w[r])
+        H, f = H + Hi, f + fi
+    np.testing.assert_allclose(prog.quadratic_costs()[0].evaluator().Q(), H, rtol=1e-10,
+                               atol=1e-8)
+    np.testing.assert_allclose(prog.quadratic_costs()[0].evaluator().b(), f, rtol=1e-10,
+                               atol=1e-8)
+    assert len(prog.quadratic_costs()) == len(prog.linear_constraints()) == 1
+    assert len(prog.bounding_box_constraints()) == 1 and prog.num_vars() == wbc.layout.size
+    assert prog.quadratic_costs()[0].evaluator() is bindings[0].evaluator()
+    assert prog.linear_constraints()[0].evaluator() is bindings[1].evaluator()
+    assert prog.bounding_box_constraints()[0].evaluator() is bindings[2].evaluator()
 
 
 def _recorded_qp(robot, solver="daqp"):
