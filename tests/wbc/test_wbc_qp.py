@@ -137,7 +137,7 @@ def test_hessian_is_the_sum_of_task_blocks_and_the_program_is_built_once(wbc):
     rows = dict(TASK_ROWS, posture=slice(21, wbc.num_rows))
     H = np.diag(wbc.damping)
     f = np.zeros(wbc.layout.size)
-    for name, r in rows.items():
+    for r in rows.values():
         Hi, fi = task_cost(wbc.D[r], wbc.d[r], wbc.w[r])
         H, f = H + Hi, f + fi
     np.testing.assert_allclose(prog.quadratic_costs()[0].evaluator().Q(), H, rtol=1e-10,
