@@ -63,11 +63,12 @@ def diagram_svg(name: str) -> str:
 
 
 _SYSTEM_ID = re.compile(r"\b(s|_|cluster)(\d+)(?=\b|diagram|subsystems)")
+_ADDRESS = re.compile(r"@[0-9a-f]{8,}")
 
 
 def canonical_graphviz(graph: str) -> str:
-    """Renumber Drake's system ids in order of appearance and sort the edges, so
-    renderings are reproducible.
+    """Renumber Drake's system ids in order of appearance, drop the memory addresses of
+    default system names and sort the edges, so renderings are reproducible.
 
     ``GetGraphvizString`` names nodes and clusters after the process-wide system ids, which
     depend on how many systems were created before.
@@ -78,7 +79,7 @@ def canonical_graphviz(graph: str) -> str:
         number = ids.setdefault(match.group(2), str(len(ids) + 1))
         return match.group(1) + number
 
-    lines = _SYSTEM_ID.sub(renumber, graph).splitlines()
+    lines = _ADDRESS.sub("", _SYSTEM_ID.sub(renumber, graph)).splitlines()
     edges = [i for i, line in enumerate(lines) if " -> " in line]
     for i, line in zip(edges, sorted(lines[i] for i in edges)):
         lines[i] = line  # edge order follows memory addresses: sort it
