@@ -400,9 +400,9 @@ def _add_visualization(builder, scene_graph, meshcat, plant, instance, robot, pl
 
     visualizer = AddReplayVisualizer(builder, scene_graph, meshcat)
     centre = np.mean(plan.footholds, axis=0)
-    set_replay_camera(meshcat, centre + [0.0, 0.0, 0.8], distance=4.0)
+    set_replay_camera(meshcat, centre + [0.0, 0.0, 0.5], distance=3.0)
     markers = builder.AddSystem(WalkingMarkers(meshcat, plant, instance, robot,
-                                               plan.footholds, dz_vrp))
+                                               plan.footholds, dz_vrp, yaws=plan.yaws))
     markers.set_name("walking_markers")
     builder.Connect(plant.get_state_output_port(instance), markers.GetInputPort("plant_state"))
     builder.Connect(com_state.get_output_port(), markers.GetInputPort("com_state"))

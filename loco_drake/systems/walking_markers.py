@@ -50,14 +50,14 @@ class WalkingMarkers(LeafSystem):
         - foot_wrenches
 
     Spheres mark the CoM (green), the DCM (blue), the VRP (orange) and the eCMP
-    ``r_vrp − Δz_vrp ẑ`` (magenta); black discs the planned footholds, red spheres the
+    ``r_vrp − Δz_vrp ẑ`` (magenta); black sole outlines the planned footholds, red spheres the
     adjusted ones; yellow arrows the contact forces of each foot at its sole (from the
     ``foot_wrenches`` ``[τ; F]`` (12) of the controller).  Publishes every ``period`` [s];
     keeps a scratch plant Context and the last drawn footholds (one Context only).
     """
 
     def __init__(self, meshcat: Meshcat, plant, robot_instance, robot_config, planned_footholds,
-                 dz_vrp: float, period: float = 1.0 / 32.0):
+                 dz_vrp: float, period: float = 1.0 / 32.0, yaws=None):
         super().__init__()
         self._meshcat = meshcat
         self._plant = plant
@@ -76,18 +76,19 @@ class WalkingMarkers(LeafSystem):
             "footholds", AbstractValue.Make(planned))
         self._wrench_port = self.DeclareVectorInputPort("foot_wrenches", 12)
         self._drawn = np.full_like(planned, np.nan)
-        self._setup(planned)
+        self._setup(planned, np.zeros(len(planned)) if yaws is None else yaws)
         self.DeclarePeriodicPublishEvent(check_positive("period", period), 0.0, self._publish)
 
-    def _setup(self, planned: np.ndarray) -> None:
+    def _setup(self, planned: np.ndarray, yaws) -> None:
         m = self._meshcat
         m.Delete(PREFIX)
-        for name, radius in (("com", 0.04), ("dcm", 0.035), ("vrp", 0.03), ("ecmp", 0.03)):
+        for name, radius in (("com", 0.05), ("dcm", 0.05), ("vrp", 0.04), ("ecmp", 0.04)):
             m.SetObject(f"{PREFIX}/{name}", Sphere(radius), COLORS[name])
         for k, p in enumerate(planned):
-            m.SetObject(f"{PREFIX}/planned/{k}", Cylinder(0.03, 0.004), COLORS["planned"])
-            m.SetTransform(f"{PREFIX}/planned/{k}", RigidTransform(p + [0, 0, 0.002]))
-            m.SetObject(f"{PREFIX}/adjusted/{k}", Sphere(0.02), COLORS["adjusted"])
+            m.SetObject(f"{PREFIX}/planned/{k}", Box(0.22, 0.10, 0.004), COLORS["planned"])
+            m.SetTransform(f"{PREFIX}/planned/{k}", RigidTransform(
+                RotationMatrix.MakeZRotation(float(yaws[k])), p + [0, 0, 0.002]))
+            m.SetObject(f"{PREFIX}/adjusted/{k}", Sphere(0.03), COLORS["adjusted"])
         for side in ("left", "right"):
             m.SetObject(f"{PREFIX}/force/{side}", Cylinder(0.012, 1.0), COLORS["force"])
 

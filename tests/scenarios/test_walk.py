@@ -1,6 +1,10 @@
 """Whole-body DCM walking of the humanoid in closed loop (thesis ch. 5 in the ch. 4 QP)."""
 
+import base64
 import json
+import re
+import shutil
+import subprocess
 
 import numpy as np
 import pytest
@@ -60,3 +64,52 @@ def test_bad_walks_are_rejected(overrides, match):
     ConfigError naming the problem."""
     with pytest.raises(ConfigError, match=match):
         MakeWalkingDiagram(make_scenario("flat", **overrides))
+
+
+CHROMIUM = shutil.which("chromium")
+#: Marker colours (RGB 0-255): planned footholds (black), adjusted footholds (red).
+MARKER_COLOURS = {"planned": (26, 26, 26), "adjusted": (230, 26, 26)}
+#: Leg colours of the bundled humanoid (left blue, right orange).
+LEG_COLOURS = ((51, 102, 191), (230, 128, 38))
+
+
+def _screenshot(html, png, tmp):
+    from PIL import Image
+
+    cmd = [CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic",
+           "--no-first-run", "--disable-background-networking", "--disable-component-update",
+           "--disable-sync", f"--user-data-dir={tmp / ('profile_' + png.stem)}",
+           f"--screenshot={png}", "--window-size=800,600", "--virtual-time-budget=10000",
+           html.resolve().as_uri()]
+    subprocess.run(cmd, check=True, capture_output=True, timeout=120)
+    return np.asarray(Image.open(png).convert("RGB"), dtype=float)
+
+
+def _pixels(image, rgb, tol=40.0):
+    return int(np.sum(np.linalg.norm(image - np.asarray(rgb, dtype=float), axis=2) < tol))
+
+
+@pytest.mark.skipif(CHROMIUM is None, reason="chromium is not installed (CI installs it)")
+def test_replay_draws_robot_and_markers(short_flat_walk, tmp_path):
+    """In headless Chromium the walk's replay shows the robot's legs and the foothold
+    markers, none of which an empty Meshcat scene has; the HTML holds every marker path."""
+    from pydrake.geometry import Meshcat
+
+    out, _ = short_flat_walk
+    html = (out / "replay.html")
+    blobs = re.findall(r"data:application/octet-binary;base64,([A-Za-z0-9+/=]+)",
+                       html.read_text())
+    commands = b"".join(base64.b64decode(b) for b in blobs)
+    for name in ("com", "dcm", "vrp", "ecmp", "planned/3", "adjusted/3", "force/left"):
+        assert f"/markers/{name}".encode() in commands, name
+    empty = tmp_path / "empty.html"
+    empty.write_text(Meshcat().StaticHtml())
+    # rows below Meshcat's "Open Controls" bar
+    shot = _screenshot(html, tmp_path / "walk.png", tmp_path)[30:]
+    blank = _screenshot(empty, tmp_path / "empty.png", tmp_path)[30:]
+    for rgb in (*LEG_COLOURS, MARKER_COLOURS["planned"]):
+        assert _pixels(shot, rgb) > 150, rgb
+        assert _pixels(blank, rgb) < 50, rgb
+    # the adjusted-foothold spheres are small at this camera distance
+    assert _pixels(shot, MARKER_COLOURS["adjusted"]) > 20
+    assert _pixels(blank, MARKER_COLOURS["adjusted"]) < 5
