@@ -44,7 +44,7 @@ from loco_drake.systems.perturbations import BodyForceSchedule, ForceInterval
 from loco_drake.systems.running_controller import AddWholeBodyRunningPlanner
 from loco_drake.systems.running_gait import AddRunningGaitStateMachine
 from loco_drake.systems.whole_body_controller import AddWholeBodyController
-from loco_drake.tools.validation import check_choice, check_nonnegative, check_positive
+from loco_drake.tools.validation import check_choice, check_positive
 from loco_drake.wbc.config import WbcConfig
 
 #: Torque limit used for every joint when ``torque_limits="off"`` [N m].
@@ -147,7 +147,7 @@ class RunScenario:
         for i, row in enumerate(self.yaw_rate_points):
             if len(row) != 2 or not all(math.isfinite(v) for v in row):
                 raise ConfigError(f"yaw_rate_points[{i}]={row!r} must be [t_start, ω]")
-        self.scaling  # validates the gait scaling fields
+        _ = self.scaling  # validates the gait scaling fields
         self.wbc.validate()
 
     @property
@@ -173,19 +173,19 @@ class RunScenario:
 
 
 SCENARIOS = {
-    "flat": (dict(), "speed ramp from rest to 2 m/s on flat ground, then steady"),
-    "hop": (dict(speed=0.0, duration=4.0), "running in place (hopping from foot to foot)"),
-    "push": (dict(speed=2.0, duration=8.0, ramp_time=2.0,
-                  forces=[[3.0, 4.5, -150.0, 0.0, 0.0], [5.5, 6.5, 0.0, 80.0, 0.0]]),
+    "flat": ({}, "speed ramp from rest to 2 m/s on flat ground, then steady"),
+    "hop": ({"speed": 0.0, "duration": 4.0}, "running in place (hopping from foot to foot)"),
+    "push": ({"speed": 2.0, "duration": 8.0, "ramp_time": 2.0,
+                  "forces": [[3.0, 4.5, -150.0, 0.0, 0.0], [5.5, 6.5, 0.0, 80.0, 0.0]]},
              "Fig. 6.15 protocol: -150 N backwards 3-4.5 s, 80 N sideways 5.5-6.5 s"),
-    "walk-run-walk": (dict(speed=2.0, duration=9.0,
-                           speed_points=[[0.0, 0.0], [0.5, 0.0], [2.5, 2.0], [4.5, 2.0],
-                                         [6.5, 0.0]]),
-                      "jog in place, accelerate into a 2 m/s run, slow back to jogging in "
+    "walk-run-walk": ({"speed": 2.0, "duration": 9.0,
+                           "speed_points": [[0.0, 0.0], [0.5, 0.0], [2.5, 2.0], [4.5, 2.0],
+                                         [6.5, 0.0]]},
+                      ("jog in place, accelerate into a 2 m/s run, slow back to jogging in "
                       "place (no walking gait: the DCM walking and BID running controllers are "
-                      "not switched)"),
-    "turn": (dict(speed=1.5, duration=10.0, ramp_time=2.0, crossover_clearance=0.05,
-                  yaw_rate_points=[[3.0, 0.5], [6.0, 0.0]]),
+                      "not switched)")),
+    "turn": ({"speed": 1.5, "duration": 10.0, "ramp_time": 2.0, "crossover_clearance": 0.05,
+                  "yaw_rate_points": [[3.0, 0.5], [6.0, 0.0]]},
              "curving run, 0.5 rad/s for 3 s, leg cross-over avoidance"),
 }
 
@@ -306,7 +306,7 @@ def MakeRunningDiagram(scenario: RunScenario, meshcat=None) -> RunDiagram:
                                         scenario.controller_period)
     com_state = AddCenterOfMassState(builder, plant, instance)
     running_gait = AddRunningGaitStateMachine(builder, scenario.controller_period)
-    heading = lambda t: float(reference.pose_row(float(t))[4])  # noqa: E731
+    heading = lambda t: float(reference.pose_row(float(t))[4])
     planner = AddWholeBodyRunningPlanner(
         builder, params, targets, plant, instance, robot, com0, soles0,
         RunningSwingParams(clearance=scenario.swing_clearance), heading,

@@ -11,6 +11,7 @@ to), ``target_deviation_max_m`` (landed sole from the joystick target), and
 
 from __future__ import annotations
 
+import itertools
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -21,7 +22,6 @@ from pydrake.systems.analysis import Simulator
 from loco_drake.scenarios.output import (
     fall_detected,
     save_signal_log,
-    simulate_with_progress,
     timing_metrics,
     write_metrics,
 )
@@ -157,19 +157,9 @@ def stride_flight_fractions(log: RunLog, t_from: float, t_to: float) -> np.ndarr
     starts = np.flatnonzero(down[1:] & ~down[:-1]) + 1  # touch-down samples
     starts = starts[(log.t[starts] >= t_from) & (log.t[starts] <= t_to)]
     out = []
-    for a, b in zip(starts[:-1], starts[1:]):
+    for a, b in itertools.pairwise(starts):
         out.append(float(np.mean(~down[a:b])))
     return np.array(out)
-
-
-def touchdown_errors(built: RunDiagram, root_context) -> tuple[np.ndarray, np.ndarray]:
-    """Per touch-down after the first: landed sole to its aim point, and to the joystick
-    target [m] (horizontal)."""
-    records = built.planner.stance_records(built.planner.GetMyContextFromRoot(root_context))
-    memory = built.planner.memory(built.planner.GetMyContextFromRoot(root_context))
-    to_target = np.array([np.linalg.norm(r.foothold[:2] - r.target[:2]) for r in records[1:]])
-    del memory
-    return to_target
 
 
 def compute_metrics(scenario: RunScenario, built: RunDiagram, log: RunLog, wall: float,
@@ -235,11 +225,8 @@ def _aim_errors(log: RunLog, records) -> np.ndarray:
         i = int(np.searchsorted(log.t, r.time - 0.05))
         if i <= 0:
             continue
-        k = 0 if r.side > 0 else 1
         # in flight, aim_points[0] is the foot that lands next
         aim = log.aim_points[i, 0:3]
-        sole_ref = log.foot_references[i, 19 * k:19 * k + 2]
-        del sole_ref
         out.append(float(np.linalg.norm(r.foothold[:2] - aim[:2])))
     return np.array(out)
 
