@@ -50,6 +50,12 @@ def build_parser() -> argparse.ArgumentParser:
     walk.add_argument("--no-observer", action="store_true", help="switch the observer off")
     walk.add_argument("--bisect-push", action="store_true",
                       help="find the largest survived 0.1 s push forward and sideways")
+    run = sub.add_parser("run", help="whole-body BID running of the humanoid")
+    _add_common(run, "run")
+    run.add_argument("--speed", type=float, default=None, help="target speed [m/s]")
+    run.add_argument("--torque-limits", choices=("off", "model"), default=None,
+                     help="off (as in the thesis, the default) or the model's limits")
+    run.add_argument("--robot", default=None, help="robot YAML or bundled robot name")
     stand = sub.add_parser("stand", help="standing balance under the whole-body QP")
     stand.add_argument("--duration", type=float, default=10.0, help="simulated time [s]")
     stand.add_argument("--push-force", type=float, default=0.0, help="torso push [N]")
@@ -106,6 +112,21 @@ def _walk(args) -> int:
     return 0
 
 
+def _run(args) -> int:
+    from loco_drake.scenarios.output import default_out_dir
+    from loco_drake.scenarios.run import make_scenario
+    from loco_drake.scenarios.run_run import run_run
+
+    overrides = {}
+    for name in ("duration", "speed", "torque_limits", "robot"):
+        if getattr(args, name) is not None:
+            overrides[name] = getattr(args, name)
+    scenario = make_scenario(args.scenario, **overrides)
+    out = args.out or default_out_dir("run", args.scenario)
+    _summary(run_run(scenario, out, html=not args.no_html), out)
+    return 0
+
+
 def _stand(args) -> int:
     from loco_drake.scenarios.output import default_out_dir
     from loco_drake.scenarios.stand import StandScenario
@@ -139,7 +160,8 @@ def _pointmass_run(args) -> int:
 def _summary(metrics: dict, out: Path) -> None:
     keys = ("fell", "steps_completed", "dcm_error_rms_m", "foothold_error_max_m",
             "foothold_error_final_m", "final_pelvis_error_m", "com_error_end_m",
-            "apex_error_max_m", "max_down_force_n", "realtime_factor")
+            "apex_error_max_m", "max_down_force_n", "speed_steady_mps", "flight_fraction",
+            "realtime_factor")
     text = ", ".join(f"{k}={_fmt(metrics[k])}" for k in keys if k in metrics)
     if "qp" in metrics:
         text += f", qp.failures={metrics['qp']['failures']}"
@@ -160,10 +182,12 @@ def _diagram(args) -> int:
 
 
 def _scenarios(args) -> int:
-    from loco_drake.scenarios import pointmass_run, pointmass_walk, walk
+    from loco_drake.scenarios import pointmass_run, pointmass_walk, run, walk
 
     for name, (_, description) in walk.SCENARIOS.items():
         print(f"walk --scenario {name:<16} {description}")
+    for name, (_, description) in run.SCENARIOS.items():
+        print(f"run --scenario {name:<17} {description}")
     print("stand [--push-force N ...]          standing balance, optional torso push")
     for name, (_, description) in pointmass_walk.SCENARIOS.items():
         print(f"pointmass walk --scenario {name:<6} {description}")
@@ -175,7 +199,8 @@ def _scenarios(args) -> int:
 def main(argv=None) -> int:
     """Entry point of ``loco-drake``; returns the exit code."""
     args = build_parser().parse_args(argv)
-    handlers = {"diagram": _diagram, "scenarios": _scenarios, "walk": _walk, "stand": _stand}
+    handlers = {"diagram": _diagram, "scenarios": _scenarios, "walk": _walk, "stand": _stand,
+                "run": _run}
     try:
         if args.command == "pointmass":
             return _pointmass_walk(args) if args.gait == "walk" else _pointmass_run(args)

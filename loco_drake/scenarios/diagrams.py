@@ -42,9 +42,17 @@ def pointmass_run_diagram():
     return build()
 
 
+def run_diagram():
+    """The whole-body running diagram of the ``flat`` scenario."""
+    from loco_drake.scenarios.run import run_diagram as build
+
+    return build()
+
+
 BUILDERS = {
     "pointmass-run": pointmass_run_diagram,
     "pointmass-walk": pointmass_walk_diagram,
+    "run": run_diagram,
     "stand": stand_diagram,
     "walk": walk_diagram,
 }

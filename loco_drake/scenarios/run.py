@@ -113,7 +113,7 @@ class RunScenario:
     num_stances: int = 3
     project_to_leg: bool = False
     swing_clearance: float = 0.12
-    torque_limits: str = "model"
+    torque_limits: str = "off"  # as in the thesis' running simulations (§6.8.2)
     forces: list[list[float]] = field(default_factory=list)
     duration: float = 10.0
     time_step: float = 1e-3
