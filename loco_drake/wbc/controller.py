@@ -39,9 +39,7 @@ from loco_drake.wbc.references import (  # noqa: F401 (re-exported)
     check_references,
     foot_reference,
 )
-from loco_drake.wbc.tasks import (
-    pd_acceleration,
-)
+from loco_drake.wbc.tasks import pd_acceleration
 
 _ZERO3 = (0.0, 0.0, 0.0)
 
