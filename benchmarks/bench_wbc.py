@@ -14,6 +14,8 @@ Run from the repository root::
    real-time factor, next to the plant alone with constant torques for reference.
 
 Targets on the development machine: tick median <= 0.5 ms, standing RTF >= 1.5.
+
+``run(quick)`` returns the same figures as rows for ``python -m benchmarks`` (``wbc``).
 """
 
 from __future__ import annotations
@@ -127,6 +129,45 @@ def bench_plant_only(duration: float = 0.5) -> dict:
     wall = time.perf_counter() - start
     return {"sim_time_s": duration, "wall_time_s": wall, "realtime_factor": duration / wall,
             "step_ms": wall / duration}
+
+
+def run(quick: bool) -> list[dict]:
+    """Rows: tick and its parts per solver (ratio: other solver's tick / DAQP's), the
+    standing RTF and the plant alone (tiny sizes with ``quick``)."""
+    states = record_states(0.05 if quick else 1.5)
+    ticks = 10 if quick else 1000
+    results = [bench_ticks(s, states, ticks) for s in ("daqp", "osqp", "clarabel")]
+    rows = []
+    daqp = results[0]
+    case = f"standing push states, {ticks} ticks"
+    for r in results:
+        tick = {"case": case, "metric": f"controller tick, solver {r['solver']}", "unit": "µs",
+                "value": r["tick"]["median_ms"] * 1e3, "p99": r["tick"]["p99_ms"] * 1e3}
+        if r["solver"] == "daqp":
+            tick.update(target=f"≤ {TARGET_TICK_MS * 1e3:g} µs",
+                        target_met=r["tick"]["median_ms"] <= TARGET_TICK_MS)
+        else:
+            tick.update(peer=f"same controller, {r['solver']}",
+                        peer_value=tick["value"], peer_p99=tick["p99"],
+                        value=daqp["tick"]["median_ms"] * 1e3, p99=daqp["tick"]["p99_ms"] * 1e3,
+                        metric=f"controller tick, DAQP vs {r['solver']}")
+            tick["ratio"] = tick["peer_value"] / tick["value"]
+        rows.append(tick)
+        for part, key in (("QP solve", "solve"), ("model evaluation", "model"),
+                          ("assembly incl. model", "assembly_incl_model")):
+            rows.append({"case": case, "metric": f"{part}, solver {r['solver']}", "unit": "µs",
+                         "value": r[key]["median_ms"] * 1e3, "p99": r[key]["p99_ms"] * 1e3})
+        rows.append({"case": case, "metric": f"QP failures, solver {r['solver']}",
+                     "unit": "count", "value": float(r["failures"])})
+    stand = bench_stand(0.05 if quick else 5.0)
+    rows.append({"case": f"standing, {stand['sim_time_s']:g} s", "metric": "real-time factor",
+                 "unit": "×", "value": stand["realtime_factor"], "target": f"≥ {TARGET_RTF}",
+                 "target_met": stand["realtime_factor"] >= TARGET_RTF})
+    plant = bench_plant_only(0.05 if quick else 0.5)
+    rows.append({"case": f"plant alone, {plant['sim_time_s']:g} s",
+                 "metric": "real-time factor, constant torques", "unit": "×",
+                 "value": plant["realtime_factor"]})
+    return rows
 
 
 def main(argv=None) -> dict:

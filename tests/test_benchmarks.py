@@ -120,3 +120,79 @@ def test_unknown_benchmark_name_exits_2(tmp_path, capsys):
     assert runner.main(["--only", "no_such_bench", "--out", str(tmp_path)]) == 2
     assert "no_such_bench" in capsys.readouterr().err
     assert not (tmp_path / "results.json").exists()
+
+
+def test_new_benchmarks_are_registered_and_ran(quick_results):
+    """The QP-solver, PlaCo, simulation, scaling, BID and WBC benchmarks all joined the
+    quick run without error."""
+    report, _ = quick_results
+    names = {"qp_solvers", "placo", "simulation", "scaling", "bid_plan", "wbc"}
+    assert names <= set(report["benchmarks"])
+    for name in names:
+        assert report["benchmarks"][name]["error"] is None, name
+
+
+def test_qp_solvers_agree_on_the_recorded_qps(quick_results):
+    """Every solver path solves every recorded QP: no failures, objective within 1e-5
+    (relative) of the best and constraint violations below 1e-5, with all three solvers
+    timed against DAQP (a solver reading stale program data would miss these)."""
+    rows = quick_results[0]["benchmarks"]["qp_solvers"]["rows"]
+    assert {r["case"].split(":")[0] for r in rows} == {"stand", "walk"}
+    assert sum(r.get("peer") in {"Drake OsqpSolver", "Drake ClarabelSolver"} for r in rows) == 4
+    for r in rows:
+        if "failed solves" in r["metric"]:
+            assert r["value"] == 0.0, r
+        if "objective gap" in r["metric"]:
+            assert 0.0 <= r["value"] < 1e-5, r
+        if "violation" in r["metric"]:
+            assert 0.0 <= r["value"] < 1e-5, r
+
+
+def test_placo_row_maps_the_state_or_is_skipped_with_a_note(quick_results):
+    """With placo importable, the Drake and pinocchio models of the same URDF give the same
+    CoM for the mapped states (< 1e-9 m), PlaCo solves every tick and its total normal
+    force is within 50 N of F_des,z; without placo the single row says it was skipped."""
+    rows = quick_results[0]["benchmarks"]["placo"]["rows"]
+    if len(rows) == 1:
+        assert "skipped" in rows[0]["note"]
+        return
+    by = {r["metric"]: r for r in rows}
+    com = next(r for m, r in by.items() if m.startswith("CoM difference"))
+    assert com["value"] < 1e-9
+    ok = by["PlaCo solves reported successful"]
+    assert ok["value"] == float(ok["note"].split()[-1])
+    assert next(r for m, r in by.items() if "normal force" in m)["value"] < 50.0
+    assert any(r.get("peer") == "PlaCo DynamicsSolver" and "ratio" in r for r in rows)
+
+
+def test_simulation_split_adds_up(quick_results):
+    """For each scenario the plant, controller and planner parts are positive (exclusive
+    timing: nested calls are not counted twice) and sum to the wall time per tick, the QP
+    kernel is part of the controller, and the RTF is 1 ms / that time."""
+    rows = quick_results[0]["benchmarks"]["simulation"]["rows"]
+    cases = {r["case"].split(",")[0] for r in rows}
+    assert {"stand", "walk", "run", "plant alone"} == cases
+    for kind in ("stand", "walk", "run"):
+        part = {r["metric"].strip(): r["value"] for r in rows if r["case"].startswith(kind)}
+        total = part["wall time per tick (1 ms simulated)"]
+        parts = (part["plant step and framework"] + part["controller system (WholeBodyController)"]
+                 + part["planners and other project systems"])
+        assert parts == pytest.approx(total, rel=1e-9)
+        assert part["plant step and framework"] > 0.0  # nested time is not counted twice
+        assert part["planners and other project systems"] > 0.0
+        assert 0.0 < part["of which QP kernel WholeBodyControl.compute"] <= \
+            part["controller system (WholeBodyController)"]
+        rtf = part["real-time factor (simulated / wall time)"]
+        assert rtf == pytest.approx(1e3 / total, rel=1e-9)
+
+
+def test_eight_contact_points_give_the_same_torques(quick_results):
+    """With 8 points per foot (corners plus edge midpoints, same support polygon) the QP
+    has 32 more force variables and the standing torques stay within 0.5 N m of the
+    4-corner controller's, without failures."""
+    rows = quick_results[0]["benchmarks"]["scaling"]["rows"]
+    tick = next(r for r in rows if r["metric"].startswith("controller tick, 4 points"))
+    assert "(54 variables)" in tick["metric"] and "(86 variables)" in tick["metric"]
+    assert next(r for r in rows if r["metric"].startswith("max |τ_4"))["value"] < 0.5
+    assert next(r for r in rows if r["metric"].startswith("QP failures"))["value"] == 0.0
+    assert any("loco_humanoid_no_arms" in r["case"] for r in rows)

@@ -1,0 +1,139 @@
+"""Scaling: QP time against contact points per foot, simulation RTF against model size.
+
+(Planner time against preview length is ``dcm_scaling``, DCM plan and ``ZmpPlanner`` for
+2–10 steps, and ``bid_plan``, the BID plan for 2–5 stances.)
+
+**Contact points per foot, 4 vs 8.**  The layout ``DecisionLayout(corners_per_foot=...)``,
+the force basis, the CoM-wrench rows and the model's corner Jacobians all take any number
+of points, but two places fix 4: ``RobotConfig.validate`` checks ``sole_corners`` has shape
+(4, 3), and ``WholeBodyControl`` builds ``DecisionLayout(n_act)`` with the default 4
+corners instead of ``len(robot.sole_corners)``.  This benchmark works around both from the
+outside (a config subclass validating the first 4 rows, ``DecisionLayout`` patched with
+``corners_per_foot=8`` while the controller is built); the project code is unchanged.  The
+8 points are the 4 sole corners plus the 4 edge midpoints (same support polygon, same
+mean).  Both controllers replay the recorded standing-push states in turns: the whole tick
+and its QP solve (54 → 86 variables).
+
+**Model size.**  Standing RTF of ``loco_humanoid`` (22 actuated joints, 28 velocities) and
+``loco_humanoid_no_arms`` (14, 20), simulated one after the other with the
+``bench_simulation`` split.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+from contextlib import contextmanager
+
+import numpy as np
+
+import loco_drake.wbc.controller as controller_module
+from benchmarks.bench_simulation import simulate, simulation_rows
+from benchmarks.qp_recording import record
+from benchmarks.runner import time_interleaved, timing_row
+from loco_drake.robots.config import RobotConfig, load_robot_config
+from loco_drake.wbc.controller import WholeBodyControl
+from loco_drake.wbc.layout import DecisionLayout
+
+
+class _ManyCornersConfig(RobotConfig):
+    """A robot config with more than 4 sole points (validates the first 4 rows)."""
+
+    def validate(self) -> None:
+        corners = self.sole_corners
+        self.sole_corners = corners[:4]
+        try:
+            super().validate()
+        finally:
+            self.sole_corners = corners
+
+
+def eight_point_config(robot: RobotConfig) -> RobotConfig:
+    """``robot`` with the 4 sole corners plus the 4 edge midpoints."""
+    c = np.asarray(robot.sole_corners, dtype=float)  # FL, FR, BL, BR
+    mids = [(c[0] + c[1]) / 2, (c[2] + c[3]) / 2, (c[0] + c[2]) / 2, (c[1] + c[3]) / 2]
+    values = {f.name: getattr(robot, f.name) for f in dataclasses.fields(robot)}
+    values["sole_corners"] = np.vstack((c, mids)).tolist()
+    return _ManyCornersConfig(**values)
+
+
+@contextmanager
+def corners_per_foot(n: int):
+    """Build controllers with ``n`` contact points per foot inside the block."""
+    original = controller_module.DecisionLayout
+    controller_module.DecisionLayout = functools.partial(DecisionLayout, corners_per_foot=n)
+    try:
+        yield
+    finally:
+        controller_module.DecisionLayout = original
+
+
+def contact_point_rows(quick: bool) -> list[dict]:
+    robot = load_robot_config("loco_humanoid")
+    four = WholeBodyControl(robot)
+    with corners_per_foot(8):
+        eight = WholeBodyControl(eight_point_config(robot))
+    rec = record("stand", 0.0, 0.02, 1) if quick else record("stand", 0.45, 0.75, 1)
+    states = [(q, v, c, f) for q, v, c, f, _, _ in rec.inputs]
+    n = len(states)
+    diff = []
+    for q, v, c, f in states:
+        a, b = four.compute(q, v, c, f), eight.compute(q, v, c, f)
+        diff.append(float(np.max(np.abs(a.torques - b.torques))))
+    counters = {"4": 0, "8": 0}
+
+    def ticker(kernel, key):
+        def tick():
+            k = counters[key] = (counters[key] + 1) % n
+            q, v, c, f = states[k]
+            kernel.compute(q, v, c, f)
+        return tick
+
+    four.reset_statistics()
+    eight.reset_statistics()
+    t = time_interleaved({"4": ticker(four, "4"), "8": ticker(eight, "8")},
+                         rounds=4 if quick else 300, warmup=5 if quick else 50)
+    solve4 = np.asarray(four.solve_times[-t["4"].size:]) * 1e6
+    solve8 = np.asarray(eight.solve_times[-t["8"].size:]) * 1e6
+    case = f"standing push, {n} states, 4 vs 8 points per foot"
+    note = ("8 points need two small code changes (see README); measured with a "
+            "benchmark-side patch: ratio = 8-point time / 4-point time")
+    return [
+        timing_row(case, f"controller tick, 4 points ({four.layout.size} variables) vs 8 "
+                   f"points ({eight.layout.size} variables)", t["4"], "8 points per foot",
+                   t["8"], note=note),
+        timing_row(case, "QP solve (DAQP), 4 vs 8 points per foot", solve4,
+                   "8 points per foot", solve8),
+        {"case": case, "metric": "max |τ_4 − τ_8| over the states (same support polygon)",
+         "unit": "N m", "value": max(diff)},
+        {"case": case, "metric": "QP failures, 4 / 8 points", "unit": "count",
+         "value": float(four.failures + eight.failures)},
+    ]
+
+
+def model_size_rows(quick: bool) -> list[dict]:
+    duration = 0.05 if quick else 3.0
+    rows = []
+    results = {}
+    for robot in ("loco_humanoid", "loco_humanoid_no_arms"):
+        results[robot] = res = simulate("stand", duration, robot)
+        rows += [r for r in simulation_rows(res, f"stand, {robot}, {duration:g} s")
+                 if r["metric"].startswith(("real-time", "wall time", "  plant",
+                                            "  controller"))]
+    big, small = results["loco_humanoid"], results["loco_humanoid_no_arms"]
+    rows.append({"case": "stand, loco_humanoid / loco_humanoid_no_arms",
+                 "metric": "wall time per tick, with arms / without arms", "unit": "×",
+                 "value": big["total_us"] / small["total_us"],
+                 "note": "22 vs 14 actuated joints (28 vs 20 velocities); run one after "
+                         "the other"})
+    return rows
+
+
+def run(quick: bool) -> list[dict]:
+    """Contact-point and model-size scaling rows."""
+    return contact_point_rows(quick) + model_size_rows(quick)
+
+
+if __name__ == "__main__":
+    for row in run(quick=False):
+        print(row)

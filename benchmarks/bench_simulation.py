@@ -1,0 +1,232 @@
+"""Real-time factor of the closed-loop simulations and where the time of a tick goes.
+
+Scenarios at the project's default rates (plant 1 ms discrete SAP with the ``lagged``
+approximation, whole-body QP and planners at 1 kHz, DAQP):
+
+- **stand**: ``StandScenario`` (both feet, DCM regulator), no push;
+- **walk**: the ``flat`` walking scenario (DCM planner, swing planner, gait state machine,
+  disturbance observer) from the start;
+- **run**: the ``flat`` running scenario (BID planner and running gait) from the start.
+
+The split: every Python method of the project's ``LeafSystem`` classes (the update and
+output callbacks and what they call) is wrapped with a timer before the diagram is built
+(Drake binds the callbacks at declaration), and their *exclusive* times are summed per
+system: a controller's input evaluation that triggers a planner's output calculation is
+counted for the planner.  ``controller`` is the ``WholeBodyController`` system
+(of which ``QP kernel`` is ``WholeBodyControl.compute`` as it times itself); ``planners``
+is every other project system (planners, gait, observer, CoM state, regulator, sources);
+``plant and framework`` is the rest of the wall time: Drake's plant step (contact solve),
+its scene graph, loggers and the event dispatch.  The timers add ~1 µs per wrapped call;
+the RTF is measured in the same run.
+
+``plant alone``: the same plant and ground with the controller replaced by a constant
+torque source (the nominal standing torques), for the cost of the simulation itself.
+"""
+
+from __future__ import annotations
+
+import importlib
+import inspect
+import pkgutil
+import time
+from collections import defaultdict
+from contextlib import contextmanager
+
+import numpy as np
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import LeafSystem
+
+import loco_drake.systems
+
+CONTROLLER = "WholeBodyController"
+TARGET_STAND_RTF = 1.5
+
+
+def _project_systems() -> list[type]:
+    """The ``LeafSystem`` subclasses defined in the project."""
+    modules = [f"loco_drake.systems.{m.name}"
+               for m in pkgutil.iter_modules(loco_drake.systems.__path__)]
+    modules += ["loco_drake.scenarios.stand"]
+    classes = []
+    for name in modules:
+        module = importlib.import_module(name)
+        for _, cls in inspect.getmembers(module, inspect.isclass):
+            if (issubclass(cls, LeafSystem) and cls.__module__ == name
+                    and cls not in classes):
+                classes.append(cls)
+    return classes
+
+
+class SystemTimers:
+    """Exclusive wall time [s] and call count per project system class."""
+
+    def __init__(self) -> None:
+        self.seconds: dict[str, float] = defaultdict(float)
+        self.calls: dict[str, int] = defaultdict(int)
+        self._stack: list[float] = []
+
+    def reset(self) -> None:
+        self.seconds.clear()
+        self.calls.clear()
+
+    def wrap(self, fn, key: str):
+        stack, seconds, calls, clock = self._stack, self.seconds, self.calls, time.perf_counter
+
+        def timed(*args, **kwargs):
+            t0 = clock()
+            stack.append(0.0)
+            try:
+                return fn(*args, **kwargs)
+            finally:
+                child = stack.pop()
+                dt = clock() - t0
+                seconds[key] += dt - child
+                calls[key] += 1
+                if stack:
+                    stack[-1] += dt
+
+        timed.__wrapped__ = fn
+        timed.__name__ = fn.__name__
+        return timed
+
+
+@contextmanager
+def timed_systems():
+    """Wrap the methods of every project system class while the block runs (build the
+    diagram inside it); yields the :class:`SystemTimers`."""
+    timers = SystemTimers()
+    patched = []
+    for cls in _project_systems():
+        for name, value in list(vars(cls).items()):
+            if inspect.isfunction(value) and not (name.startswith("__") and name.endswith("__")):
+                setattr(cls, name, timers.wrap(value, cls.__name__))
+                patched.append((cls, name, value))
+    try:
+        yield timers
+    finally:
+        for cls, name, value in patched:
+            setattr(cls, name, value)
+
+
+def _build(kind: str, duration: float, robot: str):
+    """``(diagram, controller system)`` of scenario ``kind``."""
+    if kind == "stand":
+        from loco_drake.scenarios.stand import MakeStandDiagram, StandScenario
+
+        built = MakeStandDiagram(StandScenario(robot=robot, duration=duration))
+    elif kind == "walk":
+        from loco_drake.scenarios.walk import MakeWalkingDiagram, make_scenario
+
+        built = MakeWalkingDiagram(make_scenario("flat", robot=robot, duration=duration))
+    elif kind == "run":
+        from loco_drake.scenarios.run import MakeRunningDiagram, make_scenario
+
+        built = MakeRunningDiagram(make_scenario("flat", robot=robot, duration=duration))
+    else:
+        raise ValueError(f"kind={kind!r} must be 'stand', 'walk' or 'run'")
+    return built.diagram, built.controller
+
+
+def simulate(kind: str, duration: float, robot: str = "loco_humanoid") -> dict:
+    """Simulate ``kind`` for ``duration`` [s] with the system timers; the wall time [s],
+    RTF and the per-tick split [µs per simulated ms]."""
+    with timed_systems() as timers:
+        diagram, controller = _build(kind, duration, robot)
+        simulator = Simulator(diagram)
+        simulator.Initialize()
+        kernel = controller.kernel
+        kernel.reset_statistics()
+        timers.reset()
+        start = time.perf_counter()
+        simulator.AdvanceTo(duration)
+        wall = time.perf_counter() - start
+    ticks = duration / controller.period
+    total = dict(timers.seconds)
+    ctrl = total.pop(CONTROLLER, 0.0)
+    planners = sum(total.values())
+    per_tick = 1e6 / ticks
+    return {
+        "kind": kind, "robot": robot, "duration": duration, "wall": wall,
+        "rtf": duration / wall, "ticks": ticks,
+        "controller_us": ctrl * per_tick,
+        "kernel_us": float(np.sum(kernel.tick_times)) * per_tick,
+        "planners_us": planners * per_tick,
+        "plant_us": (wall - ctrl - planners) * per_tick,
+        "total_us": wall * per_tick,
+        "largest": sorted(total.items(), key=lambda kv: -kv[1])[:3],
+        "failures": kernel.failures,
+    }
+
+
+def plant_alone(duration: float, robot: str = "loco_humanoid") -> dict:
+    """RTF of the standing plant with constant (nominal QP) torques instead of the loop."""
+    from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
+    from pydrake.systems.framework import DiagramBuilder
+    from pydrake.systems.primitives import ConstantVectorSource
+
+    from loco_drake.robots.config import load_robot_config
+    from loco_drake.robots.model import AddGround, AddHumanoid, nominal_positions
+    from loco_drake.wbc.controller import WholeBodyControl
+
+    config = load_robot_config(robot)
+    kernel = WholeBodyControl(config)
+    m = kernel.model
+    tau = kernel.compute(m.q_nominal, np.zeros(m.num_velocities), (1, 1),
+                         [0.0, 0.0, m.mass * m.gravity]).torques
+    builder = DiagramBuilder()
+    plant, _ = AddMultibodyPlant(MultibodyPlantConfig(
+        time_step=1e-3, discrete_contact_approximation="lagged"), builder)
+    instance = AddHumanoid(plant, config)
+    AddGround(plant, config)
+    plant.Finalize()
+    plant.SetDefaultPositions(instance, nominal_positions(plant, config, instance))
+    source = builder.AddSystem(ConstantVectorSource(tau))
+    builder.Connect(source.get_output_port(), plant.get_actuation_input_port(instance))
+    simulator = Simulator(builder.Build())
+    simulator.Initialize()
+    start = time.perf_counter()
+    simulator.AdvanceTo(duration)
+    wall = time.perf_counter() - start
+    return {"duration": duration, "wall": wall, "rtf": duration / wall,
+            "step_us": wall / duration * 1e-3 * 1e6}
+
+
+def simulation_rows(res: dict, case: str | None = None) -> list[dict]:
+    """Rows of one :func:`simulate` result."""
+    case = case or f"{res['kind']}, {res['robot']}, {res['duration']:g} s"
+    rows = [{"case": case, "metric": "real-time factor (simulated / wall time)", "unit": "×",
+             "value": res["rtf"]}]
+    if res["kind"] == "stand":
+        rows[0].update(target=f"≥ {TARGET_STAND_RTF}", target_met=res["rtf"] >= TARGET_STAND_RTF)
+    parts = [("wall time per tick (1 ms simulated)", "total_us"),
+             ("  plant step and framework", "plant_us"),
+             ("  controller system (WholeBodyController)", "controller_us"),
+             ("    of which QP kernel WholeBodyControl.compute", "kernel_us"),
+             ("  planners and other project systems", "planners_us")]
+    for metric, key in parts:
+        rows.append({"case": case, "metric": metric, "unit": "µs/tick", "value": res[key]})
+    largest = ", ".join(f"{k} {v / res['ticks'] * 1e6:.0f}" for k, v in res["largest"])
+    rows[-1]["note"] = f"largest (µs/tick): {largest or 'none'}; QP failures {res['failures']}"
+    return rows
+
+
+def run(quick: bool) -> list[dict]:
+    """RTF and tick split of standing, walking and running; the plant alone."""
+    durations = {"stand": 0.05, "walk": 0.05, "run": 0.05} if quick else \
+        {"stand": 4.0, "walk": 4.0, "run": 3.0}
+    rows = []
+    for kind, duration in durations.items():
+        rows += simulation_rows(simulate(kind, duration))
+    alone = plant_alone(0.05 if quick else 2.0)
+    rows.append({"case": f"plant alone, loco_humanoid, {alone['duration']:g} s",
+                 "metric": "real-time factor, constant torques (no controller)", "unit": "×",
+                 "value": alone["rtf"]})
+    rows.append({"case": f"plant alone, loco_humanoid, {alone['duration']:g} s",
+                 "metric": "wall time per plant step (1 ms)", "unit": "µs/tick",
+                 "value": alone["step_us"]})
+    return rows
+
+
+if __name__ == "__main__":
+    for row in run(quick=False):
+        print(row)
