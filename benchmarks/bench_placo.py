@@ -178,6 +178,10 @@ def run(quick: bool) -> list[dict]:
          "value": float(ok), "note": f"of {n}"},
         {"case": case, "metric": "PlaCo total contact normal force − F_des,z, max",
          "unit": "N", "value": float(max(fz_err))},
+        {"case": case, "metric": "PlaCo total contact normal force − F_des,z, median",
+         "unit": "N", "value": float(np.median(fz_err)),
+         "note": "PlaCo's CoM task is soft against hard sole tasks: its contact force "
+                 "follows F_des only as far as the feet's tasks allow"},
         {"case": case, "metric": "RMS joint-torque difference ours vs PlaCo, median",
          "unit": "N m", "value": float(np.median(tau_diff)),
          "note": "different task weights and contact models (pyramids at corners vs planar "

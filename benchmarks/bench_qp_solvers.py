@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import gc
 import time
+from collections import Counter
 
 import numpy as np
 
@@ -42,7 +43,7 @@ def solve_all(rec: Recording, passes: int = 1) -> dict:
     """Solve every QP of ``rec`` with every solver; per solver the times [µs], the
     objectives, the violations and the success flags (``passes`` × QPs entries)."""
     qps = {s: WholeBodyQp(rec.layout, rec.num_limit_rows, s) for s in SOLVERS}
-    out = {s: {"t": [], "J": [], "viol": [], "ok": []} for s in SOLVERS}
+    out = {s: {"t": [], "J": [], "viol": [], "ok": [], "status": []} for s in SOLVERS}
     clock = time.perf_counter
     gc.collect()
     for _ in range(passes):
@@ -55,6 +56,7 @@ def solve_all(rec: Recording, passes: int = 1) -> dict:
                 o = out[name]
                 o["t"].append(dt * 1e6)
                 o["ok"].append(bool(result.success))
+                o["status"].append(str(result.status))
                 x = np.asarray(result.x, dtype=float)
                 finite = x.size == data.f.size and bool(np.all(np.isfinite(x)))
                 o["J"].append(data.objective(x) if finite else np.inf)
@@ -93,8 +95,14 @@ def rows_for(rec: Recording, res: dict) -> list[dict]:
         rows.append({"case": case, "metric": f"{label}: max constraint violation",
                      "unit": "N m, N, scaled rows",
                      "value": float(viol.max()) if viol.size else 0.0})
-        rows.append({"case": case, "metric": f"{label}: failed solves (non-optimal exit)",
-                     "unit": "count", "value": float(np.count_nonzero(~r["ok"]))})
+        failed = np.flatnonzero(~r["ok"])
+        row = {"case": case, "metric": f"{label}: failed solves (non-optimal exit)",
+               "unit": "count", "value": float(failed.size)}
+        if failed.size:
+            by_contact = Counter(str(rec.inputs[k % n][2]) for k in failed)
+            row["note"] = (f"of {r['ok'].size} solves; by contact state (left, right): "
+                           f"{dict(by_contact)}; statuses {sorted(set(map(str, r['status'][failed])))}")
+        rows.append(row)
     rows[0]["note"] = (f"contact states {contacts}; each solver replays the sequence in order "
                        "with its warm start, the three taking turns per QP")
     return rows
