@@ -187,3 +187,42 @@ def fall_detected(times, height_above_ground, min_height: float) -> tuple[bool, 
     if below.size == 0:
         return False, None
     return True, float(t[below[0]])
+
+
+def percentile(values, q: float):
+    """``q``-th percentile of ``values``, or None when there are none."""
+    values = np.asarray(values, dtype=float)
+    return float(np.percentile(values, q)) if values.size else None
+
+
+def controller_metrics(controller, root_context, solver: str) -> dict:
+    """The CONTRACT's QP and controller-tick keys of a ``WholeBodyController`` run.
+
+    Returns:
+        ``{"qp": {solves, failures, solve_ms_median, solve_ms_p99, solver},
+        "controller_tick_ms_median", "controller_tick_ms_p99"}``.
+    """
+    kernel = controller.kernel
+    solves, failures = controller.counts(root_context)
+    solve_ms = np.asarray(kernel.solve_times) * 1e3
+    tick_ms = np.asarray(kernel.tick_times) * 1e3
+    return {
+        "qp": {"solves": solves, "failures": failures,
+               "solve_ms_median": percentile(solve_ms, 50),
+               "solve_ms_p99": percentile(solve_ms, 99), "solver": solver},
+        "controller_tick_ms_median": percentile(tick_ms, 50),
+        "controller_tick_ms_p99": percentile(tick_ms, 99),
+    }
+
+
+def load_scenario_yaml(schema, path):
+    """Load a scenario dataclass ``schema`` from YAML with Drake's ``yaml_load_typed``
+    (unknown keys are errors) and validate it."""
+    from pydrake.common.yaml import yaml_load_typed
+
+    try:
+        scenario = yaml_load_typed(schema=schema, filename=str(path))
+    except (RuntimeError, KeyError, TypeError) as exc:
+        raise ConfigError(f"{schema.__name__} {str(path)!r}: {exc}") from exc
+    scenario.validate()
+    return scenario

@@ -20,6 +20,7 @@ import numpy as np
 from pydrake.systems.analysis import Simulator
 
 from loco_drake.scenarios.output import (
+    controller_metrics,
     fall_detected,
     save_signal_log,
     timing_metrics,
@@ -170,9 +171,6 @@ def compute_metrics(scenario: RunScenario, built: RunDiagram, log: RunLog, wall:
     t_steady = min(steady_window(scenario), max(t_end - 2.0, 0.0))
     steady = (log.t >= t_steady) & (log.t <= t_end)
     kernel = built.controller.kernel
-    solves, failures = built.controller.counts(root_context)
-    solve_ms = np.asarray(kernel.solve_times) * 1e3
-    tick_ms = np.asarray(kernel.tick_times) * 1e3
     planner_context = built.planner.GetMyContextFromRoot(root_context)
     records = built.planner.stance_records(planner_context)
     memory = built.planner.memory(planner_context)
@@ -208,11 +206,7 @@ def compute_metrics(scenario: RunScenario, built: RunDiagram, log: RunLog, wall:
                  "max_stride_m": built.design.max_stride},
         "planner_failures": int(memory.bid.failures),
         "safeguard_ticks": int(memory.bid.safeguard_ticks),
-        "qp": {"solves": solves, "failures": failures,
-               "solve_ms_median": _percentile(solve_ms, 50),
-               "solve_ms_p99": _percentile(solve_ms, 99), "solver": scenario.wbc.solver},
-        "controller_tick_ms_median": _percentile(tick_ms, 50),
-        "controller_tick_ms_p99": _percentile(tick_ms, 99),
+        **controller_metrics(built.controller, root_context, scenario.wbc.solver),
         "torque_ratio_max": float(np.max(np.abs(log.actuation) / kernel.model.torque_limits)),
         **timing_metrics(float(log.t[-1]), wall),
     }
@@ -239,10 +233,6 @@ def _steady_speed(log: RunLog, steady: np.ndarray) -> float:
     heading = log.reference[steady, 4]
     forward = v[:, 0] * np.cos(heading) + v[:, 1] * np.sin(heading)
     return float(np.mean(forward))
-
-
-def _percentile(values: np.ndarray, q: float):
-    return float(np.percentile(values, q)) if values.size else None
 
 
 # ---------------------------------------------------------------------------- driver

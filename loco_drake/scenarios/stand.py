@@ -14,7 +14,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from pydrake.common.value import Value
-from pydrake.common.yaml import yaml_load_typed
 from pydrake.multibody.math import SpatialForce
 from pydrake.multibody.plant import (
     AddMultibodyPlant,
@@ -27,6 +26,7 @@ from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
 from loco_drake.errors import ConfigError
 from loco_drake.robots.config import load_robot_config
 from loco_drake.robots.model import AddGround, AddHumanoid, nominal_positions
+from loco_drake.scenarios.output import load_scenario_yaml
 from loco_drake.systems.whole_body_controller import AddWholeBodyController
 from loco_drake.tools.validation import check_choice, check_nonnegative, check_positive
 from loco_drake.walking.tracking import dcm_from_state, desired_external_force
@@ -103,12 +103,7 @@ class StandScenario:
 
 def load_stand_scenario(path) -> StandScenario:
     """Load a :class:`StandScenario` from YAML (unknown keys are errors)."""
-    try:
-        scenario = yaml_load_typed(schema=StandScenario, filename=str(path))
-    except (RuntimeError, KeyError, TypeError) as exc:
-        raise ConfigError(f"stand scenario {str(path)!r}: {exc}") from exc
-    scenario.validate()
-    return scenario
+    return load_scenario_yaml(StandScenario, path)
 
 
 class DcmStandingRegulator(LeafSystem):

@@ -11,6 +11,7 @@ import numpy as np
 from pydrake.systems.analysis import Simulator
 
 from loco_drake.scenarios.output import (
+    controller_metrics,
     fall_detected,
     save_signal_log,
     simulate_with_progress,
@@ -78,9 +79,6 @@ def compute_metrics(scenario: StandScenario, built: StandDiagram, log: StandLog,
     """The CONTRACT metrics of a standing run plus its own figures."""
     fell, fall_time = fall_detected(log.t, log.com[:, 2], scenario.fall_height)
     kernel = built.controller.kernel
-    solves, failures = built.controller.counts(root_context)
-    solve_ms = np.asarray(kernel.solve_times) * 1e3
-    tick_ms = np.asarray(kernel.tick_times) * 1e3
     error = log.com[-1] - built.com_reference
     dcm_err = np.linalg.norm(log.dcm - built.com_reference, axis=1)
     limits = kernel.model.torque_limits
@@ -95,12 +93,7 @@ def compute_metrics(scenario: StandScenario, built: StandDiagram, log: StandLog,
         "dcm_error_max_m": float(np.max(dcm_err)),
         "com_error_end_m": float(np.linalg.norm(error)),
         "com_error_end_xyz_m": error.tolist(),
-        "qp": {"solves": solves, "failures": failures,
-               "solve_ms_median": _percentile(solve_ms, 50),
-               "solve_ms_p99": _percentile(solve_ms, 99),
-               "solver": scenario.wbc.solver},
-        "controller_tick_ms_median": _percentile(tick_ms, 50),
-        "controller_tick_ms_p99": _percentile(tick_ms, 99),
+        **controller_metrics(built.controller, root_context, scenario.wbc.solver),
         "controller_rate_hz": 1.0 / scenario.controller_period,
         "torque_ratio_max": float(np.max(np.abs(log.actuation) / limits)) if log.t.size else 0,
         "push": {"force_n": scenario.push_force, "direction": scenario.push_direction,
@@ -108,10 +101,6 @@ def compute_metrics(scenario: StandScenario, built: StandDiagram, log: StandLog,
     }
     metrics.update(timing_metrics(float(log.t[-1]) if log.t.size else 0.0, wall))
     return metrics
-
-
-def _percentile(values: np.ndarray, q: float):
-    return float(np.percentile(values, q)) if values.size else None
 
 
 def write_plots(out: Path, scenario: StandScenario, built: StandDiagram, log: StandLog) -> list:

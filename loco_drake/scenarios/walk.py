@@ -24,7 +24,6 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from pydrake.common.yaml import yaml_load_typed
 from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput
@@ -33,6 +32,7 @@ from loco_drake.errors import ConfigError
 from loco_drake.robots.config import load_robot_config
 from loco_drake.robots.model import AddHumanoid, nominal_positions
 from loco_drake.scenarios.ground import AddTerrain
+from loco_drake.scenarios.output import load_scenario_yaml
 from loco_drake.scenarios.terrain import Terrain
 from loco_drake.systems.com_state import AddCenterOfMassState
 from loco_drake.systems.command_source import TimeFunctionSource
@@ -172,12 +172,7 @@ class WalkScenario:
 
 def load_walk_scenario(path) -> WalkScenario:
     """Load a :class:`WalkScenario` from YAML (unknown keys are errors)."""
-    try:
-        scenario = yaml_load_typed(schema=WalkScenario, filename=str(path))
-    except (RuntimeError, KeyError, TypeError) as exc:
-        raise ConfigError(f"walk scenario {str(path)!r}: {exc}") from exc
-    scenario.validate()
-    return scenario
+    return load_scenario_yaml(WalkScenario, path)
 
 
 SCENARIOS = {

@@ -11,6 +11,7 @@ import numpy as np
 from pydrake.systems.analysis import Simulator
 
 from loco_drake.scenarios.output import (
+    controller_metrics,
     fall_detected,
     save_signal_log,
     simulate_with_progress,
@@ -138,9 +139,6 @@ def compute_metrics(scenario: WalkScenario, built: WalkDiagram, log: WalkLog, wa
     plan = built.final_plan(root_context)
     to_target, to_plan, completed = _touchdown_errors(plan, log, executed, t_end)
     kernel = built.controller.kernel
-    solves, failures = built.controller.counts(root_context)
-    solve_ms = np.asarray(kernel.solve_times) * 1e3
-    tick_ms = np.asarray(kernel.tick_times) * 1e3
     walking = log.t <= t_end
     dcm_err = np.linalg.norm(log.dcm - log.dcm_reference, axis=1)[walking]
     metrics = {
@@ -156,11 +154,7 @@ def compute_metrics(scenario: WalkScenario, built: WalkDiagram, log: WalkLog, wa
         "foothold_error_max_m": float(np.max(to_target)) if to_target.size else None,
         "foothold_deviation_from_plan_max_m": float(np.max(to_plan)) if to_plan.size else None,
         "final_pelvis_error_m": _final_pelvis_error(plan, log),
-        "qp": {"solves": solves, "failures": failures,
-               "solve_ms_median": _percentile(solve_ms, 50),
-               "solve_ms_p99": _percentile(solve_ms, 99), "solver": scenario.wbc.solver},
-        "controller_tick_ms_median": _percentile(tick_ms, 50),
-        "controller_tick_ms_p99": _percentile(tick_ms, 99),
+        **controller_metrics(built.controller, root_context, scenario.wbc.solver),
         "torque_ratio_max": float(np.max(np.abs(log.actuation) / kernel.model.torque_limits)),
     }
     metrics.update(_lean_metrics(scenario, log))
@@ -203,10 +197,6 @@ def _lean_metrics(scenario: WalkScenario, log: WalkLog) -> dict:
     lean = (log.com[:, 1] - feet_mid)
     out["lateral_lean_m"] = float(np.mean(lean[held])) if held.any() else float(lean[-1])
     return out
-
-
-def _percentile(values: np.ndarray, q: float):
-    return float(np.percentile(values, q)) if values.size else None
 
 
 def write_plots(out: Path, scenario: WalkScenario, built: WalkDiagram, log: WalkLog) -> list:

@@ -113,3 +113,23 @@ def test_replay_draws_robot_and_markers(short_flat_walk, tmp_path):
     # the adjusted-foothold spheres are small at this camera distance
     assert _pixels(shot, MARKER_COLOURS["adjusted"]) > 20
     assert _pixels(blank, MARKER_COLOURS["adjusted"]) < 5
+
+
+def test_walk_scenario_loads_from_yaml(tmp_path):
+    """A WalkScenario loads from YAML with Drake's yaml_load_typed; unknown keys and bad
+    values raise ConfigError naming them."""
+    from loco_drake.scenarios.walk import load_walk_scenario
+
+    path = tmp_path / "walk.yaml"
+    path.write_text("name: yaml_turn\nfootsteps: curved\nturn_radius: 2.0\nwbc:\n"
+                    "  solver: osqp\n")
+    scenario = load_walk_scenario(path)
+    assert (scenario.name, scenario.footsteps, scenario.turn_radius) == ("yaml_turn",
+                                                                         "curved", 2.0)
+    assert scenario.wbc.solver == "osqp"
+    path.write_text("name: x\nstep_tme: 0.8\n")
+    with pytest.raises(ConfigError, match="step_tme"):
+        load_walk_scenario(path)
+    path.write_text("step_time: -1.0\n")
+    with pytest.raises(ConfigError, match="step_time=-1.0"):
+        load_walk_scenario(path)
