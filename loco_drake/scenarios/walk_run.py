@@ -271,10 +271,19 @@ def survives_push(scenario: WalkScenario, force: float, direction: str) -> bool:
 
 
 def largest_survived_push(scenario: WalkScenario, direction: str, low: float = 0.0,
-                          high: float = 600.0, tolerance: float = 10.0) -> float:
-    """Bisection [N] for the strongest ``push_duration`` push survived along ``direction``."""
+                          high: float = 600.0, tolerance: float = 10.0,
+                          max_force: float = 2400.0) -> float:
+    """Bisection [N] for the strongest ``push_duration`` push survived along ``direction``.
+
+    ``high`` is doubled (up to ``max_force``) until a push there is not survived, so the
+    result is bracketed; returns ``max_force`` if even that is survived.
+    """
     if not survives_push(scenario, low, direction):
         return 0.0
+    while survives_push(scenario, high, direction):
+        if high >= max_force:
+            return max_force
+        low, high = high, min(2.0 * high, max_force)
     while high - low > tolerance:
         mid = 0.5 * (low + high)
         if survives_push(scenario, mid, direction):
