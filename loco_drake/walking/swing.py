@@ -6,11 +6,15 @@ Drake: ``V_WF = [ω_WF; v_WF]`` [rad/s, m/s], ``A_WF = [ω̇_WF; a_WF]`` [rad/s�
 
 Position (4.14)–(4.15): x and y are 5th-order polynomials (position, velocity and
 acceleration at both ends: zero rates at lift-off and touch-down); z is 6th order with the
-seventh condition ``z(T_sw/2) = max(z_0, z_1) + clearance`` (above the higher foothold, for
-stairs).  When step adjustment moves the target, :meth:`SwingTrajectory.resolve` starts
-new polynomials at the current time from the current reference position, velocity and
-acceleration, so the reference stays C² (z keeps its mid-swing condition while it lies
-ahead, and is 5th order after it).
+seventh condition ``z(T_sw/2) = max(z_0, z_s, z_1) + clearance`` (above the highest of the
+lift-off, stance and touch-down footholds: on stairs the swing passes over the stance
+foot's tread).  On a step that changes height (stairs), x and y move only between
+``t_lift = t_0 + f_lift T_sw`` and ``t_land = t_1 - f_land T_sw`` and rest before and after
+it (still C²): the foot first rises, so its toe clears the riser ahead, and lands
+vertically, so its heel clears the edge behind the target tread.  When step adjustment
+moves the target, :meth:`SwingTrajectory.resolve` starts new polynomials at the current
+time from the current reference position, velocity and acceleration, so the reference
+stays C² (z keeps its mid-swing condition while it lies ahead, and is 5th order after it).
 
 Orientation: the yaw of the lift-off foothold to the yaw of the target, as a
 :class:`~loco_drake.tools.quaternions.QuaternionTrajectory` (3.25)–(3.30) with zero rates at
@@ -29,13 +33,14 @@ import numpy as np
 from pydrake.common.eigen_geometry import Quaternion
 from pydrake.math import RigidTransform
 
+from loco_drake.errors import ConfigError
 from loco_drake.tools.polynomials import polyval, solve_polynomial
 from loco_drake.tools.quaternions import (
     QuaternionTrajectory,
     angular_acceleration,
     angular_velocity,
 )
-from loco_drake.tools.validation import as_finite_array, check_positive
+from loco_drake.tools.validation import as_finite_array, check_nonnegative, check_positive
 from loco_drake.walking.footsteps import LEFT, RIGHT, FootstepPlan
 from loco_drake.walking.gait import (
     foothold_indices,
@@ -73,35 +78,55 @@ class SwingTrajectory:
         start, target: lift-off and touch-down positions of F [m].
         yaw_start, yaw_target: yaw of the foot at lift-off and touch-down [rad].
         t0, t1: lift-off and touch-down times [s], ``t1 > t0``.
-        clearance: height of F at mid-swing above the higher of the two footholds [m].
+        clearance: height of F at mid-swing above the higher of the two footholds (and of
+            ``passing_height``) [m].
+        lift_fraction, land_fraction: shares [-] of the swing time at its start and end in
+            which x and y rest (sum < 1).
+        passing_height: height [m] of the ground the swing passes over (the stance
+            foothold's), None: only the two footholds count.
     """
 
     def __init__(self, start, target, yaw_start: float, yaw_target: float, t0: float,
-                 t1: float, clearance: float = 0.08):
+                 t1: float, clearance: float = 0.08, lift_fraction: float = 0.0,
+                 land_fraction: float = 0.0, passing_height: float | None = None):
         start = as_finite_array("start", start, (3,))
         target = as_finite_array("target", target, (3,))
         check_positive("swing duration t1 - t0", t1 - t0)
+        check_nonnegative("lift_fraction", lift_fraction)
+        check_nonnegative("land_fraction", land_fraction)
+        if lift_fraction + land_fraction >= 1.0:
+            raise ConfigError(f"lift_fraction + land_fraction = "
+                              f"{lift_fraction + land_fraction!r} must be < 1")
         self.start, self.target = start, target
         self.t0, self.t1 = float(t0), float(t1)
         self.clearance = float(clearance)
-        self.apex = max(start[2], target[2]) + self.clearance
+        self.passing_height = None if passing_height is None else float(passing_height)
+        self.apex = self._apex(start[2], target[2])
+        T = self.t1 - self.t0
+        self.t_lift = self.t0 + float(lift_fraction) * T
+        self.t_land = self.t1 - float(land_fraction) * T
         self.orientation = QuaternionTrajectory(
             [t0, t1], [yaw_quaternion(yaw_start), yaw_quaternion(yaw_target)])
-        zero = (np.zeros(3), np.zeros(3))
-        self._set_segments(self.t0, start, *zero, target, z_mid=True)
+        self._solve_xy(self.t_lift, start, _ZERO3, _ZERO3, target, self.t_land)
+        self._set_z(self.t0, start[2], 0.0, 0.0, target[2], z_mid=True)
+
+    def _apex(self, z_start: float, z_target: float) -> float:
+        heights = [z_start, z_target]
+        if self.passing_height is not None:
+            heights.append(self.passing_height)
+        return max(heights) + self.clearance
 
     @property
     def t_mid(self) -> float:
         """Mid-swing time [s] of the clearance condition."""
         return 0.5 * (self.t0 + self.t1)
 
-    def _set_segments(self, ts, p, v, a, target, z_mid: bool):
-        T = self.t1 - ts
-        self.t_xy = ts
+    def _solve_xy(self, ts, p, v, a, target, te):
+        T = te - ts
+        self.t_xy, self.t_xy_end = ts, te
         self.c_xy = solve_polynomial(
             [(0.0, 0, p[:2]), (0.0, 1, v[:2]), (0.0, 2, a[:2]),
              (T, 0, target[:2]), (T, 1, (0.0, 0.0)), (T, 2, (0.0, 0.0))], 5)
-        self._set_z(ts, p[2], v[2], a[2], target[2], z_mid)
 
     def _set_z(self, ts, z, vz, az, z_target, z_mid: bool):
         T = self.t1 - ts
@@ -112,13 +137,20 @@ class SwingTrajectory:
         self.t_z = ts
         self.c_z = solve_polynomial(rows, 6 if z_mid else 5)
 
+    def _xy(self, t: float):
+        if t < self.t_xy:
+            return self.start[:2], (0.0, 0.0), (0.0, 0.0)
+        if t >= self.t_xy_end:
+            return self.target[:2], (0.0, 0.0), (0.0, 0.0)
+        return _axis(self.c_xy, t - self.t_xy)
+
     def position(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Position [m], velocity [m/s], acceleration [m/s²] of F at ``t`` (held outside)."""
         if t <= self.t0:
             return self.start.copy(), _ZERO3.copy(), _ZERO3.copy()
         if t >= self.t1:
             return self.target.copy(), _ZERO3.copy(), _ZERO3.copy()
-        xy = _axis(self.c_xy, t - self.t_xy)
+        xy = self._xy(t)
         z = _axis(self.c_z, t - self.t_z)
         return tuple(np.array([xy[d][0], xy[d][1], z[d]]) for d in range(3))
 
@@ -130,8 +162,10 @@ class SwingTrajectory:
     def resolve(self, t: float, target) -> SwingTrajectory:
         """A copy heading for ``target`` [m] from the current reference state at ``t`` [s].
 
-        Requires ``t0 <= t < t1``; x and y are re-solved, z only if the target height
-        changed (with the clearance condition while ``t < t_mid``).
+        Requires ``t0 <= t < t1``; x and y are re-solved (before lift-off of the horizontal
+        motion: from rest at ``t_lift``; later from the current state, arriving at
+        ``max(t_land, t + (t1 - t)/2)`` so a late change keeps half the remaining time), z
+        only if the target height changed (with the clearance condition while ``t < t_mid``).
         """
         target = as_finite_array("target", target, (3,))
         if not self.t0 <= t < self.t1:
@@ -140,13 +174,12 @@ class SwingTrajectory:
         new = object.__new__(SwingTrajectory)
         new.__dict__.update(self.__dict__)
         new.target = target
-        new.t_xy = t
-        new.c_xy = solve_polynomial(
-            [(0.0, 0, p[:2]), (0.0, 1, v[:2]), (0.0, 2, a[:2]),
-             (self.t1 - t, 0, target[:2]), (self.t1 - t, 1, (0.0, 0.0)),
-             (self.t1 - t, 2, (0.0, 0.0))], 5)
+        if t < self.t_lift:
+            new._solve_xy(self.t_lift, self.start, _ZERO3, _ZERO3, target, self.t_land)
+        else:
+            new._solve_xy(t, p, v, a, target, max(self.t_land, t + 0.5 * (self.t1 - t)))
         if target[2] != self.target[2]:
-            new.apex = max(self.start[2], target[2]) + self.clearance
+            new.apex = new._apex(self.start[2], target[2])
             new._set_z(t, p[2], v[2], a[2], target[2], z_mid=t < self.t_mid)
         return new
 
@@ -243,16 +276,39 @@ class SwingParams:
         clearance: mid-swing height above the higher foothold [m].
         min_resolve_time: no re-solve closer than this to touch-down [s].
         resolve_tolerance: target moves below this are ignored [m].
+        step_lift_fraction: on a step whose footholds differ in height by more than
+            ``level_tolerance``, the share of the swing time [-] during which the foot only
+            rises before it moves horizontally (so the toe clears the riser ahead).
+        step_land_fraction: on such a step, the share of the swing time [-] at its end in
+            which the foot only descends (so the heel clears the edge behind the tread).
+        level_tolerance: height change [m] up to which a step counts as level: level steps
+            move horizontally over the whole swing (4.14).
     """
 
     clearance: float = 0.08
     min_resolve_time: float = 0.01
     resolve_tolerance: float = 1e-6
+    step_lift_fraction: float = 0.2
+    step_land_fraction: float = 0.25
+    level_tolerance: float = 0.02
 
     def __post_init__(self):
         check_positive("clearance", self.clearance)
         check_positive("min_resolve_time", self.min_resolve_time)
         check_positive("resolve_tolerance", self.resolve_tolerance)
+        check_nonnegative("step_lift_fraction", self.step_lift_fraction)
+        check_nonnegative("step_land_fraction", self.step_land_fraction)
+        check_nonnegative("level_tolerance", self.level_tolerance)
+        total = self.step_lift_fraction + self.step_land_fraction
+        if total >= 1.0:
+            raise ConfigError(f"step_lift_fraction + step_land_fraction = {total!r} must be < 1")
+
+    def fractions(self, *heights: float) -> tuple[float, float]:
+        """``(lift_fraction, land_fraction)`` [-] of a swing over footholds of ``heights``
+        [m] (lift-off, stance, touch-down)."""
+        if max(heights) - min(heights) <= self.level_tolerance:
+            return 0.0, 0.0
+        return self.step_lift_fraction, self.step_land_fraction
 
 
 class FootTrajectoryPlanner:
@@ -279,9 +335,10 @@ class FootTrajectoryPlanner:
         target = F[k + 1]
         trajectory, step = swing if swing is not None else (None, -1)
         if trajectory is None or step != k:
+            lift, land = self.params.fractions(F[k - 1][2], F[k][2], target[2])
             trajectory = SwingTrajectory(F[k - 1], target, plan.yaws[k - 1], plan.yaws[k + 1],
                                          liftoff_time(plan, k), touchdown_time(plan, k),
-                                         self.params.clearance)
+                                         self.params.clearance, lift, land, F[k][2])
         elif (np.linalg.norm(target - trajectory.target) > self.params.resolve_tolerance
               and t < trajectory.t1 - self.params.min_resolve_time):
             trajectory = trajectory.resolve(max(t, trajectory.t0), target)
