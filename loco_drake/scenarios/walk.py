@@ -81,6 +81,10 @@ class WalkScenario:
         step_adjustment: adjust the next foothold (5.64–5.67).
         heel_offset, toe_offset: [m] eCMP heel/toe points from the sole centre along the foot.
         swing_clearance: [m] mid-swing height of the swing sole above the higher foothold.
+        com_height_offset: [m] CoM (VRP) height relative to the nominal stance's; < 0 walks
+            with more bent knees (stairs, long steps: the legs keep their reach in double
+            support).  The robot starts in the nominal stance and sinks during the first
+            (standing) step.
         observer: estimate the external force and lean against it (5.68–5.86).
         observer_gain: [1/s] k_F of the observer.
         lean_force: [N] lateral force on the pelvis, growing from 0 at ``lean_start`` over
@@ -115,6 +119,7 @@ class WalkScenario:
     heel_offset: float = -0.03
     toe_offset: float = 0.05
     swing_clearance: float = 0.08
+    com_height_offset: float = 0.0
     observer: bool = True
     observer_gain: float = 10.0
     lean_force: float = 0.0
@@ -148,7 +153,8 @@ class WalkScenario:
             check_positive(name, getattr(self, name))
         for name in ("lean_force", "push_force", "lean_start", "push_time", "duration"):
             check_nonnegative(name, getattr(self, name))
-        for name in ("turn_radius", "yaw_per_step", "heel_offset", "toe_offset"):
+        for name in ("turn_radius", "yaw_per_step", "heel_offset", "toe_offset",
+                     "com_height_offset"):
             if not math.isfinite(getattr(self, name)):
                 raise ConfigError(f"{name}={getattr(self, name)!r} must be finite")
         for i, row in enumerate(self.velocity_segments):
@@ -160,11 +166,12 @@ class WalkScenario:
 
     def planner_params(self, dz_vrp: float, robot, stance_offset: float = 0.0
                        ) -> WalkingPlanParams:
-        """Parameters of the DCM walking planner for a CoM height ``dz_vrp`` [m] and the
-        nominal CoM ``stance_offset`` [m] ahead of the feet's midpoint."""
+        """Parameters of the DCM walking planner for the nominal CoM height ``dz_vrp`` [m]
+        (plus ``com_height_offset``) and the nominal CoM ``stance_offset`` [m] ahead of the
+        feet's midpoint."""
         return WalkingPlanParams(
-            dz_vrp=dz_vrp, heel_offset=self.heel_offset, toe_offset=self.toe_offset,
-            stance_offset=stance_offset,
+            dz_vrp=dz_vrp + self.com_height_offset, heel_offset=self.heel_offset,
+            toe_offset=self.toe_offset, stance_offset=stance_offset,
             preview_steps=self.preview_steps, k_xi=self.k_xi,
             step_adjustment=self.step_adjustment,
             limits=steps.FootstepLimits.from_robot(robot))
@@ -181,15 +188,19 @@ SCENARIOS = {
              "a curved path of radius 1.2 m"),
     "turn-in-place": (dict(footsteps="turn_in_place", num_steps=12),
                       "turning on the spot, 0.35 rad per pair of steps"),
-    "stairs": (dict(footsteps="stairs", swing_clearance=0.15),
+    "stairs": (dict(footsteps="stairs", step_time=1.2, double_support_time=0.3,
+                    swing_clearance=0.10, com_height_offset=-0.05,
+                    wbc=WbcConfig(foot_angular_scale=0.1, posture_weight=0.1)),
                "the height changes of Fig. 5.12: +12 +12 +12 −12 −12 −12 +10 +5 +3 −18 cm"),
     "lean": (dict(num_steps=22, lean_force=150.0, lean_start=1.0, lean_ramp=10.0,
                   observer_gain=20.0),
              "sideways force growing 0 → 150 N over 10 s while walking (Fig. 5.16)"),
     "push": (dict(num_steps=12, push_force=150.0, push_direction="y", push_time=3.3),
              "a 0.1 s torso push while walking (see --push-force, --push-direction)"),
-    "long-steps": (dict(num_steps=10, step_length=0.45),
-                   "long steps (Atlas reached 0.70 m with this planner)"),
+    "long-steps": (dict(num_steps=10, step_length=0.6, com_height_offset=-0.10,
+                        wbc=WbcConfig(foot_angular_scale=0.1, posture_weight=0.1)),
+                   ("0.6 m steps with the CoM 10 cm lower (0.70 m steps walk too; Atlas "
+                    "reached 0.70 m with this planner)")),
     "velocity": (dict(footsteps="velocity", num_steps=16,
                       velocity_segments=[[0.0, 0.25, 0.0, 0.0], [4.0, 0.3, 0.0, 0.25],
                                          [8.0, 0.15, 0.05, 0.0]]),

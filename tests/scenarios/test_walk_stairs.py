@@ -42,16 +42,22 @@ def _riser_margin(trajectory, height, samples=400):
     return margin
 
 
-@pytest.mark.parametrize("tread", [0.32, 0.28])
-def test_stair_swings_clear_every_riser(tread):
-    """On the Fig. 5.12 stairs, with the stairs scenario's clearance (0.15 m), every swing
-    reference keeps the toe and heel spheres at least 3 cm above the treads it passes
-    (the thesis shape, x/y moving over the whole swing, hits risers by up to 10 cm)."""
+@pytest.mark.parametrize("tread, clearance, bound", [(0.32, None, 0.02), (0.28, 0.15, 0.03)])
+def test_stair_swings_clear_every_riser(tread, clearance, bound):
+    """On the Fig. 5.12 stairs every swing reference keeps the toe and heel spheres at
+    least ``bound`` [m] above the treads it passes (with the stairs scenario's clearance on
+    its 0.32 m treads, and with 0.15 m on 0.28 m treads); the thesis shape, x/y moving over
+    the whole swing, hits the risers by more than 5 cm."""
+    from loco_drake.scenarios.walk import make_scenario
+
+    if clearance is None:
+        clearance = make_scenario("stairs").swing_clearance
     plan, terrain = stairs_walk(FIG_5_12_HEIGHT_CHANGES, tread, step_width=0.18,
                                 step_time=1.2, double_support_time=0.3)
-    margins = [_riser_margin(s, terrain.height) for s in _swings(plan, SwingParams(0.15))]
-    assert min(margins) >= 0.03, np.round(margins, 3)
-    level = SwingParams(0.15, step_lift_fraction=0.0, step_land_fraction=0.0)
+    params = SwingParams(clearance)
+    margins = [_riser_margin(s, terrain.height) for s in _swings(plan, params)]
+    assert min(margins) >= bound, np.round(margins, 3)
+    level = SwingParams(clearance, step_lift_fraction=0.0, step_land_fraction=0.0)
     assert min(_riser_margin(s, terrain.height) for s in _swings(plan, level)) < -0.05
 
 
