@@ -19,6 +19,7 @@ and contact forces.  Scenarios are typed dataclasses (YAML-loadable with
 No ``from __future__ import annotations``: ``yaml_load_typed`` reads the field types.
 """
 
+import copy
 import dataclasses
 import math
 from dataclasses import dataclass, field
@@ -211,7 +212,7 @@ SCENARIOS = {
 def make_scenario(name: str, **overrides) -> WalkScenario:
     """A named scenario (see :data:`SCENARIOS`) with fields overridden."""
     check_choice("scenario", name, SCENARIOS.keys())
-    fields = dict(SCENARIOS[name][0], name=name)
+    fields = copy.deepcopy(dict(SCENARIOS[name][0], name=name))  # no shared WbcConfig
     fields.update(overrides)
     return WalkScenario(**fields)
 
@@ -292,8 +293,10 @@ def MakeWalkingDiagram(scenario: WalkScenario, meshcat=None) -> WalkDiagram:
     instance = AddHumanoid(plant, robot)
     limits = steps.FootstepLimits.from_robot(robot)
     scratch = _ScratchPlant(robot)
-    q0, step_width, dz_vrp, stance_offset = _nominal_stance(scratch.plant, robot,
-                                                            scratch.instance)
+    q0, step_width, dz_nominal, stance_offset = _nominal_stance(scratch.plant, robot,
+                                                                scratch.instance)
+    params = scenario.planner_params(dz_nominal, robot, stance_offset)
+    dz_vrp = params.dz_vrp
     plan, terrain = make_footstep_plan(scenario, step_width, limits)
     AddTerrain(plant, robot, terrain)
     plant.Finalize()
@@ -305,8 +308,8 @@ def MakeWalkingDiagram(scenario: WalkScenario, meshcat=None) -> WalkDiagram:
     com_state = AddCenterOfMassState(builder, plant, instance)
     source = _add_footstep_source(builder, scenario, plan, step_width, limits, terrain)
     gait = AddGaitStateMachine(builder, plan)
-    planner = AddWalkingPlanner(builder, scenario.planner_params(dz_vrp, robot, stance_offset),
-                                mass, plan, terrain.height, scenario.planner_period)
+    planner = AddWalkingPlanner(builder, params, mass, plan, terrain.height,
+                                scenario.planner_period)
     swing = AddSwingFootPlanner(builder, plan, SwingParams(clearance=scenario.swing_clearance),
                                 period=scenario.planner_period)
     for system in (gait, planner, swing):
