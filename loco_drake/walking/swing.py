@@ -105,8 +105,11 @@ class SwingTrajectory:
         T = self.t1 - self.t0
         self.t_lift = self.t0 + float(lift_fraction) * T
         self.t_land = self.t1 - float(land_fraction) * T
-        self.orientation = QuaternionTrajectory(
-            [t0, t1], [yaw_quaternion(yaw_start), yaw_quaternion(yaw_target)])
+        # quaternion waypoint trajectory (3.25–3.30) when the foot turns; a constant
+        # orientation (what that trajectory reduces to) when it does not
+        self._start_quaternion = yaw_quaternion(yaw_start)
+        self.orientation = None if abs(wrap_angle(yaw_target - yaw_start)) < 1e-12 else \
+            QuaternionTrajectory([t0, t1], [self._start_quaternion, yaw_quaternion(yaw_target)])
         self._solve_xy(self.t_lift, start, _ZERO3, _ZERO3, target, self.t_land)
         self._set_z(self.t0, start[2], 0.0, 0.0, target[2], z_mid=True)
 
@@ -156,6 +159,8 @@ class SwingTrajectory:
 
     def rotation(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Quaternion ``[w, x, y, z]``, ``ω_WF`` [rad/s] and ``ω̇_WF`` [rad/s²] at ``t``."""
+        if self.orientation is None:
+            return self._start_quaternion.copy(), np.zeros(3), np.zeros(3)
         q, qd, qdd = self.orientation(t)
         return q, angular_velocity(q, qd), angular_acceleration(q, qd, qdd)
 

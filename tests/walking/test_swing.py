@@ -141,3 +141,18 @@ def test_turning_swing_rotates_the_foot_about_z():
     end = planner.references(plan, plan.footholds, plan.step_start(k + 1) - 1e-9, swing)
     yaw = 2 * math.atan2(end.left.quaternion[3], end.left.quaternion[0])
     assert yaw == pytest.approx(plan.yaws[2], abs=1e-6)
+
+
+def test_swing_without_turn_matches_the_quaternion_trajectory():
+    """Without a yaw change the swing's constant orientation equals the quaternion waypoint
+    trajectory through two equal waypoints (3.25–3.30), with zero ω and ω̇."""
+    from loco_drake.tools.quaternions import QuaternionTrajectory
+    from loco_drake.walking.swing import SwingTrajectory, yaw_quaternion
+
+    swing = SwingTrajectory([0, 0.1, 0], [0.3, 0.1, 0], 0.4, 0.4, 1.0, 1.6)
+    reference = QuaternionTrajectory([1.0, 1.6], [yaw_quaternion(0.4)] * 2)
+    for t in (1.0, 1.17, 1.3, 1.6):
+        q, w, wd = swing.rotation(t)
+        np.testing.assert_allclose(q, reference(t)[0], atol=1e-12)
+        np.testing.assert_allclose(w, 0.0, atol=1e-12)
+        np.testing.assert_allclose(wd, 0.0, atol=1e-12)
