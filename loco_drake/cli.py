@@ -13,7 +13,6 @@ from pathlib import Path
 from loco_drake.errors import LocoDrakeError
 
 
-
 class _Parser(argparse.ArgumentParser):
     """An ArgumentParser whose errors are one line and exit 2."""
 

@@ -69,7 +69,7 @@ def test_readme_scenario_names_exist():
     from loco_drake.scenarios import pointmass_run, pointmass_walk, run, walk
 
     section = README[README.index("### Scenarios"):README.index("## metrics.json")]
-    walking = re.findall(r"^\| `([a-z-]+)`(?: \(default\))? \|", section, re.M)
+    walking = re.findall(r"^\| `([a-z-]+)`(?: \(default\))? \|", section, re.MULTILINE)
     assert walking, "no scenario table found"
     known = (set(walk.SCENARIOS) | set(run.SCENARIOS) | set(pointmass_walk.SCENARIOS)
              | set(pointmass_run.SCENARIOS))

@@ -12,8 +12,8 @@ profiles (6.2).
 
 from __future__ import annotations
 
+from collections.abc import Iterable, Sequence
 from functools import lru_cache
-from typing import Iterable, Sequence
 
 import numpy as np
 
@@ -200,7 +200,7 @@ class Polynomial:
         self.coeffs = coeffs
 
     @classmethod
-    def from_conditions(cls, conditions: Sequence[tuple], order: int) -> "Polynomial":
+    def from_conditions(cls, conditions: Sequence[tuple], order: int) -> Polynomial:
         """Build from conditions ``(t, derivative, value)``; see :func:`solve_polynomial`."""
         return cls(solve_polynomial(conditions, order))
 

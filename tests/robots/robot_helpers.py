@@ -1,8 +1,8 @@
 """Helpers shared by the robot-description tests (imported as a top-level module)."""
 
+from pydrake.geometry import SceneGraph
 from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import MultibodyPlant
-from pydrake.geometry import SceneGraph
 
 from loco_drake.robots.config import load_robot_config
 from loco_drake.robots.model import AddGround, AddHumanoid

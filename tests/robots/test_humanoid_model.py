@@ -5,11 +5,10 @@ import logging
 import numpy as np
 import pytest
 from pydrake.geometry import Box, Cylinder, Role, Sphere
+from robot_helpers import ROBOTS, make_plant, strict_parse
 
 from loco_drake.robots.config import load_robot_config
 from loco_drake.robots.humanoid_urdf import SOLE_SPHERE_RADIUS, make_humanoid_urdf
-
-from robot_helpers import ROBOTS, make_plant, strict_parse
 
 
 @pytest.mark.parametrize("name", ROBOTS)

@@ -2,7 +2,6 @@
 
 import json
 
-import numpy as np
 import pytest
 
 from loco_drake.errors import ConfigError
