@@ -22,57 +22,27 @@ and its QP solve (54 → 86 variables).
 from __future__ import annotations
 
 import dataclasses
-import functools
-from contextlib import contextmanager
 
 import numpy as np
 
-import loco_drake.wbc.controller as controller_module
 from benchmarks.bench_simulation import simulate, simulation_rows
 from benchmarks.qp_recording import record
 from benchmarks.runner import time_interleaved, timing_row
 from loco_drake.robots.config import RobotConfig, load_robot_config
 from loco_drake.wbc.controller import WholeBodyControl
-from loco_drake.wbc.layout import DecisionLayout
-
-
-class _ManyCornersConfig(RobotConfig):
-    """A robot config with more than 4 sole points (validates the first 4 rows)."""
-
-    def validate(self) -> None:
-        corners = self.sole_corners
-        self.sole_corners = corners[:4]
-        try:
-            super().validate()
-        finally:
-            self.sole_corners = corners
 
 
 def eight_point_config(robot: RobotConfig) -> RobotConfig:
     """``robot`` with the 4 sole corners plus the 4 edge midpoints."""
     c = np.asarray(robot.sole_corners, dtype=float)  # FL, FR, BL, BR
     mids = [(c[0] + c[1]) / 2, (c[2] + c[3]) / 2, (c[0] + c[2]) / 2, (c[1] + c[3]) / 2]
-    values = {f.name: getattr(robot, f.name) for f in dataclasses.fields(robot)}
-    values["sole_corners"] = np.vstack((c, mids)).tolist()
-    return _ManyCornersConfig(**values)
-
-
-@contextmanager
-def corners_per_foot(n: int):
-    """Build controllers with ``n`` contact points per foot inside the block."""
-    original = controller_module.DecisionLayout
-    controller_module.DecisionLayout = functools.partial(DecisionLayout, corners_per_foot=n)
-    try:
-        yield
-    finally:
-        controller_module.DecisionLayout = original
+    return dataclasses.replace(robot, sole_corners=np.vstack((c, mids)).tolist())
 
 
 def contact_point_rows(quick: bool) -> list[dict]:
     robot = load_robot_config("loco_humanoid")
     four = WholeBodyControl(robot)
-    with corners_per_foot(8):
-        eight = WholeBodyControl(eight_point_config(robot))
+    eight = WholeBodyControl(eight_point_config(robot))
     rec = record("stand", 0.0, 0.02, 1) if quick else record("stand", 0.45, 0.75, 1)
     states = [(q, v, c, f) for q, v, c, f, _, _ in rec.inputs]
     n = len(states)
@@ -96,8 +66,8 @@ def contact_point_rows(quick: bool) -> list[dict]:
     solve4 = np.asarray(four.solve_times[-t["4"].size:]) * 1e6
     solve8 = np.asarray(eight.solve_times[-t["8"].size:]) * 1e6
     case = f"standing push, {n} states, 4 vs 8 points per foot"
-    note = ("8 points need two small code changes (see README); measured with a "
-            "benchmark-side patch: ratio = 8-point time / 4-point time")
+    note = ("8 points from the robot config's sole_corners (corners and edge midpoints); "
+            "ratio = 8-point time / 4-point time")
     return [
         timing_row(case, f"controller tick, 4 points ({four.layout.size} variables) vs 8 "
                    f"points ({eight.layout.size} variables)", t["4"], "8 points per foot",

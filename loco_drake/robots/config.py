@@ -44,8 +44,9 @@ class RobotConfig:
         left_foot_body, right_foot_body: Foot links (frames at the ankle joint centres).
         left_sole_frame, right_sole_frame: Frames at the centre of each sole bottom, axes
             parallel to the foot frame.
-        sole_corners: [m] 4 x 3 contact points of the sole corners in the foot frame (same for
-            both feet), i.e. where the foot collision spheres touch flat ground.
+        sole_corners: [m] N x 3 (N >= 3) contact points of the sole in the foot frame (same
+            for both feet), e.g. the 4 corners where the foot collision spheres touch flat
+            ground; the whole-body QP puts a friction pyramid at each.
         nominal_posture: [rad] joint name -> nominal angle; unlisted joints are 0.
         torque_limits: [N m] joint name -> torque limit; overrides the model's effort limit.
         friction: [-] Coulomb friction coefficient between the feet and the ground.
@@ -83,7 +84,12 @@ class RobotConfig:
             value = getattr(self, name)
             if not isinstance(value, str) or not value:
                 raise ConfigError(f"{name}={value!r} must be a non-empty string")
-        as_finite_array("sole_corners", self.sole_corners, (4, 3))
+        corners = as_finite_array("sole_corners", self.sole_corners, (None, 3))
+        if corners.shape[0] < 3:
+            raise ConfigError(f"sole_corners has {corners.shape[0]} points; a sole needs >= 3")
+        spread = corners[:, :2] - corners[:, :2].mean(axis=0)
+        if np.linalg.matrix_rank(spread, tol=1e-6) < 2:
+            raise ConfigError(f"sole_corners={self.sole_corners!r} span no area in the sole plane")
         for joint, angle in self.nominal_posture.items():
             as_finite_array(f"nominal_posture[{joint!r}]", angle, ())
         for joint, limit in self.torque_limits.items():

@@ -92,7 +92,8 @@ class WholeBodyControl:
         robot.validate()
         self.robot = robot
         self.model = m = ControllerModel(robot)
-        self.layout = lay = DecisionLayout(m.num_actuators)
+        self.layout = lay = DecisionLayout(m.num_actuators,
+                                            corners_per_foot=len(robot.sole_corners))
         self.edges = pyramid_edges(robot.friction * cfg.friction_margin)
         self.E = foot_force_basis(self.edges, lay.corners_per_foot)
         nv, nu, na = m.num_velocities, lay.size, m.num_actuators

@@ -4,8 +4,8 @@ import dataclasses
 
 import numpy as np
 import pytest
-from conftest import perturbed_state, weight_force
 from pydrake.multibody.math import SpatialForce
+from wbc_helpers import perturbed_state, weight_force
 
 from loco_drake.tools.pseudoinverse import damped_least_squares
 from loco_drake.wbc.config import WbcConfig

@@ -4,7 +4,7 @@ import dataclasses
 
 import numpy as np
 import pytest
-from conftest import perturbed_state, weight_force
+from wbc_helpers import perturbed_state, weight_force
 
 from loco_drake.errors import ConfigError
 from loco_drake.tools.quaternions import QuaternionTrackingGains, from_axis_angle
