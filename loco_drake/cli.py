@@ -11,6 +11,7 @@ import sys
 from pathlib import Path
 
 from loco_drake.errors import LocoDrakeError
+from loco_drake.robots.config import load_robot_config
 
 
 class _Parser(argparse.ArgumentParser):
@@ -100,6 +101,7 @@ def _walk(args) -> int:
     if args.no_observer:
         overrides["observer"] = False
     scenario = make_scenario(args.scenario, **overrides)
+    load_robot_config(scenario.robot)  # a bad robot fails before anything starts
     if args.bisect_push:
         for direction in ("x", "y"):
             force = largest_survived_push(scenario, direction)
@@ -135,6 +137,7 @@ def _stand(args) -> int:
                              push_direction=args.push_direction,
                              push_duration=args.push_duration, push_time=args.push_time,
                              robot=args.robot)
+    load_robot_config(scenario.robot)  # a bad robot fails before anything starts
     out = args.out or default_out_dir("stand", "push" if args.push_force > 0 else "still")
     _summary(run_stand(scenario, out, html=not args.no_html), out)
     return 0

@@ -26,6 +26,14 @@ def test_pointmass_walk_writes_metrics_and_replay(tmp_path, capsys):
     ["pointmass", "walk", "--duration", "nan"],
     ["diagram", "nonexistent"],
     ["pointmass", "hop"],
+    ["walk", "--scenario", "moon"],
+    ["walk", "--robot", "/nonexistent/robot.yaml"],
+    ["walk", "--push-force", "nan"],
+    ["stand", "--robot", "nope"],
+    ["stand", "--push-direction", "z", "--duration", "0.1"],
+    ["run", "--speed", "-1"],
+    ["run", "--speed", "50"],
+    ["pointmass", "run", "--scenario", "moon"],
 ])
 def test_bad_input_prints_one_line_and_exits_2(argv):
     """Bad input: exit code 2, a single line on stderr, no traceback."""
