@@ -133,3 +133,29 @@ def test_walk_scenario_loads_from_yaml(tmp_path):
     path.write_text("step_time: -1.0\n")
     with pytest.raises(ConfigError, match="step_time=-1.0"):
         load_walk_scenario(path)
+
+
+def test_qp_failures_during_a_walk_are_survived_and_counted(monkeypatch):
+    """Every 25th QP solve is made to fail: the controller holds its last torques for that
+    tick, the walk goes on without falling, and metrics count each failure."""
+    from loco_drake.wbc.qp import WholeBodyQp
+    from loco_drake.wbc.solvers import QpResult
+
+    solve = WholeBodyQp.solve
+    calls = {"n": 0}
+
+    def flaky(self):
+        result = solve(self)
+        calls["n"] += 1
+        if calls["n"] % 25 == 0:
+            return QpResult(result.x, False, "injected failure", result.solve_time_s,
+                            result.iterations)
+        return result
+
+    monkeypatch.setattr(WholeBodyQp, "solve", flaky)
+    metrics = run_walk(make_scenario("flat", num_steps=6, duration=3.0), None, html=False,
+                       progress=False)
+    assert metrics["fell"] is False
+    assert metrics["qp"]["solves"] == calls["n"]
+    assert metrics["qp"]["failures"] == calls["n"] // 25 > 50
+    assert metrics["dcm_error_rms_m"] <= 0.03
