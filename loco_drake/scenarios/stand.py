@@ -27,13 +27,11 @@ from loco_drake.errors import ConfigError
 from loco_drake.robots.config import load_robot_config
 from loco_drake.robots.model import AddGround, AddHumanoid, nominal_positions
 from loco_drake.scenarios.output import load_scenario_yaml
+from loco_drake.systems.perturbations import PUSH_DIRECTIONS
 from loco_drake.systems.whole_body_controller import AddWholeBodyController
 from loco_drake.tools.validation import check_choice, check_nonnegative, check_positive
 from loco_drake.walking.tracking import dcm_from_state, desired_external_force
 from loco_drake.wbc.config import WbcConfig
-
-PUSH_DIRECTIONS = {"x": (1.0, 0.0, 0.0), "y": (0.0, 1.0, 0.0), "-x": (-1.0, 0.0, 0.0),
-                   "-y": (0.0, -1.0, 0.0)}
 
 
 @dataclass

@@ -40,7 +40,11 @@ from loco_drake.systems.command_source import TimeFunctionSource
 from loco_drake.systems.disturbance_observer import AddDisturbanceObserver
 from loco_drake.systems.footstep_source import AddFootstepSource
 from loco_drake.systems.gait_state_machine import AddGaitStateMachine
-from loco_drake.systems.perturbations import BodyForceSchedule, ForceInterval
+from loco_drake.systems.perturbations import (
+    PUSH_DIRECTIONS,
+    BodyForceSchedule,
+    ForceInterval,
+)
 from loco_drake.systems.swing_foot_planner import AddSwingFootPlanner
 from loco_drake.systems.velocity_footstep_source import AddVelocityFootstepSource
 from loco_drake.systems.walking_planner import AddWalkingPlanner
@@ -54,8 +58,6 @@ from loco_drake.walking.walking_plan import WalkingPlanParams
 from loco_drake.wbc.config import WbcConfig
 
 FOOTSTEP_KINDS = ("straight", "curved", "turn_in_place", "stairs", "velocity")
-PUSH_DIRECTIONS = {"x": (1.0, 0.0, 0.0), "y": (0.0, 1.0, 0.0), "-x": (-1.0, 0.0, 0.0),
-                   "-y": (0.0, -1.0, 0.0)}
 
 
 @dataclass

@@ -10,6 +10,10 @@ from pydrake.systems.framework import BasicVector, LeafSystem
 from loco_drake.errors import ConfigError
 from loco_drake.tools.validation import as_finite_array
 
+#: Named push directions of the command line and scenarios (world frame, unit vectors).
+PUSH_DIRECTIONS = {"x": (1.0, 0.0, 0.0), "y": (0.0, 1.0, 0.0), "-x": (-1.0, 0.0, 0.0),
+                   "-y": (0.0, -1.0, 0.0)}
+
 
 @dataclass
 class ForceInterval:

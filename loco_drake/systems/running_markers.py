@@ -7,7 +7,7 @@ from pydrake.geometry import Cylinder, Meshcat, Rgba, Sphere
 from pydrake.math import RigidTransform
 from pydrake.systems.framework import LeafSystem
 
-from loco_drake.systems.walking_markers import FORCE_SCALE, _arrow_pose
+from loco_drake.systems.walking_markers import add_foot_force_arrows, draw_foot_force_arrows
 from loco_drake.tools.validation import check_positive
 
 #: Meshcat path of all markers.
@@ -56,8 +56,7 @@ class RunningMarkers(LeafSystem):
         m.SetObject(f"{PREFIX}/com", Sphere(0.04), COLORS["com"])
         for k in range(2):
             m.SetObject(f"{PREFIX}/aim{k}", Cylinder(0.04, 0.006), COLORS[f"aim{k}"])
-        for side in ("left", "right"):
-            m.SetObject(f"{PREFIX}/force/{side}", Cylinder(0.012, 1.0), COLORS["force"])
+        add_foot_force_arrows(m, PREFIX)
         self.DeclarePeriodicPublishEvent(check_positive("period", period), 0.0, self._publish)
 
     def _publish(self, context) -> None:
@@ -67,11 +66,6 @@ class RunningMarkers(LeafSystem):
         aims = np.reshape(self._aim_port.Eval(context), (2, 3))
         for k in range(2):
             m.SetTransform(f"{PREFIX}/aim{k}", RigidTransform(aims[k] + [0.0, 0.0, 0.003]), t)
-        self._plant.SetPositionsAndVelocities(self._scratch, self._instance,
-                                              self._state_port.Eval(context))
-        wrenches = self._wrench_port.Eval(context)
-        for i, side in enumerate(("left", "right")):
-            sole = self._soles[i].CalcPoseInWorld(self._scratch).translation()
-            pose, length = _arrow_pose(sole, FORCE_SCALE * wrenches[6 * i + 3:6 * i + 6])
-            m.SetTransform(f"{PREFIX}/force/{side}", pose, t)
-            m.SetProperty(f"{PREFIX}/force/{side}", "scale", [1.0, 1.0, length], t)
+        draw_foot_force_arrows(m, PREFIX, self._plant, self._scratch, self._instance,
+                               self._soles, self._state_port.Eval(context),
+                               self._wrench_port.Eval(context), t)

@@ -35,6 +35,24 @@ def _arrow_pose(origin: np.ndarray, vector: np.ndarray) -> tuple[RigidTransform,
     return RigidTransform(rotation, origin + 0.5 * vector), length
 
 
+def add_foot_force_arrows(meshcat: Meshcat, prefix: str) -> None:
+    """Create the left/right contact-force arrows under ``prefix``."""
+    for side in ("left", "right"):
+        meshcat.SetObject(f"{prefix}/force/{side}", Cylinder(0.012, 1.0), COLORS["force"])
+
+
+def draw_foot_force_arrows(meshcat: Meshcat, prefix: str, plant, scratch, instance, soles,
+                           state, wrenches, t: float) -> None:
+    """Place each foot's arrow at its sole (pose from ``state``), along its contact force
+    (``wrenches`` ``[τ; F]`` (12), left then right), in the recording at time ``t``."""
+    plant.SetPositionsAndVelocities(scratch, instance, state)
+    for i, side in enumerate(("left", "right")):
+        sole = soles[i].CalcPoseInWorld(scratch).translation()
+        pose, length = _arrow_pose(sole, FORCE_SCALE * wrenches[6 * i + 3:6 * i + 6])
+        meshcat.SetTransform(f"{prefix}/force/{side}", pose, t)
+        meshcat.SetProperty(f"{prefix}/force/{side}", "scale", [1.0, 1.0, length], t)
+
+
 class WalkingMarkers(LeafSystem):
     """Draws the controller's references into Meshcat (and its recording) while simulating.
 
@@ -89,8 +107,7 @@ class WalkingMarkers(LeafSystem):
             m.SetTransform(f"{PREFIX}/planned/{k}", RigidTransform(
                 RotationMatrix.MakeZRotation(float(yaws[k])), p + [0, 0, 0.002]))
             m.SetObject(f"{PREFIX}/adjusted/{k}", Sphere(0.03), COLORS["adjusted"])
-        for side in ("left", "right"):
-            m.SetObject(f"{PREFIX}/force/{side}", Cylinder(0.012, 1.0), COLORS["force"])
+        add_foot_force_arrows(m, PREFIX)
 
     def _publish(self, context) -> None:
         t = context.get_time()
@@ -105,11 +122,6 @@ class WalkingMarkers(LeafSystem):
         for k in np.flatnonzero(changed):
             m.SetTransform(f"{PREFIX}/adjusted/{k}", RigidTransform(footholds[k]), t)
             self._drawn[k] = footholds[k]
-        self._plant.SetPositionsAndVelocities(self._scratch, self._instance,
-                                              self._state_port.Eval(context))
-        wrenches = self._wrench_port.Eval(context)
-        for i, side in enumerate(("left", "right")):
-            sole = self._soles[i].CalcPoseInWorld(self._scratch).translation()
-            pose, length = _arrow_pose(sole, FORCE_SCALE * wrenches[6 * i + 3:6 * i + 6])
-            m.SetTransform(f"{PREFIX}/force/{side}", pose, t)
-            m.SetProperty(f"{PREFIX}/force/{side}", "scale", [1.0, 1.0, length], t)
+        draw_foot_force_arrows(m, PREFIX, self._plant, self._scratch, self._instance,
+                               self._soles, self._state_port.Eval(context),
+                               self._wrench_port.Eval(context), t)
