@@ -226,3 +226,33 @@ def load_scenario_yaml(schema, path):
         raise ConfigError(f"{schema.__name__} {str(path)!r}: {exc}") from exc
     scenario.validate()
     return scenario
+
+
+def replay_meshcat(html: bool, out_dir):
+    """A Meshcat to record a replay into, when one is wanted and has somewhere to go."""
+    if not html or out_dir is None:
+        return None
+    from pydrake.geometry import Meshcat
+
+    return Meshcat()
+
+
+def write_run_outputs(out_dir, metrics: dict, make_plots, log_arrays: dict, visualizer=None,
+                      meshcat=None) -> dict:
+    """Write a whole-body run's outputs into ``out_dir`` and return ``metrics``.
+
+    ``make_plots(out)`` writes the plots and returns their paths; the signal log goes to
+    ``log.npz``, the Meshcat recording (when ``meshcat`` is given) to ``replay.html``, and
+    ``metrics`` with ``artifacts`` (file names relative to ``out_dir``) to ``metrics.json``.
+    """
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    artifacts = {"plots": [Path(p).name for p in make_plots(out)],
+                 "log": save_signal_log(out / "log.npz", **log_arrays).name, "html": None}
+    if meshcat is not None:
+        from loco_drake.scenarios.replay import save_replay_html
+
+        artifacts["html"] = save_replay_html(visualizer, meshcat, out / "replay.html").name
+    metrics["artifacts"] = artifacts
+    write_metrics(out / "metrics.json", metrics)
+    return metrics

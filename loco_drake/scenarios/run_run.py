@@ -14,7 +14,6 @@ from __future__ import annotations
 import itertools
 import time
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 from pydrake.systems.analysis import Simulator
@@ -22,9 +21,9 @@ from pydrake.systems.analysis import Simulator
 from loco_drake.scenarios.output import (
     controller_metrics,
     fall_detected,
-    save_signal_log,
+    replay_meshcat,
     timing_metrics,
-    write_metrics,
+    write_run_outputs,
 )
 from loco_drake.scenarios.run import MakeRunningDiagram, RunDiagram, RunScenario
 
@@ -243,28 +242,13 @@ def run_run(scenario: RunScenario, out_dir=None, html: bool = True,
     Returns:
         The metrics dict (CONTRACT keys plus the running figures).
     """
-    meshcat = None
-    if html and out_dir is not None:
-        from pydrake.geometry import Meshcat
-
-        meshcat = Meshcat()
+    meshcat = replay_meshcat(html, out_dir)
     built, log, wall, context = simulate_run(scenario, meshcat, progress)
     metrics = compute_metrics(scenario, built, log, wall, context)
     if out_dir is not None:
         from loco_drake.scenarios.run_plots import write_plots
 
-        out = Path(out_dir)
-        out.mkdir(parents=True, exist_ok=True)
         records = built.planner.stance_records(built.planner.GetMyContextFromRoot(context))
-        artifacts = {
-            "plots": [Path(p).name for p in write_plots(out, scenario, log, records)],
-            "log": Path(save_signal_log(out / "log.npz", **log.arrays())).name,
-            "html": None}
-        if meshcat is not None:
-            from loco_drake.scenarios.replay import save_replay_html
-
-            save_replay_html(built.visualizer, meshcat, out / "replay.html")
-            artifacts["html"] = "replay.html"
-        metrics["artifacts"] = artifacts
-        write_metrics(out / "metrics.json", metrics)
+        write_run_outputs(out_dir, metrics, lambda out: write_plots(out, scenario, log, records),
+                          log.arrays(), built.visualizer, meshcat)
     return metrics

@@ -13,10 +13,10 @@ from pydrake.systems.analysis import Simulator
 from loco_drake.scenarios.output import (
     controller_metrics,
     fall_detected,
-    save_signal_log,
+    replay_meshcat,
     simulate_with_progress,
     timing_metrics,
-    write_metrics,
+    write_run_outputs,
 )
 from loco_drake.scenarios.stand import MakeStandDiagram, StandDiagram, StandScenario
 from loco_drake.tools.validation import check_choice, check_positive
@@ -156,26 +156,12 @@ def run_stand(scenario: StandScenario, out_dir=None, html: bool = True,
     Returns:
         The metrics dict (CONTRACT keys plus the standing figures).
     """
-    meshcat = None
-    if html and out_dir is not None:
-        from pydrake.geometry import Meshcat
-
-        meshcat = Meshcat()
+    meshcat = replay_meshcat(html, out_dir)
     built, log, wall, simulator = simulate_stand(scenario, meshcat, progress)
     metrics = compute_metrics(scenario, built, log, wall, simulator.get_context())
     if out_dir is not None:
-        out = Path(out_dir)
-        out.mkdir(parents=True, exist_ok=True)
-        artifacts = {"plots": [str(p) for p in write_plots(out, scenario, built, log)],
-                     "log": str(save_signal_log(out / "log.npz", **log.arrays())),
-                     "html": None}
-        if meshcat is not None:
-            from loco_drake.scenarios.replay import save_replay_html
-
-            artifacts["html"] = str(save_replay_html(built.visualizer, meshcat,
-                                                     out / "replay.html"))
-        metrics["artifacts"] = artifacts
-        write_metrics(out / "metrics.json", metrics)
+        write_run_outputs(out_dir, metrics, lambda out: write_plots(out, scenario, built, log),
+                          log.arrays(), built.visualizer, meshcat)
     return metrics
 
 

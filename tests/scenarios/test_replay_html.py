@@ -41,7 +41,7 @@ def test_replay_html_draws_the_robot(tmp_path):
 
     metrics = run_stand(StandScenario(duration=0.2), tmp_path / "run", html=True,
                         progress=False)
-    html = Path(metrics["artifacts"]["html"])
+    html = tmp_path / "run" / metrics["artifacts"]["html"]
     assert html.exists() and html.stat().st_size > 10_000
     empty = tmp_path / "empty.html"
     empty.write_text(Meshcat().StaticHtml())

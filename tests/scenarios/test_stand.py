@@ -2,7 +2,6 @@
 
 import dataclasses
 import json
-from pathlib import Path
 
 import pytest
 
@@ -32,7 +31,7 @@ def test_stand_2s_writes_contract_outputs(tmp_path):
     assert CONTRACT_KEYS <= written.keys()
     assert {"solves", "failures", "solve_ms_median", "solve_ms_p99"} <= written["qp"].keys()
     for plot in written["artifacts"]["plots"]:
-        assert Path(plot).exists() and Path(plot).parent == tmp_path
+        assert (tmp_path / plot).exists()  # names relative to the output directory
     assert written["artifacts"]["html"] is None
     assert (tmp_path / "log.npz").exists()
 
