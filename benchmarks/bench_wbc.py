@@ -101,34 +101,11 @@ def bench_stand(duration: float) -> dict:
 def bench_plant_only(duration: float = 0.5) -> dict:
     """Real-time factor of the same plant with the controller replaced by constant torques
     (the nominal QP torques): the simulation cost without the controller."""
-    from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
-    from pydrake.systems.framework import DiagramBuilder
-    from pydrake.systems.primitives import ConstantVectorSource
+    from benchmarks.bench_simulation import plant_alone
 
-    from loco_drake.robots.model import AddGround, AddHumanoid
-
-    built = MakeStandDiagram(StandScenario(duration=duration))
-    kernel = built.controller.kernel
-    m = kernel.model
-    tau = kernel.compute(m.q_nominal, np.zeros(m.num_velocities), (1, 1),
-                         [0.0, 0.0, m.mass * m.gravity]).torques
-    builder = DiagramBuilder()
-    plant, _ = AddMultibodyPlant(MultibodyPlantConfig(time_step=1e-3,
-                                                      discrete_contact_approximation="lagged"),
-                                 builder)
-    instance = AddHumanoid(plant, built.robot_config)
-    AddGround(plant, built.robot_config)
-    plant.Finalize()
-    plant.SetDefaultPositions(instance, built.q0)
-    source = builder.AddSystem(ConstantVectorSource(tau))
-    builder.Connect(source.get_output_port(), plant.get_actuation_input_port(instance))
-    simulator = Simulator(builder.Build())
-    simulator.Initialize()
-    start = time.perf_counter()
-    simulator.AdvanceTo(duration)
-    wall = time.perf_counter() - start
-    return {"sim_time_s": duration, "wall_time_s": wall, "realtime_factor": duration / wall,
-            "step_ms": wall / duration}
+    alone = plant_alone(duration)
+    return {"sim_time_s": alone["duration"], "wall_time_s": alone["wall"],
+            "realtime_factor": alone["rtf"], "step_ms": alone["step_us"] * 1e-3}
 
 
 def run(quick: bool) -> list[dict]:

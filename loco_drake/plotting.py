@@ -50,13 +50,13 @@ def plot_dcm_ecmp_tracking(path, t, xi_des, xi, ecmp_des, ecmp, shaded_intervals
             ax.plot(t, act[:, k], color=AXIS_COLORS[k], linewidth=1.5, label="actual")
             ax.plot(t, des[:, k], **DESIRED_STYLE, label="desired")
             ax.set_ylabel(f"{name} {AXIS_NAMES[k]} [m]")
-            _style(ax)
+            style_axes(ax)
             if r == 1:
                 ax.set_xlabel("time [s]")
     axes[0, 0].legend(loc="best", fontsize=8)
     if title:
         fig.suptitle(title)
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def plot_signals(path, t, series: dict, ylabel: str, shaded_intervals=(),
@@ -100,10 +100,10 @@ def plot_signals(path, t, series: dict, ylabel: str, shaded_intervals=(),
     ax.set_xlabel(xlabel)
     ax.set_ylabel(ylabel)
     ax.legend(loc="best", fontsize=8)
-    _style(ax)
+    style_axes(ax)
     if title:
         ax.set_title(title)
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def plot_pointmass_3d(path, terrain, com, dcm=None, footholds_planned=None,
@@ -154,7 +154,7 @@ def plot_pointmass_3d(path, terrain, com, dcm=None, footholds_planned=None,
     ax.legend(loc="upper left", fontsize=8)
     if title:
         ax.set_title(title)
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def _series(name: str, values, t: np.ndarray) -> np.ndarray:
@@ -173,13 +173,15 @@ def _shade(ax, intervals) -> None:
         ax.axvspan(float(interval[0]), float(interval[1]), **SHADE_STYLE, label=label)
 
 
-def _style(ax) -> None:
+def style_axes(ax) -> None:
+    """The thesis-style axes: light grid, no top and right spines."""
     ax.grid(True, color="0.85", linewidth=0.6)
     for side in ("top", "right"):
         ax.spines[side].set_visible(False)
 
 
-def _save(fig: Figure, path) -> Path:
+def save_figure(fig: Figure, path) -> Path:
+    """Write ``fig`` as PNG to ``path`` (parents created); return the path."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=DPI)

@@ -47,19 +47,6 @@ def _shade(ax, scenario) -> None:
         ax.axvspan(f.start, min(f.end, scenario.duration), **plotting.SHADE_STYLE)
 
 
-def _style(ax) -> None:
-    ax.grid(True, color="0.85", linewidth=0.6)
-    for side in ("top", "right"):
-        ax.spines[side].set_visible(False)
-
-
-def _save(fig: Figure, path) -> Path:
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=plotting.DPI)
-    return path
-
-
 def _joystick_error(result):
     log = result.log
     pos, vel, _ = result.scenario.make_reference().pose(log.t)
@@ -98,10 +85,10 @@ def plot_phase(path, result) -> Path:
         )
         ax.set_xlabel(names[k])
         ax.set_ylabel(rates[k])
-        _style(ax)
+        plotting.style_axes(ax)
     axes[0].legend(loc="best", fontsize=8)
     fig.suptitle(f"CoM error to the joystick reference: {s.name}")
-    return _save(fig, path)
+    return plotting.save_figure(fig, path)
 
 
 def plot_foot_tracking(path, result) -> Path:
@@ -123,7 +110,7 @@ def plot_foot_tracking(path, result) -> Path:
         ax.plot(log.t, log.com[:, k], color=plotting.AXIS_COLORS[k], linewidth=1.4, label="CoM")
         ax.plot(log.t, stance[:, k], color="black", linewidth=3.0, label="stance foot")
         ax.set_ylabel(f"{plotting.AXIS_NAMES[k]} [m]")
-        _style(ax)
+        plotting.style_axes(ax)
         ax = axes[k, 1]
         _shade(ax, s)
         ax.axhline(0.0, **plotting.DESIRED_STYLE)
@@ -136,12 +123,12 @@ def plot_foot_tracking(path, result) -> Path:
                 color=plotting.AXIS_COLORS[k],
             )
         ax.set_ylabel(f"foot - target {plotting.AXIS_NAMES[k]} [cm]")
-        _style(ax)
+        plotting.style_axes(ax)
     axes[0, 0].legend(loc="best", fontsize=8)
     axes[2, 0].set_xlabel("time [s]")
     axes[2, 1].set_xlabel("touch-down time [s]")
     fig.suptitle(f"foot positions and target errors: {s.name}")
-    return _save(fig, path)
+    return plotting.save_figure(fig, path)
 
 
 def plot_intersection_deviation(path, result) -> Path:
@@ -164,10 +151,10 @@ def plot_intersection_deviation(path, result) -> Path:
                 linewidth=1.2,
             )
         ax.set_ylabel(f"x_int - x_foot, {plotting.AXIS_NAMES[axis]} [mm]")
-        _style(ax)
+        plotting.style_axes(ax)
     axes[1].set_xlabel("stance time, stances pieced together [s]")
     fig.suptitle("force-line intersection deviation (commanded, unprojected force)")
-    return _save(fig, path)
+    return plotting.save_figure(fig, path)
 
 
 def plot_top_view(path, result) -> Path:
@@ -188,5 +175,5 @@ def plot_top_view(path, result) -> Path:
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
     ax.legend(loc="best", fontsize=8)
-    _style(ax)
-    return _save(fig, path)
+    plotting.style_axes(ax)
+    return plotting.save_figure(fig, path)
