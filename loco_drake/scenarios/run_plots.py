@@ -7,7 +7,14 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 
-from loco_drake.plotting import AXIS_COLORS, AXIS_NAMES, DESIRED_STYLE, _save, _shade, _style
+from loco_drake.plotting import (
+    AXIS_COLORS,
+    AXIS_NAMES,
+    DESIRED_STYLE,
+    _shade,
+    save_figure,
+    style_axes,
+)
 
 
 def plot_com_path(path, log, title: str = "") -> Path:
@@ -24,7 +31,7 @@ def plot_com_path(path, log, title: str = "") -> Path:
     top.set_ylabel("y [m]")
     top.set_aspect("equal", adjustable="datalim")
     top.legend(loc="best", fontsize=8)
-    _style(top)
+    style_axes(top)
     ax = fig.add_subplot(2, 2, 3)
     for j in range(2):
         ax.plot(log.t, log.reference[:, j], **DESIRED_STYLE)
@@ -32,7 +39,7 @@ def plot_com_path(path, log, title: str = "") -> Path:
     ax.set_xlabel("t [s]")
     ax.set_ylabel("position [m]")
     ax.legend(loc="best", fontsize=8)
-    _style(ax)
+    style_axes(ax)
     ax = fig.add_subplot(2, 2, 4)
     ax.plot(log.t, np.hypot(log.reference[:, 2], log.reference[:, 3]), **DESIRED_STYLE,
             label="joystick")
@@ -41,10 +48,10 @@ def plot_com_path(path, log, title: str = "") -> Path:
     ax.set_xlabel("t [s]")
     ax.set_ylabel("horizontal speed [m/s]")
     ax.legend(loc="best", fontsize=8)
-    _style(ax)
+    style_axes(ax)
     fig.suptitle(title or "CoM path against the joystick reference")
     fig.tight_layout()
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def plot_com_error(path, log, shaded=(), title: str = "") -> Path:
@@ -60,11 +67,11 @@ def plot_com_error(path, log, shaded=(), title: str = "") -> Path:
         else:
             ax.plot(log.t, log.com[:, 2], color=AXIS_COLORS[2])
             ax.set_ylabel("CoM z [m]")
-        _style(ax)
+        style_axes(ax)
     ax.set_xlabel("t [s]")
     fig.suptitle(title or "CoM error against the joystick reference")
     fig.tight_layout()
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def plot_stance_forces(path, log, records, title: str = "") -> Path:
@@ -87,10 +94,10 @@ def plot_stance_forces(path, log, records, title: str = "") -> Path:
     for j, ax in enumerate(axes):
         ax.set_xlabel("time since touch-down [s]")
         ax.set_ylabel(f"F_{AXIS_NAMES[j]} [N]")
-        _style(ax)
+        style_axes(ax)
     fig.suptitle(title or "stance forces: QP (colour) vs BID desired (dashed)")
     fig.tight_layout()
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def write_plots(out: Path, scenario, log, records) -> list:
