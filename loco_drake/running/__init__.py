@@ -21,6 +21,7 @@ from loco_drake.running.focusing import force_line_intersection, intersection_st
 from loco_drake.running.footholds import (
     avoid_leg_crossover,
     footholds_from_command,
+    leash_reference_offset,
     reference_pose,
 )
 from loco_drake.running.stance_profiles import stance_feedback_takeoff
@@ -36,6 +37,7 @@ __all__ = [
     "footholds_from_command",
     "force_line_intersection",
     "intersection_statistics",
+    "leash_reference_offset",
     "plan_bid",
     "plan_bid_with_leg_length_limit",
     "predict_touchdown",

@@ -131,3 +131,47 @@ def avoid_leg_crossover(footholds, sides, clearance: float, sweeps: int = 3) -> 
         if not moved:
             break
     return out
+
+
+def leash_reference_offset(
+    offset, com_xy, reference_xy, reference_velocity, heading: float, stance_time: float,
+    limits,
+) -> np.ndarray:
+    """Re-anchor a joystick reference to the measured CoM at a touch-down.
+
+    The joystick targets put each foot on the reference at its touch-down instant (§6.8.2),
+    so in the nominal gait the CoM touches down half a stance behind its foot: it is
+    expected at ``r + o - v_ref T_s / 2`` (``r``, ``v_ref`` the reference position and
+    velocity at the touch-down, ``o`` the current offset of the reference; the thesis'
+    steady error of Fig. 6.15). A time-anchored reference keeps moving however far a push
+    set the robot back, so its targets run away from the robot; here the deviation
+    ``d = x_CoM - (r + o - v_ref T_s / 2)``, in the reference's heading frame, is held
+    inside ``[-limits, limits]`` (along, across) by moving the reference by the excess:
+    ``o' = o + R(θ) (d_h - clip(d_h))``. ``limits = (0, 0)`` integrates the reference from
+    the measured CoM at every stance; infinite limits keep the time-anchored reference.
+
+    Args:
+        offset: current offset ``o`` of the reference [m], (2,).
+        com_xy: measured horizontal CoM at the touch-down [m], (2,).
+        reference_xy: reference position ``r`` at the touch-down [m], (2,).
+        reference_velocity: reference velocity ``v_ref`` [m/s], (2,).
+        heading: reference yaw θ [rad].
+        stance_time: T_s [s].
+        limits: half-widths (along, across the heading) of the allowed deviation [m], (2,).
+
+    Returns:
+        The new offset ``o'`` [m], (2,).
+    """
+    o = as_finite_array("offset", offset, (2,))
+    x = as_finite_array("com_xy", com_xy, (2,))
+    r = as_finite_array("reference_xy", reference_xy, (2,))
+    v = as_finite_array("reference_velocity", reference_velocity, (2,))
+    lim = np.asarray(limits, dtype=float)
+    if lim.shape != (2,) or np.any(np.isnan(lim)) or np.any(lim < 0.0):
+        raise ConfigError(f"limits={limits!r} must be two numbers >= 0 (along, across) [m]")
+    check_nonnegative("stance_time", stance_time)
+    d = x - (r + o - 0.5 * stance_time * v)
+    c, s = np.cos(heading), np.sin(heading)
+    d_h = np.array([c * d[0] + s * d[1], -s * d[0] + c * d[1]])
+    excess = d_h - np.clip(d_h, -lim, lim)
+    return o + np.array([c * excess[0] - s * excess[1], s * excess[0] + c * excess[1]])

@@ -85,6 +85,10 @@ class RunScenario:
         swing_clearance: sole height at mid-swing [m].
         torque_limits: ``"model"`` (the robot's) or ``"off"`` (every joint
             :data:`UNLIMITED_TORQUE`, as in the thesis' TORO runs).
+        reference_leash: ``[along, across]`` [m]: at each touch-down the joystick reference
+            is re-anchored so that the measured CoM stays this close to where the nominal
+            gait puts it (``[0, 0]``: integrated from the measured CoM every stance); empty:
+            the time-anchored reference of §6.8.2.
         forces: rows ``[t_start s, t_end s, F_x N, F_y N, F_z N]`` on the pelvis.
         duration: simulated time [s].
         time_step: plant step [s] (discrete SAP).
@@ -114,6 +118,7 @@ class RunScenario:
     project_to_leg: bool = False
     swing_clearance: float = 0.12
     torque_limits: str = "off"  # as in the thesis' running simulations (§6.8.2)
+    reference_leash: list[float] = field(default_factory=list)
     forces: list[list[float]] = field(default_factory=list)
     duration: float = 10.0
     time_step: float = 1e-3
@@ -141,6 +146,11 @@ class RunScenario:
             if len(row) != 5 or not all(math.isfinite(v) for v in row) or row[1] <= row[0]:
                 raise ConfigError(f"forces[{i}]={row!r} must be [t_start, t_end > t_start, "
                                   "F_x, F_y, F_z]")
+        if self.reference_leash and (
+                len(self.reference_leash) != 2
+                or not all(math.isfinite(v) and v >= 0 for v in self.reference_leash)):
+            raise ConfigError(f"reference_leash={self.reference_leash!r} must be empty or "
+                              "[along >= 0, across >= 0] [m]")
         for i, row in enumerate(self.speed_points):
             if len(row) != 2 or not all(math.isfinite(v) for v in row) or row[1] < 0:
                 raise ConfigError(f"speed_points[{i}]={row!r} must be [t, v >= 0]")
@@ -175,9 +185,10 @@ class RunScenario:
 SCENARIOS = {
     "flat": ({}, "speed ramp from rest to 2 m/s on flat ground, then steady"),
     "hop": ({"speed": 0.0, "duration": 4.0}, "running in place (hopping from foot to foot)"),
-    "push": ({"speed": 2.0, "duration": 8.0, "ramp_time": 2.0,
+    "push": ({"speed": 2.0, "duration": 8.0, "ramp_time": 2.0, "reference_leash": [0.0, 0.0],
                   "forces": [[3.0, 4.5, -150.0, 0.0, 0.0], [5.5, 6.5, 0.0, 80.0, 0.0]]},
-             "Fig. 6.15 protocol: -150 N backwards 3-4.5 s, 80 N sideways 5.5-6.5 s"),
+             ("Fig. 6.15 protocol at 2 m/s: -150 N backwards 3-4.5 s, 80 N sideways 5.5-6.5 s; "
+              "the joystick reference is re-anchored to the measured CoM at every touch-down")),
     "walk-run-walk": ({"speed": 2.0, "duration": 9.0,
                            "speed_points": [[0.0, 0.0], [0.5, 0.0], [2.5, 2.0], [4.5, 2.0],
                                          [6.5, 0.0]]},
@@ -300,7 +311,9 @@ def MakeRunningDiagram(scenario: RunScenario, meshcat=None) -> RunDiagram:
         terminal=scenario.terminal, project_to_leg=scenario.project_to_leg,
         max_touchdown_leg_length=(design.max_touchdown_leg_length
                                   if scenario.leg_length_limit else None),
-        period=scenario.controller_period)
+        period=scenario.controller_period,
+        reference_leash=(tuple(scenario.reference_leash) if scenario.reference_leash
+                         else None))
 
     controller = AddWholeBodyController(builder, plant, instance, robot, scenario.wbc,
                                         scenario.controller_period)

@@ -26,6 +26,7 @@ from loco_drake.scenarios.output import (
     write_run_outputs,
 )
 from loco_drake.scenarios.run import MakeRunningDiagram, RunDiagram, RunScenario
+from loco_drake.systems.running_controller import DIAGNOSTICS
 
 #: A sole higher than this above the floor is off the ground [m].
 AIRBORNE_HEIGHT = 0.01
@@ -48,7 +49,8 @@ class RunLog:
     actuation: np.ndarray
     qp_success: np.ndarray
     perturbation: np.ndarray
-    reference: np.ndarray  # (T, 5) joystick [x, y, vx, vy, heading]
+    reference: np.ndarray  # (T, 5) re-anchored joystick [x, y, vx, vy, heading]
+    joystick: np.ndarray  # (T, 5) time-anchored joystick reference (as ``reference``)
     pelvis: np.ndarray
     soles: np.ndarray  # (T, 2, 3)
     shoulder_pitch: np.ndarray  # (T, 2) left, right [rad]
@@ -127,14 +129,18 @@ def _collect_log(built: RunDiagram, root_context) -> RunLog:
         joint = plant.GetJointByName(f"{side}_shoulder_pitch", instance)
         shoulder.append(state[:, joint.position_start() - _first_position(plant, instance)])
     com = rows("com_state")
-    reference = np.array([built.reference.pose_row(float(ti)) for ti in t])
+    joystick = np.array([built.reference.pose_row(float(ti)) for ti in t])
+    reference = joystick.copy()
+    diagnostics = rows("diagnostics")
+    offset_at = DIAGNOSTICS.index("reference_offset_x")
+    reference[:, :2] += diagnostics[:, offset_at:offset_at + 2]  # re-anchored reference
     return RunLog(
         t=t, state=state, com=com[:, :3], com_velocity=com[:, 3:],
         com_force_desired=rows("com_force_desired"), contact_state=rows("contact_state"),
         phase=rows("phase")[:, 0], foot_wrenches=rows("foot_wrenches"),
         foot_references=rows("foot_references"), aim_points=rows("aim_points"),
         actuation=rows("actuation"), qp_success=rows("qp_diagnostics")[:, 0],
-        perturbation=rows("perturbation"), reference=reference, pelvis=pelvis, soles=soles,
+        perturbation=rows("perturbation"), reference=reference, joystick=joystick, pelvis=pelvis, soles=soles,
         shoulder_pitch=np.stack(shoulder, axis=1))
 
 
@@ -196,6 +202,7 @@ def compute_metrics(scenario: RunScenario, built: RunDiagram, log: RunLog, wall:
         "foothold_error_max_m": float(np.max(aim_errors)) if aim_errors.size else None,
         "target_deviation_max_m": float(np.max(target_dev)) if target_dev.size else None,
         "arm_swing_amplitude_rad": arm_amp,
+        **com_error_metrics(scenario, log, t_end),
         "gait": {"stance_time_s": built.gait.stance_time,
                  "flight_time_s": built.gait.flight_time,
                  "touchdown_height_m": built.gait.touchdown_height,
@@ -209,6 +216,32 @@ def compute_metrics(scenario: RunScenario, built: RunDiagram, log: RunLog, wall:
         "torque_ratio_max": float(np.max(np.abs(log.actuation) / kernel.model.torque_limits)),
         **timing_metrics(float(log.t[-1]), wall),
     }
+
+
+def com_error_metrics(scenario: RunScenario, log: RunLog, t_end: float) -> dict:
+    """CoM error against the joystick (Fig. 6.15) from the first push to ``t_end``.
+
+    ``com_error``: ``x_min``, ``x_max``, ``y_abs_max`` [m] of ``x_CoM - x_ref`` against the
+    re-anchored reference the targets follow (``reference``) and against the time-anchored
+    joystick (``joystick``), and the same over the second before the first push
+    (``before_push``, the steady error of the gait); empty without pushes.
+    """
+    if not scenario.forces:
+        return {}
+    t0 = min(r[0] for r in scenario.forces)
+
+    def stats(mask, ref):
+        if not np.any(mask):
+            return None
+        e = log.com[mask, :2] - ref[mask, :2]
+        return {"x_min": float(e[:, 0].min()), "x_max": float(e[:, 0].max()),
+                "y_abs_max": float(np.abs(e[:, 1]).max())}
+
+    during = (log.t >= t0) & (log.t <= t_end)
+    before = (log.t >= t0 - 1.0) & (log.t < t0)
+    return {"com_error": {"reference": stats(during, log.reference),
+                          "joystick": stats(during, log.joystick),
+                          "before_push": stats(before, log.reference)}}
 
 
 def _aim_errors(log: RunLog, records) -> np.ndarray:

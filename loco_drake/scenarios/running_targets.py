@@ -126,19 +126,23 @@ class JoystickTargets:
         """+1 if the left foot stands in stance ``index``, else -1."""
         return self.first_side if index % 2 == 0 else -self.first_side
 
-    def footholds(self, first_index: int, touchdown_times, previous_foothold=None) -> np.ndarray:
-        """Targets (N, 3) [m] of stances ``first_index …`` at absolute ``touchdown_times`` [s]."""
+    def footholds(self, first_index: int, touchdown_times, previous_foothold=None,
+                  offset=None) -> np.ndarray:
+        """Targets (N, 3) [m] of stances ``first_index …`` at absolute ``touchdown_times`` [s]
+        on the reference shifted by ``offset`` [m] (2,) (its re-anchoring to the measured
+        CoM, :func:`~loco_drake.running.leash_reference_offset`; None: not shifted)."""
         times = np.asarray(touchdown_times, dtype=float)
         n = times.size
         if self.clearance is not None:  # one more target anchors the last adjusted one
             times = np.append(times, 2.0 * times[-1] - times[-2])
         rows = [self.reference.pose_row(ti) for ti in times.tolist()]
+        ox, oy = (0.0, 0.0) if offset is None else (float(offset[0]), float(offset[1]))
         half = 0.5 * self.step_width
         xy = np.array(
             [
                 [
-                    r[0] - self.side(first_index + i) * half * sin(r[4]),
-                    r[1] + self.side(first_index + i) * half * cos(r[4]),
+                    ox + r[0] - self.side(first_index + i) * half * sin(r[4]),
+                    oy + r[1] + self.side(first_index + i) * half * cos(r[4]),
                 ]
                 for i, r in enumerate(rows)
             ]

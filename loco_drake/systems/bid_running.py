@@ -23,7 +23,12 @@ from math import sqrt
 import numpy as np
 
 from loco_drake.errors import ConfigError, LocoDrakeError
-from loco_drake.running import GRAVITY, plan_bid, plan_bid_with_leg_length_limit
+from loco_drake.running import (
+    GRAVITY,
+    leash_reference_offset,
+    plan_bid,
+    plan_bid_with_leg_length_limit,
+)
 from loco_drake.systems.running_gait import STANCE, GaitState
 from loco_drake.tools.validation import check_choice, check_positive
 
@@ -51,6 +56,12 @@ class BidPlannerParams:
         propagate_velocity_error: stance-feedback variant of (6.43).
         period: control period [s].
         swing_height: height of the swing-foot arc [m] (visual only).
+        reference_leash: if set, ``(along, across)`` [m]: at every touch-down the joystick
+            reference is moved so that the measured CoM stays within these distances of
+            where the nominal gait puts it (:func:`~loco_drake.running.leash_reference_offset`);
+            the target source must have a ``reference`` (a
+            :class:`~loco_drake.scenarios.running_targets.JoystickReference`). None: the
+            time-anchored reference of §6.8.2.
     """
 
     mass: float = 50.0  # [kg]
@@ -65,6 +76,7 @@ class BidPlannerParams:
     propagate_velocity_error: bool = False
     period: float = 1e-3  # [s]
     swing_height: float = 0.1  # [m]
+    reference_leash: tuple | None = None  # [m] (along, across)
 
     def __post_init__(self) -> None:
         for name in (
@@ -86,6 +98,15 @@ class BidPlannerParams:
             )
         if self.max_touchdown_leg_length is not None:
             check_positive("max_touchdown_leg_length", self.max_touchdown_leg_length)
+        if self.reference_leash is not None:
+            leash = tuple(self.reference_leash)
+            if len(leash) != 2 or not all(
+                isinstance(v, (int, float)) and v >= 0.0 for v in leash
+            ):
+                raise ConfigError(
+                    f"reference_leash={self.reference_leash!r} must be None or two numbers "
+                    ">= 0 (along, across) [m]"
+                )
 
     @property
     def flight_time(self) -> float:
@@ -178,6 +199,7 @@ class RunMemory:
     safeguard_ticks: int = 0
     failures: int = 0
     records: tuple = ()
+    reference_offset: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(2))
 
     def __deepcopy__(self, memo):
         return self  # never mutated in place
@@ -236,6 +258,29 @@ class BidRunningController:
         self.params = params
         self.targets = targets
         self._gains = periodic_takeoff_gains(params) if params.terminal == "periodic" else None
+        if params.reference_leash is not None and not hasattr(targets, "reference"):
+            raise ConfigError(
+                "reference_leash needs a target source with a joystick reference, not "
+                f"{type(targets).__name__}"
+            )
+
+    def _footholds(self, m: RunMemory, first_index: int, times, previous=None) -> np.ndarray:
+        """Targets of the source, on the re-anchored reference if there is a leash."""
+        if self.params.reference_leash is None:
+            return self.targets.footholds(first_index, times, previous)
+        return self.targets.footholds(first_index, times, previous, offset=m.reference_offset)
+
+    def _reanchor(self, m: RunMemory, time: float, com) -> RunMemory:
+        """At a touch-down: the reference offset that keeps the CoM on the leash."""
+        p = self.params
+        if p.reference_leash is None:
+            return m
+        x, y, vx, vy, heading = self.targets.reference.pose_row(float(time))
+        offset = leash_reference_offset(
+            m.reference_offset, com[:2], [x, y], [vx, vy], heading, p.stance_time,
+            p.reference_leash,
+        )
+        return m.replace(reference_offset=offset)
 
     def initial_memory(self, com_state, feet) -> RunMemory:
         """Memory before the first tick: feet at ``feet`` (2, 3) [m], gait timing nominal."""
@@ -276,6 +321,7 @@ class BidRunningController:
         m = memory
         if touchdown:
             m = self._on_touchdown(m, j, time, com, gait)
+            m = self._reanchor(m, time, com)
         elif takeoff:
             m = self._on_takeoff(m, time, com)
         elif not stance:
@@ -288,7 +334,7 @@ class BidRunningController:
         )
         # one target beyond the preview gives the step after it (terminal velocity)
         times = np.append(times, times[-1] + p.stride_time)
-        ahead = self.targets.footholds(j, times, previous)
+        ahead = self._footholds(m, j, times, previous)
         targets, beyond = ahead[:-1], ahead[-1, :2]
         feet_xy = targets[:, :2].copy()
         if stance:
@@ -364,7 +410,7 @@ class BidRunningController:
         target = (
             m.targets[0]
             if m.targets is not None and m.index == j
-            else self.targets.footholds(j, [time] * self.params.num_stances)[0]
+            else self._footholds(m, j, [time] * self.params.num_stances)[0]
         )
         foot = m.aim[0].copy() if m.plan is not None and m.index == j else target.copy()
         foot[2] = target[2]

@@ -45,6 +45,8 @@ DIAGNOSTICS = (
     "stance_index",  # current (stance) or upcoming (flight) stance
     "leg_length_iterations",  # (6.53) re-plannings of the last plan
     "safeguard_ticks",  # ticks with an active touch-down safeguard (6.8)
+    "reference_offset_x",  # re-anchoring of the joystick reference [m] (reference_leash)
+    "reference_offset_y",
 )
 
 
@@ -253,12 +255,13 @@ class WholeBodyRunningPlanner(LeafSystem):
     def _CalcDiagnostics(self, context, output) -> None:
         bid = self.memory(context).bid
         plan = bid.plan
+        offset = [float(bid.reference_offset[0]), float(bid.reference_offset[1])]
         if plan is None:
-            output.SetFromVector(np.zeros(len(DIAGNOSTICS)))
+            output.SetFromVector(np.zeros(len(DIAGNOSTICS) - 2).tolist() + offset)
             return
         output.SetFromVector([
             max(plan.time_to_touchdown, 0.0), bid.gait_timing[0], bid.failures, bid.index,
-            plan.leg_length_iterations, bid.safeguard_ticks])
+            plan.leg_length_iterations, bid.safeguard_ticks] + offset)
 
 
 def AddWholeBodyRunningPlanner(builder, *args, **kwargs) -> WholeBodyRunningPlanner:

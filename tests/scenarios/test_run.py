@@ -17,6 +17,10 @@ def test_bad_speeds_name_the_limit():
         RunScenario(torque_limits="none")
     with pytest.raises(ConfigError, match="scenario"):
         make_scenario("moonwalk")
+    with pytest.raises(ConfigError, match="reference_leash"):
+        RunScenario(reference_leash=[0.1, -0.1])
+    with pytest.raises(ConfigError, match="reference_leash"):
+        RunScenario(reference_leash=[0.1])
 
 
 def test_every_named_scenario_validates():
