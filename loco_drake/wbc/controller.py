@@ -27,8 +27,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from loco_drake.robots.config import RobotConfig
-from loco_drake.tools.aca import aca_bounds
 from loco_drake.wbc.config import WbcConfig
+from loco_drake.wbc.kernels import assemble_task_qp, foot_wrenches_from_forces
 from loco_drake.wbc.layout import DecisionLayout, foot_force_basis, pyramid_edges
 from loco_drake.wbc.model import ControllerModel
 from loco_drake.wbc.orientation import fast_orientation_acceleration
@@ -39,9 +39,10 @@ from loco_drake.wbc.references import (  # noqa: F401 (re-exported)
     check_references,
     foot_reference,
 )
+from loco_drake.wbc.solvers import QpResult
 from loco_drake.wbc.tasks import pd_acceleration
 
-_ZERO3 = (0.0, 0.0, 0.0)
+_ZERO3 = np.zeros(3)
 
 #: Row slices of the stacked task matrix.
 TASK_ROWS = {"com": slice(0, 6), "left_foot": slice(6, 12), "right_foot": slice(12, 18),
@@ -106,7 +107,6 @@ class WholeBodyControl:
         self._rhs[:, :na] = m.B
         self._a15 = np.zeros(15)
         self.D = np.zeros((self.num_rows, nu))
-        self._lever = _lever_basis(self.edges)
         self.D[3:6, na:] = np.tile(self.edges, (1, 2 * lay.corners_per_foot))  # ΣF rows
         self.d = np.zeros(self.num_rows)
         self.damping = np.concatenate((np.full(na, cfg.torque_damping_weight),
@@ -127,7 +127,17 @@ class WholeBodyControl:
         self._gains_posture = cfg.pd_gains(cfg.posture_eigenvalue)
         self._quat_swing = cfg.quaternion_gains(cfg.swing_eigenvalue)
         self._quat_torso = cfg.quaternion_gains(cfg.torso_eigenvalue)
-        self._aca = cfg.aca
+        aca = cfg.aca
+        self._v_index = np.ascontiguousarray(m.v_index, dtype=np.int64)
+        self._edges_T = np.ascontiguousarray(self.edges)
+        self._aca_limits = np.vstack((m.q_lower, m.q_upper, m.v_max,
+                                      np.full(na, 1.0 if cfg.joint_limits else 0.0)))
+        self._aca_gains = np.array((aca.stiffness, aca.damping, aca.velocity_eigenvalue))
+        self._chol = np.zeros((nv, nv))
+        self._X = np.zeros((nv, nu + 1))
+        self._DT = np.zeros((nu, self.num_rows))
+        self._WDT = np.zeros((nu, self.num_rows))
+        self.Q, self.vdot0 = self._X[:, :nu], self._X[:, nu]
         self._last_torques = None
         self.solves = 0
         self.failures = 0
@@ -153,8 +163,11 @@ class WholeBodyControl:
 
     # ------------------------------------------------------------------ assembly
     def assemble(self, q, v, contact, com_force, foot_references=None, torso_reference=None,
-                 angular_momentum_reference=None) -> None:
+                 angular_momentum_reference=None) -> bool:
         """Evaluate the model and fill ``D, d, w, H, f``, the box and the ACA rows.
+
+        Returns False (and leaves the QP unchanged) if ``q, v`` are not finite or the
+        model's mass matrix is not positive definite at ``q``.
 
         Args:
             q, v: Plant positions and velocities (the controller model's order).
@@ -168,27 +181,11 @@ class WholeBodyControl:
         cfg, m, lay = self.config, self.model, self.layout
         com_force, foot_references, torso_reference, L_ref = check_references(
             com_force, foot_references, torso_reference, angular_momentum_reference)
+        if not (np.isfinite(q).all() and np.isfinite(v).all()):
+            return False  # a diverged state: the tick fails (Drake rejects it)
         m.update(q, v)
-        na, nu = lay.num_torques, lay.size
         contact = (bool(contact[0]), bool(contact[1]))
-        # v̇ = Q u + v̇_0 (4.7): one solve for all columns.  (numpy's LU solve; LAPACK's
-        # dposv via scipy is faster but wakes OpenBLAS worker threads, whose spinning
-        # slows the simulation several-fold on a loaded machine.)
-        rhs = self._rhs
-        rhs[:, na:na + lay.forces_per_foot] = m.corner_jacobians[0].T @ self.E
-        rhs[:, na + lay.forces_per_foot:nu] = m.corner_jacobians[1].T @ self.E
-        rhs[:, nu] = -m.bias
-        X = np.linalg.solve(m.M, rhs)
-        Q, vdot0 = X[:, :nu], X[:, nu]
-        self.Q, self.vdot0 = Q, vdot0
-        D, d = self.D, self.d
-        # CoM wrench (4.11)-(4.13) with angular momentum regulation (4.10); the force rows
-        # of D are constant, the torque rows are Σ (p_c - x_com) × U.
-        D[0:3, na:] = _torque_rows(m.corner_positions.reshape(-1, 3) - m.com, self._lever,
-                                   lay.edges_per_corner)
-        d[0:3] = -cfg.angular_momentum_gain * (m.angular_momentum - L_ref)  # (4.10)
-        d[3:6] = com_force
-        # Feet (4.21) and torso (4.24).
+        # Feet (4.21) and torso (4.24) desired accelerations.
         a15 = self._a15
         for k in range(2):
             if contact[k]:
@@ -199,33 +196,31 @@ class WholeBodyControl:
             else:
                 a15[6 * k:6 * k + 6] = self._swing_acceleration(k, foot_references)
         a15[12:15] = self._torso_acceleration(torso_reference)
-        J15 = m.task_jacobian
-        D[6:21] = J15 @ Q
-        d[6:21] = a15 - J15 @ vdot0 - m.task_bias
-        # Posture (4.26)-(4.27).
-        kp, kd = self._gains_posture
-        q_act, v_act = m.q[self._q_act], m.v[self._v_act]
-        Qa, vdot0_a = Q[self._v_act], vdot0[self._v_act]
-        D[21:] = Qa
-        d[21:] = -kp * (q_act - self.posture_reference) - kd * v_act - vdot0_a
-        # Cost (4.30) and box (4.31).
+        # CoM wrench (4.11)-(4.13) with angular momentum regulation (4.10): the force rows
+        # of D are constant, the torque rows are filled by the kernel.
+        D, d = self.D, self.d
+        L = m.angular_momentum
+        gain = cfg.angular_momentum_gain
+        d[0] = -gain * (L[0] - L_ref[0])  # (4.10)
+        d[1] = -gain * (L[1] - L_ref[1])
+        d[2] = -gain * (L[2] - L_ref[2])
+        d[3:6] = com_force
         self.w = w = self._weights[contact]
         self.ub = self._upper[contact]
-        WD = w[:, None] * D
-        np.matmul(D.T, WD, out=self.H)
-        self.H.flat[::nu + 1] += self.damping
-        np.matmul(d, WD, out=self.f)
-        np.negative(self.f, out=self.f)
-        if cfg.joint_limits:
-            # ACA rows (3.9)-(3.13) on the joint accelerations, normalised to unit length.
-            lower, upper = aca_bounds(q_act, v_act, m.q_lower, m.q_upper, m.v_max, self._aca,
-                                      validate=False)
-            scale = 1.0 / np.sqrt(np.einsum("ij,ij->i", Qa, Qa))
-            np.multiply(Qa, scale[:, None], out=self.limit_rows)
-            self.limit_lower = (lower - vdot0_a) * scale
-            self.limit_upper = (upper - vdot0_a) * scale
+        # (4.7) v̇ = Q u + v̇_0, task, posture and ACA rows, cost (4.30): one compiled call.
+        ok = assemble_task_qp(
+            m.M, self._rhs, m.corner_jacobians, self._edges_T, m.bias, m.task_jacobian,
+            m.task_bias, a15, m.corner_positions.reshape(-1, 3), m.com, m.q[self._q_act],
+            m.v[self._v_act], self._v_index, self.posture_reference, self._gains_posture[0],
+            self._gains_posture[1], w, self.damping, self._aca_limits, self._aca_gains,
+            self._chol, self._X, self._DT, self._WDT, D, d, self.H, self.f, self.limit_rows, self.limit_lower,
+            self.limit_upper)
+        self.Q, self.vdot0 = self._X[:, :lay.size], self._X[:, lay.size]
+        if not ok:  # not positive definite (e.g. a non-finite state): the tick fails
+            return False
         self.qp.update(self.H, self.f, self.lb, self.ub, self.limit_rows, self.limit_lower,
                        self.limit_upper)
+        return True
 
     def _swing_acceleration(self, k: int, references) -> np.ndarray:
         m = self.model
@@ -266,9 +261,11 @@ class WholeBodyControl:
         """One controller tick; arguments as for :meth:`assemble`.  Never raises on a QP
         failure (returns the fallback torques with ``success=False``)."""
         start = time.perf_counter()
-        self.assemble(q, v, contact, com_force, foot_references, torso_reference,
-                      angular_momentum_reference)
-        result = self.qp.solve()
+        if self.assemble(q, v, contact, com_force, foot_references, torso_reference,
+                         angular_momentum_reference):
+            result = self.qp.solve()
+        else:
+            result = QpResult(np.zeros(self.layout.size), False, "model", 0.0)
         lay = self.layout
         self.solves += 1
         if result.success:
@@ -302,17 +299,10 @@ class WholeBodyControl:
         Uses the CoM rows of ``D`` (the wrench map about the CoM) and shifts the torque to
         each sole origin: ``τ_S = τ_com + (x_com - p_S) × F``.
         """
-        m, lay = self.model, self.layout
-        A = self.D[0:6, lay.num_torques:]
-        n = lay.forces_per_foot
+        m = self.model
         out = np.empty((2, 6))
-        out[0] = A[:, :n] @ forces[:n]
-        out[1] = A[:, n:] @ forces[n:]
-        lever = (m.com - m.sole_positions).tolist()
-        for k, ((rx, ry, rz), (fx, fy, fz)) in enumerate(zip(lever, out[:, 3:].tolist())):
-            out[k, 0] += ry * fz - rz * fy
-            out[k, 1] += rz * fx - rx * fz
-            out[k, 2] += rx * fy - ry * fx
+        foot_wrenches_from_forces(self.D, np.ascontiguousarray(forces, dtype=float), m.com,
+                                  m.sole_positions, self.layout.num_torques, out)
         return out
 
     def reset_statistics(self) -> None:
@@ -327,18 +317,3 @@ def _as_slice(index: np.ndarray):
     if index.size and np.array_equal(index, np.arange(index[0], index[0] + index.size)):
         return slice(int(index[0]), int(index[0]) + index.size)
     return index
-
-
-def _lever_basis(edges: np.ndarray) -> np.ndarray:
-    """(3, 3 n_e) ``G`` whose row j holds ``e_j × u_e`` (3 x n_e, flattened), so that the
-    torque rows of corner ``c`` are ``(r_c @ G).reshape(3, n_e)``."""
-    ne = edges.shape[1]
-    G = np.zeros((3, 3, ne))
-    for j in range(3):
-        G[j] = np.cross(np.eye(3)[j], edges.T).T  # (3, n_e): e_j × u_e
-    return G.reshape(3, 3 * ne)
-
-
-def _torque_rows(r: np.ndarray, G: np.ndarray, ne: int) -> np.ndarray:
-    """(3, n_c n_e) rows of ``τ = Σ_c r_c × U p_c`` for lever arms ``r`` (n_c, 3)."""
-    return (r @ G).reshape(r.shape[0], 3, ne).transpose(1, 0, 2).reshape(3, -1)

@@ -22,7 +22,7 @@ import numpy as np
 from pydrake.common.eigen_geometry import Quaternion
 from pydrake.math import RotationMatrix
 from pydrake.multibody.plant import MultibodyPlant
-from pydrake.multibody.tree import JacobianWrtVariable
+from pydrake.multibody.tree import JacobianWrtVariable, MultibodyForces
 
 from loco_drake.errors import ConfigError
 from loco_drake.robots.config import RobotConfig
@@ -44,8 +44,9 @@ class ControllerModel:
     Raises:
         ConfigError: an unknown body/frame/joint in ``config`` or a non-positive limit.
 
-    After :meth:`update` the attributes below hold the terms at ``(q, v)`` (each call binds
-    new arrays).
+    After :meth:`update` the attributes below hold the terms at ``(q, v)``; the arrays
+    ``q, v``, the Jacobians, biases, corner and sole poses are overwritten in place by the
+    next call (copy what must outlive a tick).
     """
 
     def __init__(self, config: RobotConfig) -> None:
@@ -91,25 +92,38 @@ class ControllerModel:
         #: Stacked task rows: left sole [ω; v] (6), right sole (6), torso ω (3).
         self.task_jacobian = np.zeros((15, n))
         self.task_bias = np.zeros(15)
-        self.q = np.zeros(self.num_positions)
-        self.v = np.zeros(n)
+        #: (2, 3 n_c, n_v) translational Jacobians of each foot's sole corners (world).
+        self.corner_jacobians = np.zeros((2, 3 * self._corners_F.shape[1], n))
+        self._x = np.zeros(self.num_positions + n)
+        self.q, self.v = self._x[:self.num_positions], self._x[self.num_positions:]
+        self._forces = MultibodyForces(plant)
+        self._zero_v = np.zeros(n)
+        self.task_velocity = np.zeros(15)
+        self.corner_positions = np.zeros((2, self._corners_F.shape[1], 3))
+        self.sole_positions = np.zeros((2, 3))
+        self.sole_quaternions = np.zeros((2, 4))
 
     def update(self, q: np.ndarray, v: np.ndarray) -> None:
         """Evaluate every term at positions ``q`` [rad, m] and velocities ``v`` [rad/s, m/s]."""
         plant, ctx, world, kv = self.plant, self.context, self._world, JacobianWrtVariable.kV
         zero, corners = self._zero3, self._corners_F
-        self.q = q = np.array(q, dtype=float)
-        self.v = v = np.array(v, dtype=float)
-        plant.SetPositionsAndVelocities(ctx, np.concatenate((q, v)))
+        x = self._x
+        nq = self.num_positions
+        x[:nq] = q
+        x[nq:] = v
+        self.q, self.v = x[:nq], x[nq:]
+        plant.SetPositionsAndVelocities(ctx, x)
         self.M = plant.CalcMassMatrix(ctx)
-        self.bias = plant.CalcBiasTerm(ctx) - plant.CalcGravityGeneralizedForces(ctx)
+        # n = C v - τ_g: inverse dynamics at v̇ = 0 with the force elements (gravity).
+        plant.CalcForceElementsContribution(ctx, self._forces)
+        self.bias = plant.CalcInverseDynamics(ctx, self._zero_v, self._forces)
         feet, soles = self._feet, self._soles
-        self.corner_jacobians = (
-            plant.CalcJacobianTranslationalVelocity(ctx, kv, feet[0], corners, world, world),
-            plant.CalcJacobianTranslationalVelocity(ctx, kv, feet[1], corners, world, world))
-        self.corner_positions = np.array((
-            plant.CalcPointsPositions(ctx, feet[0], corners, world).T,
-            plant.CalcPointsPositions(ctx, feet[1], corners, world).T))
+        Jc = self.corner_jacobians
+        Jc[0] = plant.CalcJacobianTranslationalVelocity(ctx, kv, feet[0], corners, world, world)
+        Jc[1] = plant.CalcJacobianTranslationalVelocity(ctx, kv, feet[1], corners, world, world)
+        P = self.corner_positions
+        P[0] = plant.CalcPointsPositions(ctx, feet[0], corners, world).T
+        P[1] = plant.CalcPointsPositions(ctx, feet[1], corners, world).T
         torso = self._torso_frame
         J = self.task_jacobian
         J[0:6] = plant.CalcJacobianSpatialVelocity(ctx, kv, soles[0], zero, world, world)
@@ -122,11 +136,12 @@ class ControllerModel:
                                                     world).get_coeffs()
         b[12:15] = plant.CalcBiasSpatialAcceleration(ctx, kv, torso, zero, world,
                                                      world).rotational()
-        self.task_velocity = J @ v
+        np.matmul(J, self.v, out=self.task_velocity)
         X0, X1 = soles[0].CalcPoseInWorld(ctx), soles[1].CalcPoseInWorld(ctx)
-        self.sole_positions = np.array((X0.translation(), X1.translation()))
-        self.sole_quaternions = np.array((X0.rotation().ToQuaternion().wxyz(),
-                                          X1.rotation().ToQuaternion().wxyz()))
+        self.sole_positions[0] = X0.translation()
+        self.sole_positions[1] = X1.translation()
+        self.sole_quaternions[0] = X0.rotation().ToQuaternion().wxyz()
+        self.sole_quaternions[1] = X1.rotation().ToQuaternion().wxyz()
         self.torso_quaternion = torso.CalcPoseInWorld(ctx).rotation().ToQuaternion().wxyz()
         self.com = plant.CalcCenterOfMassPositionInWorld(ctx)
         self.angular_momentum = plant.CalcSpatialMomentumInWorldAboutPoint(

@@ -24,6 +24,7 @@ from pydrake.solvers import ClarabelSolver, MathematicalProgram, OsqpSolver, Sol
 
 from loco_drake.errors import ConfigError
 from loco_drake.tools.validation import check_choice
+from loco_drake.wbc.kernels import jacobi_scale_qp
 
 SOLVERS = ("daqp", "osqp", "clarabel")
 
@@ -149,32 +150,30 @@ class DaqpProgramSolver:
         self._settings = dict(settings or {})
         self._warm = bool(warm_start)
         self._sense = None
+        self._Hs = None  # scaled data, allocated at the first solve
 
     def Solve(self) -> QpResult:
         """Read the program's current data and solve; see :class:`QpResult`."""
         start = time.perf_counter()
         data = self._data
         data.read()
-        H = data.H
-        diag = H.diagonal()
-        if np.all(diag > 0.0):
-            s = 1.0 / np.sqrt(diag)
-        else:
-            s = 1.0 / np.sqrt(np.where(diag > 0.0, diag, 1.0))
-        Hs = H * np.outer(s, s)
-        fs = data.f * s
-        As = data.A * s
-        r = np.sqrt(np.einsum("ij,ij->i", As, As))
-        r = 1.0 / np.where(r > 0.0, r, 1.0)
-        As *= r[:, None]
-        bu = np.concatenate((data.ub / s, data.upper * r))  # DAQP accepts ±inf
-        bl = np.concatenate((data.lb / s, data.lower * r))
+        n, m = data.n, data.num_rows
+        if self._Hs is None:
+            self._Hs, self._As = np.empty((n, n)), np.empty((m, n))
+            self._fs, self._s = np.empty(n), np.empty(n)
+            self._bu, self._bl = np.empty(n + m), np.empty(n + m)
+        A = np.ascontiguousarray(data.A, dtype=float).reshape(m, n)
+        jacobi_scale_qp(np.ascontiguousarray(data.H), np.ascontiguousarray(data.f), A,
+                        np.ascontiguousarray(data.lower), np.ascontiguousarray(data.upper),
+                        np.ascontiguousarray(data.lb), np.ascontiguousarray(data.ub),
+                        self._Hs, self._fs, self._As, self._bu, self._bl, self._s)
         if self._warm and self._sense is not None:
-            xs, _, exitflag, info = daqp.solve(Hs, fs, As, bu, bl, self._sense,
-                                               **self._settings)
+            xs, _, exitflag, info = daqp.solve(self._Hs, self._fs, self._As, self._bu, self._bl,
+                                               self._sense, **self._settings)
         else:
-            xs, _, exitflag, info = daqp.solve(Hs, fs, As, bu, bl, **self._settings)
-        x = xs * s
+            xs, _, exitflag, info = daqp.solve(self._Hs, self._fs, self._As, self._bu, self._bl,
+                                               **self._settings)
+        x = xs * self._s
         success = exitflag == 1 and bool(np.isfinite(x).all())
         if success and self._warm:
             lam = info["lam"]
