@@ -18,6 +18,8 @@ class CenterOfMassState(LeafSystem):
         - com_state
 
     ``plant_state`` is the state of ``robot_instance`` (its ``get_state_output_port``).
+    The output depends on that input only (not on the time), so Drake computes it once per
+    plant state however many systems read it and at whichever event phase.
     Keeps a scratch plant Context on the system: supports one Context at a time.
     """
 
@@ -28,7 +30,9 @@ class CenterOfMassState(LeafSystem):
         self._scratch = plant.CreateDefaultContext()
         n = plant.num_positions(robot_instance) + plant.num_velocities(robot_instance)
         self._state_port = self.DeclareVectorInputPort("plant_state", n)
-        self.DeclareVectorOutputPort("com_state", BasicVector(6), self._calc)
+        self.DeclareVectorOutputPort(
+            "com_state", BasicVector(6), self._calc,
+            prerequisites_of_calc={self.input_port_ticket(self._state_port.get_index())})
 
     def _calc(self, context, output):
         plant, ctx = self._plant, self._scratch

@@ -92,8 +92,23 @@ class DisturbanceObserver:
         (5.75)–(5.76); ``F_known`` includes gravity.  ``F̂_k`` is clamped, ``p̂`` integrates
         the unclamped value (see the module docstring).
         """
-        raw = self._raw(p_hat, xd)
-        p_next = np.asarray(p_hat, dtype=float) + (np.asarray(f_known, dtype=float) + raw) * (
-            self.params.dt
-        )
-        return p_next, self._clamp(raw)
+        p_next, f_hat = self.step(np.asarray(p_hat, dtype=float).tolist(),
+                                  np.asarray(xd, dtype=float).tolist(),
+                                  np.asarray(f_known, dtype=float).tolist())
+        return np.array(p_next), np.array(f_hat)
+
+    def step(self, p_hat, xd, f_known) -> tuple[list, list]:
+        """:meth:`update` over three-float sequences, returning two lists of floats.
+
+        The same arithmetic as the array form, element by element: a control tick calls
+        this, and plain floats skip numpy's per-call overhead on (3,) arrays.
+        """
+        p = self.params
+        k_F, mass, dt = p.k_F, p.mass, p.dt
+        raw = [k_F * (mass * xd[i] - p_hat[i]) for i in range(3)]
+        p_next = [p_hat[i] + (f_known[i] + raw[i]) * dt for i in range(3)]
+        norm = math.sqrt(raw[0] * raw[0] + raw[1] * raw[1] + raw[2] * raw[2])
+        if norm > p.force_limit:
+            scale = p.force_limit / norm
+            return p_next, [raw[i] * scale for i in range(3)]
+        return p_next, raw

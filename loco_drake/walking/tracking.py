@@ -124,6 +124,24 @@ def desired_external_force(
     return f
 
 
+def desired_external_force_xyz(x, xi, xi_ref, r_vrp_ref, b: float, k_xi: float, mass: float,
+                               g: float = 9.81, f_perturb=None) -> list[float]:
+    """:func:`desired_external_force` for one instant, over plain floats.
+
+    The same law (5.63) / (5.86) and the same floating-point operations, for sequences of
+    three floats (``x``, ``xi``, ... as lists, tuples or (3,) arrays); returns
+    ``[F_x, F_y, F_z]`` [N].  A control tick calls this: Python arithmetic on three numbers
+    is several times faster than numpy's per-call overhead on (3,) arrays.
+    """
+    gain = 1.0 + b * k_xi
+    scale = mass / (b * b)
+    f = [scale * ((x[i] - r_vrp_ref[i]) - gain * (xi[i] - xi_ref[i])) for i in range(3)]
+    f[2] += mass * g
+    if f_perturb is not None:
+        f = [f[i] - gain * f_perturb[i] for i in range(3)]
+    return f
+
+
 def shifted_dcm_reference(xi_ref, b: float, mass: float, f_perturb) -> np.ndarray:
     """Reference leaning into a perturbation: ``ξ_ref - (b²/m) F̂`` [m] (5.78)–(5.79)."""
     return np.asarray(xi_ref, dtype=float) - (b * b / mass) * np.asarray(f_perturb, dtype=float)

@@ -11,6 +11,7 @@ from loco_drake.walking.tracking import (
     DcmTwoGainTrackingGains,
     dcm_from_state,
     desired_external_force,
+    desired_external_force_xyz,
     desired_vrp,
     desired_vrp_two_gain,
     ecmp_from_force,
@@ -127,6 +128,20 @@ def test_one_gain_law_is_the_two_gain_law_with_lambda1_minus_one_over_b():
     f = desired_external_force(x, xi, xi_ref, vrp_ref, B, k, M, G)
     np.testing.assert_allclose(ecmp_from_force(x, f, B, M) + [0, 0, DZ], v1, atol=1e-12)
     np.testing.assert_allclose(force_from_ecmp(x, ecmp_from_force(x, f, B, M), B, M), f, atol=1e-9)
+
+
+def test_float_force_law_equals_the_array_law_exactly():
+    """desired_external_force_xyz (plain floats, for a control tick) returns bit for bit the
+    force of desired_external_force, with and without a perturbation estimate."""
+    rng = np.random.default_rng(1)
+    for _ in range(20):
+        x, xi, xi_ref, vrp_ref, f_p = rng.normal(size=(5, 3))
+        for f_hat in (None, 100.0 * f_p):
+            expected = desired_external_force(x, xi, xi_ref, vrp_ref, B, 2.5, M, G, f_hat)
+            got = desired_external_force_xyz(x.tolist(), xi.tolist(), xi_ref.tolist(),
+                                             vrp_ref.tolist(), B, 2.5, M, G,
+                                             None if f_hat is None else f_hat.tolist())
+            assert got == expected.tolist()
 
 
 def test_gains_are_validated():
