@@ -326,7 +326,7 @@ def MakeWalkingDiagram(scenario: WalkScenario, meshcat=None) -> WalkDiagram:
                     controller.GetInputPort("foot_references"))
     builder.Connect(swing.GetOutputPort("torso_reference"),
                     controller.GetInputPort("torso_reference"))
-    observer = _add_observer(builder, scenario, mass, plant, com_state, planner)
+    observer = _add_observer(builder, scenario, mass, plant, instance, com_state, planner)
     perturbation = _add_perturbation(builder, scenario, plant, robot, instance)
 
     visualizer = None
@@ -368,7 +368,7 @@ def _add_footstep_source(builder, scenario, plan, step_width, limits, terrain):
     return source
 
 
-def _add_observer(builder, scenario, mass, plant, com_state, planner):
+def _add_observer(builder, scenario, mass, plant, instance, com_state, planner):
     """Observer on the measured contact force (known) and the CoM velocity (5.68–5.76)."""
     if not scenario.observer:
         return None
@@ -377,7 +377,7 @@ def _add_observer(builder, scenario, mass, plant, com_state, planner):
     observer = AddDisturbanceObserver(builder, DisturbanceObserverParams(
         mass=mass, k_F=scenario.observer_gain, dt=scenario.controller_period,
         force_limit=500.0))
-    contact_force = AddContactForceSum(builder, plant)
+    contact_force = AddContactForceSum(builder, plant, instance)
     builder.Connect(contact_force.get_output_port(), observer.GetInputPort("known_force"))
     builder.Connect(com_state.get_output_port(), observer.GetInputPort("com_state"))
     builder.Connect(observer.GetOutputPort("perturbation_estimate"),
