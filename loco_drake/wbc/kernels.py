@@ -9,7 +9,8 @@ arrays (no allocation per tick):
   (4.7), the CoM-wrench torque rows (4.11)-(4.13), the foot/torso task rows (4.21), (4.24),
   the posture rows (4.26)-(4.27), the cost (4.30) ``H = Dᵀ W D + Λ``, ``f = -Dᵀ W d``, and
   the ACA rows (3.9)-(3.13);
-* :func:`jacobi_scale_qp`: the Jacobi scaling of a QP for the DAQP adapter;
+* :func:`jacobi_scale_qp`: the fixed-variable elimination and Jacobi scaling of a QP for
+  the DAQP adapter;
 * :func:`foot_wrenches_from_forces`: each foot's contact wrench from the magnitudes ``p``.
 
 The loops are plain and written for row-major arrays; ``tests/test_wbc_kernels.py``
@@ -216,32 +217,48 @@ def assemble_task_qp(M, rhs, corner_jacobians, edges, bias, task_jacobian, task_
 
 
 @njit(**_JIT)
-def jacobi_scale_qp(H, f, A, lower, upper, lb, ub, Hs, fs, As, bu, bl, s):
-    """Jacobi scaling ``x = S x̃``, ``S = diag(H)^-1/2`` (non-positive diagonal entries: 1):
-    ``H̃ = S H S``, ``f̃ = S f``, box ``lb/s ≤ x̃ ≤ ub/s`` and rows ``A S`` normalised to unit
-    length.  DAQP's bounds ``bu, bl`` stack the box (first ``n``) and the rows."""
+def jacobi_scale_qp(H, f, A, lower, upper, lb, ub, free, Hs, fs, As, bu, bl, s):
+    """Reduced, Jacobi-scaled QP for the DAQP adapter.
+
+    Variables with ``lb = ub`` are fixed at that value and eliminated: only the ``free``
+    indices (k,) remain, with ``f_F + H_FX x_X`` as linear term and the rows' bounds moved
+    by ``A_X x_X``.  Then ``x_F = S x̃`` with ``S = diag(H_FF)^-1/2`` (non-positive
+    diagonal entries: 1): ``H̃ = S H_FF S``, ``f̃ = S f``, box ``lb/s ≤ x̃ ≤ ub/s`` and rows
+    ``A_F S`` normalised to unit length.  DAQP's bounds ``bu, bl`` stack the box (first
+    ``k``) and the rows.  Outputs are sized for ``k`` free variables.
+    """
     n = H.shape[0]
-    for i in range(n):
-        h = H[i, i]
-        s[i] = 1.0 / math.sqrt(h) if h > 0.0 else 1.0
-    for i in range(n):
-        si = s[i]
-        fs[i] = f[i] * si
-        bu[i] = ub[i] / si
-        bl[i] = lb[i] / si
+    k = free.shape[0]
+    for a in range(k):
+        h = H[free[a], free[a]]
+        s[a] = 1.0 / math.sqrt(h) if h > 0.0 else 1.0
+    for a in range(k):
+        i = free[a]
+        sa = s[a]
+        acc = f[i]
         for j in range(n):
-            Hs[i, j] = H[i, j] * si * s[j]
+            if lb[j] == ub[j]:
+                acc += H[i, j] * lb[j]
+        fs[a] = acc * sa
+        bu[a] = ub[i] / sa
+        bl[a] = lb[i] / sa
+        for b in range(k):
+            Hs[a, b] = H[i, free[b]] * sa * s[b]
     for r in range(A.shape[0]):
+        shift = 0.0
+        for j in range(n):
+            if lb[j] == ub[j]:
+                shift += A[r, j] * lb[j]
         norm = 0.0
-        for j in range(n):
-            a = A[r, j] * s[j]
-            As[r, j] = a
-            norm += a * a
+        for a in range(k):
+            v = A[r, free[a]] * s[a]
+            As[r, a] = v
+            norm += v * v
         inv = 1.0 / math.sqrt(norm) if norm > 0.0 else 1.0
-        for j in range(n):
-            As[r, j] *= inv
-        bu[n + r] = upper[r] * inv
-        bl[n + r] = lower[r] * inv
+        for a in range(k):
+            As[r, a] *= inv
+        bu[k + r] = (upper[r] - shift) * inv
+        bl[k + r] = (lower[r] - shift) * inv
 
 
 @njit(**_JIT)

@@ -3,9 +3,11 @@
     min ½ xᵀ H x + fᵀ x   s.t.   lb ≤ x ≤ ub,   l ≤ A x ≤ u
 
 * :class:`DaqpProgramSolver` reads the program's current matrices from its bindings
-  (quadratic and linear costs, linear (equality) constraints, bounding boxes), Jacobi-scales
-  them (``x = S x̃`` with ``S = diag(H)^-1/2``, constraint rows normalised) and solves with
-  DAQP's dense active-set method, warm-started from the previous active set.
+  (quadratic and linear costs, linear (equality) constraints, bounding boxes), eliminates
+  the variables fixed by their box (``lb = ub``, e.g. the forces of a foot out of contact),
+  Jacobi-scales the rest (``x = S x̃`` with ``S = diag(H)^-1/2``, constraint rows
+  normalised) and solves with DAQP's dense active-set method, warm-started from the
+  previous active set.
 * :class:`DrakeProgramSolver` calls Drake's ``OsqpSolver`` or ``ClarabelSolver`` on the
   program (the cross-check and a selectable alternative).
 
@@ -150,7 +152,7 @@ class DaqpProgramSolver:
         self._settings = dict(settings or {})
         self._warm = bool(warm_start)
         self._sense = None
-        self._Hs = None  # scaled data, allocated at the first solve
+        self._buffers = {}  # reduced scaled data per set of fixed variables
 
     def Solve(self) -> QpResult:
         """Read the program's current data and solve; see :class:`QpResult`."""
@@ -158,27 +160,47 @@ class DaqpProgramSolver:
         data = self._data
         data.read()
         n, m = data.n, data.num_rows
-        if self._Hs is None:
-            self._Hs, self._As = np.empty((n, n)), np.empty((m, n))
-            self._fs, self._s = np.empty(n), np.empty(n)
-            self._bu, self._bl = np.empty(n + m), np.empty(n + m)
+        lb, ub = np.ascontiguousarray(data.lb), np.ascontiguousarray(data.ub)
+        fixed = lb == ub
+        key = fixed.tobytes()
+        buffers = self._buffers.get(key)
+        if buffers is None:
+            free = np.flatnonzero(~fixed)
+            k = free.size
+            buffers = (free, np.empty((k, k)), np.empty(k), np.empty((m, k)), np.empty(k + m),
+                       np.empty(k + m), np.empty(k), np.concatenate((free, n + np.arange(m))))
+            self._buffers[key] = buffers
+        free, Hs, fs, As, bu, bl, s, sense_index = buffers
         A = np.ascontiguousarray(data.A, dtype=float).reshape(m, n)
         jacobi_scale_qp(np.ascontiguousarray(data.H), np.ascontiguousarray(data.f), A,
                         np.ascontiguousarray(data.lower), np.ascontiguousarray(data.upper),
-                        np.ascontiguousarray(data.lb), np.ascontiguousarray(data.ub),
-                        self._Hs, self._fs, self._As, self._bu, self._bl, self._s)
-        if self._warm and self._sense is not None:
-            xs, _, exitflag, info = daqp.solve(self._Hs, self._fs, self._As, self._bu, self._bl,
-                                               self._sense, **self._settings)
-        else:
-            xs, _, exitflag, info = daqp.solve(self._Hs, self._fs, self._As, self._bu, self._bl,
+                        lb, ub, free, Hs, fs, As, bu, bl, s)
+        reduced = free.size < n
+        sense = self._sense
+        if self._warm and sense is not None:
+            xs, _, exitflag, info = daqp.solve(Hs, fs, As, bu, bl,
+                                               sense[sense_index] if reduced else sense,
                                                **self._settings)
-        x = xs * self._s
+        else:
+            xs, _, exitflag, info = daqp.solve(Hs, fs, As, bu, bl, **self._settings)
+        if reduced:
+            x = lb.copy()  # fixed variables keep their value
+            x[free] = xs * s
+        else:
+            x = xs * s
         success = exitflag == 1 and bool(np.isfinite(x).all())
         if success and self._warm:
+            # Active set of the full problem (a fixed variable counts as inactive).
             lam = info["lam"]
-            self._sense = ((lam != 0.0) * self._ACTIVE + (lam < 0.0) * self._UPPER).astype(
-                np.int32)
+            active = ((lam != 0.0) * self._ACTIVE + (lam < 0.0) * self._UPPER).astype(np.int32)
+            if reduced:
+                if sense is None:
+                    sense = np.zeros(n + m, dtype=np.int32)
+                sense[:n] = 0
+                sense[sense_index] = active
+                self._sense = sense
+            else:
+                self._sense = active
         else:
             self._sense = None  # start from scratch next time
         return QpResult(x, success, int(exitflag), time.perf_counter() - start,

@@ -45,9 +45,10 @@ def test_jacobi_scaling():
     H = 0.5 * (H + H.T)
     A, lower, upper = rng.normal(size=(m, n)), -rng.random(m), rng.random(m)
     lb, ub = -rng.random(n), rng.random(n)
+    free = np.arange(n)
     Hs, As, fs, s = np.empty((n, n)), np.empty((m, n)), np.empty(n), np.empty(n)
     bu, bl = np.empty(n + m), np.empty(n + m)
-    kernels.jacobi_scale_qp(H, f, A, lower, upper, lb, ub, Hs, fs, As, bu, bl, s)
+    kernels.jacobi_scale_qp(H, f, A, lower, upper, lb, ub, free, Hs, fs, As, bu, bl, s)
     S = np.diag(1.0 / np.sqrt(np.diag(H)))
     np.testing.assert_allclose(Hs, S @ H @ S, atol=TOL)
     np.testing.assert_allclose(np.diag(Hs), 1.0, atol=TOL)
@@ -56,6 +57,32 @@ def test_jacobi_scaling():
     np.testing.assert_allclose(As, (A @ S) / r[:, None], atol=TOL)
     np.testing.assert_allclose(bu, np.concatenate((ub / np.diag(S), upper / r)), atol=TOL)
     np.testing.assert_allclose(bl, np.concatenate((lb / np.diag(S), lower / r)), atol=TOL)
+
+
+def test_fixed_variables_are_eliminated():
+    """With x_X fixed by lb = ub the reduced problem is the QP in x_F with the fixed part
+    moved into the linear term and the row bounds."""
+    rng = np.random.default_rng(5)
+    n, m = 8, 3
+    H, f = _spd(rng, n), rng.normal(size=n)
+    A, lower, upper = rng.normal(size=(m, n)), -rng.random(m), rng.random(m)
+    lb, ub = -rng.random(n), rng.random(n)
+    X = np.array([1, 4, 5])
+    lb[X] = ub[X] = [0.3, 0.0, -0.2]
+    F = np.setdiff1d(np.arange(n), X)
+    k = F.size
+    Hs, As, fs, s = np.empty((k, k)), np.empty((m, k)), np.empty(k), np.empty(k)
+    bu, bl = np.empty(k + m), np.empty(k + m)
+    kernels.jacobi_scale_qp(H, f, A, lower, upper, lb, ub, F, Hs, fs, As, bu, bl, s)
+    S = np.diag(1.0 / np.sqrt(np.diag(H)[F]))
+    np.testing.assert_allclose(Hs, S @ H[np.ix_(F, F)] @ S, atol=TOL)
+    np.testing.assert_allclose(fs, S @ (f[F] + H[np.ix_(F, X)] @ lb[X]), atol=TOL)
+    r = np.linalg.norm(A[:, F] @ S, axis=1)
+    np.testing.assert_allclose(As, (A[:, F] @ S) / r[:, None], atol=TOL)
+    shift = A[:, X] @ lb[X]
+    np.testing.assert_allclose(bu[k:], (upper - shift) / r, atol=TOL)
+    np.testing.assert_allclose(bl[k:], (lower - shift) / r, atol=TOL)
+    np.testing.assert_allclose(bu[:k], ub[F] / np.diag(S), atol=TOL)
 
 
 @pytest.mark.parametrize("contact", [(1, 1), (0, 1)])
