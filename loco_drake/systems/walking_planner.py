@@ -9,22 +9,27 @@ from pydrake.systems.framework import BasicVector, LeafSystem
 from loco_drake.tools.validation import check_positive
 from loco_drake.walking.footsteps import FootstepPlan
 from loco_drake.walking.gait import check_gait_plan
-from loco_drake.walking.tracking import desired_external_force, shifted_dcm_reference
+from loco_drake.walking.tracking import desired_external_force_xyz
 from loco_drake.walking.walking_plan import WalkingDcmPlanner, WalkingPlanParams
 
 
 class _PlannerMemory:
-    """Abstract state: footholds of the last tick (executed, adjusted, planned) and outputs."""
+    """Abstract state: footholds of the last tick (executed, adjusted, planned) and outputs.
+
+    Immutable (a new one is stored every tick and the footholds array is read-only), so a
+    deep copy, which Drake makes of abstract state around each update, returns ``self``.
+    """
 
     __slots__ = ("footholds", "updated", "vectors")
 
     def __init__(self, footholds: np.ndarray, vectors: dict, updated: bool = True):
+        footholds.flags.writeable = False
         self.footholds = footholds
-        self.vectors = vectors
+        self.vectors = vectors  # output name -> list of floats
         self.updated = updated  # False: footholds are the model plan's, not yet executed
 
     def __deepcopy__(self, memo):
-        return _PlannerMemory(self.footholds.copy(), dict(self.vectors), self.updated)
+        return self
 
 
 _VECTOR_OUTPUTS = (("com_force_desired", 3), ("dcm", 3), ("dcm_reference", 3),
@@ -86,7 +91,7 @@ class WalkingPlanner(LeafSystem):
         self._plan_port = self.DeclareAbstractInputPort(
             "footstep_plan", AbstractValue.Make(plan))
         self._fhat_port = self.DeclareVectorInputPort("perturbation_estimate", 3)
-        zeros = {name: np.zeros(size) for name, size in _VECTOR_OUTPUTS}
+        zeros = {name: [0.0] * size for name, size in _VECTOR_OUTPUTS}
         memory = _PlannerMemory(np.array(plan.footholds), zeros, updated=False)
         self._memory_index = self.DeclareAbstractState(AbstractValue.Make(memory))
         self.DeclareInitializationUnrestrictedUpdateEvent(self._update)
@@ -109,19 +114,22 @@ class WalkingPlanner(LeafSystem):
 
     def _update(self, context, state):
         plan = self._plan_port.Eval(context)
-        com = self._com_port.Eval(context)
-        f_hat = self._fhat_port.Eval(context) if self._fhat_port.HasValue(context) else None
+        com = self._com_port.Eval(context).tolist()
+        f_hat = (self._fhat_port.Eval(context).tolist() if self._fhat_port.HasValue(context)
+                 else None)
         b, m, p = self._core.b, self._mass, self._params
-        x, xi = com[:3], com[:3] + b * com[3:]
-        shift = None if f_hat is None else shifted_dcm_reference(np.zeros(3), b, m, f_hat)
+        x = com[:3]
+        xi = [com[i] + b * com[i + 3] for i in range(3)]  # (5.20)
+        # leaning: track ξ_ref - (b²/m) F̂ (5.79)
+        shift = None if f_hat is None else [0.0 - (b * b / m) * f for f in f_hat]
         memory = self._memory(context)
         previous = memory.footholds if memory.updated else np.zeros((0, 3))
         ref = self._core.update(plan, context.get_time(), previous, xi, shift)
-        force = desired_external_force(x, xi, ref.dcm, ref.vrp, b, p.k_xi, m, p.gravity,
-                                       f_perturb=f_hat)
-        vectors = {"com_force_desired": force, "dcm": xi, "dcm_reference": ref.dcm,
-                   "vrp_reference": ref.vrp, "ecmp_reference": ref.ecmp,
-                   "step_index": np.array([float(ref.step_index)])}
+        force = desired_external_force_xyz(x, xi, ref.dcm.tolist(), ref.vrp.tolist(), b,
+                                           p.k_xi, m, p.gravity, f_perturb=f_hat)
+        vectors = {"com_force_desired": force, "dcm": xi, "dcm_reference": ref.dcm.tolist(),
+                   "vrp_reference": ref.vrp.tolist(), "ecmp_reference": ref.ecmp.tolist(),
+                   "step_index": [float(ref.step_index)]}
         state.get_mutable_abstract_state(self._memory_index).set_value(
             _PlannerMemory(ref.footholds, vectors))
 

@@ -200,6 +200,7 @@ class WalkingDcmPlanner:
         self.params = WalkingPlanParams() if params is None else params
         self.ground_height = ground_height
         self._planner = DcmPlanner(self.params.dz_vrp, self.params.gravity)
+        self._memo: dict = {}  # see _memo_plan
 
     @property
     def b(self) -> float:
@@ -218,6 +219,29 @@ class WalkingDcmPlanner:
                            p.stance_offset)
         return self._planner.plan(W, transition_durations(plan, first, last), validate=False)
 
+    #: Plans kept by :meth:`_memo_plan` (a tick needs at most two: nominal and frozen).
+    _MEMO_SIZE = 8
+
+    def _memo_plan(self, plan, F, first, last) -> list:
+        """``[DcmPlan, adjustment gain or None]`` of :meth:`_plan`, memoised on its inputs.
+
+        Within a step the preview window and the footholds it reads repeat from tick to
+        tick (all of them in double support; all but the adjusted one in single support),
+        so the plan is built once per step phase.  The key holds the exact foothold
+        values, so a hit returns the plan those very numbers give; the gain slot is
+        filled by :meth:`_adjusted`.  This is a cache of a pure function: the planner stays
+        stateless.
+        """
+        key = (id(plan), first, last, F.tobytes())
+        hit = self._memo.get(key)
+        if hit is not None and hit[0] is plan:  # ``is``: an id may be reused
+            return hit[1]
+        if len(self._memo) >= self._MEMO_SIZE:
+            self._memo.clear()
+        entry = [self._plan(plan, F, first, last), None]
+        self._memo[key] = (plan, entry)
+        return entry
+
     def reference(self, plan: FootstepPlan, t: float, footholds) -> WalkingReference:
         """References at ``t`` [s] over ``footholds`` (K, 3) [m] (no adjustment)."""
         check_gait_plan(plan)
@@ -227,8 +251,11 @@ class WalkingDcmPlanner:
         k, first, last = self._window(plan, t)
         return self._sample(plan, t, F, k, first, last, np.zeros(3))
 
-    def _sample(self, plan, t, F, k, first, last, adjustment) -> WalkingReference:
-        dcm_plan = self._plan(plan, F, first, last)
+    def _sample(self, plan, t, F, k, first, last, adjustment,
+                dcm_plan: DcmPlan | None = None) -> WalkingReference:
+        """References at ``t`` of ``dcm_plan`` (default: the memoised plan over ``F``)."""
+        if dcm_plan is None:
+            dcm_plan = self._memo_plan(plan, F, first, last)[0]
         t0 = waypoint_time(plan, first)
         xi, xid, vrp = dcm_plan.sample(t - t0)
         ecmp = vrp.copy()
@@ -262,20 +289,28 @@ class WalkingDcmPlanner:
         in_swing = first == 2 * k and 1 <= k <= plan.num_steps - 2
         if in_swing and p.step_adjustment:
             if t < plan.step_start(k + 1) - p.adjustment_freeze_time:
-                nominal = self._sample(plan, t, F, k, first, last, delta)
-                F[k + 1], delta = self._adjusted(plan, k, first, F, nominal, dcm, dcm_shift)
-            elif len(prev) > k + 1:
+                nominal = self._memo_plan(plan, F, first, last)
+                F[k + 1], delta = self._adjusted(plan, t, k, first, F, nominal, dcm, dcm_shift)
+                # the adjusted foothold is new every tick: plan it outside the memo
+                return self._sample(plan, t, F, k, first, last, delta,
+                                    self._plan(plan, F, first, last))
+            if len(prev) > k + 1:
                 F[k + 1] = prev[k + 1]
         return self._sample(plan, t, F, k, first, last, delta)
 
-    def _adjusted(self, plan, k, first, F, nominal: WalkingReference, dcm, dcm_shift):
-        """Adjusted ``F_{k+1}`` and its shift (5.64)–(5.67), clamped to the reach."""
+    def _adjusted(self, plan, t, k, first, F, nominal: list, dcm, dcm_shift):
+        """Adjusted ``F_{k+1}`` and its shift (5.64)–(5.67), clamped to the reach.
+
+        ``nominal`` is the memo entry ``[plan, gain]`` of the unadjusted footholds ``F``.
+        """
         p = self.params
-        dcm_plan = nominal.plan
-        mask = np.zeros(dcm_plan.ecmp_waypoints.shape[0], dtype=bool)
-        mask[2 * k + 2 - first: 2 * k + 4 - first] = True
-        alpha = step_adjustment_gains(dcm_plan, mask)[2 * k + 1 - first]
-        target = nominal.dcm if dcm_shift is None else nominal.dcm + np.asarray(dcm_shift)
+        dcm_plan, alpha = nominal
+        if alpha is None:  # the gain depends on the nominal plan only: once per step
+            mask = np.zeros(dcm_plan.ecmp_waypoints.shape[0], dtype=bool)
+            mask[2 * k + 2 - first: 2 * k + 4 - first] = True
+            alpha = nominal[1] = float(step_adjustment_gains(dcm_plan, mask)[2 * k + 1 - first])
+        reference = dcm_plan.sample(t - waypoint_time(plan, first))[0]
+        target = reference if dcm_shift is None else reference + np.asarray(dcm_shift)
         error = np.asarray(dcm, dtype=float) - target
         scale = 0.5 if k + 1 == plan.num_steps - 1 else 1.0
         shift = np.array([error[0], error[1], 0.0]) / (alpha * scale)
