@@ -9,21 +9,33 @@ from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
 from loco_drake.tools.validation import check_positive
 from loco_drake.walking.footsteps import FootstepPlan
 from loco_drake.walking.gait import check_gait_plan
-from loco_drake.walking.swing import FootReferences, FootTrajectoryPlanner, SwingParams
+from loco_drake.walking.swing import (
+    FootReference,
+    FootReferences,
+    FootTrajectoryPlanner,
+    SwingParams,
+    torso_row,
+)
 
 
 class _SwingMemory:
-    """Abstract state: the current swing ``(trajectory, step)``, the footholds and plan used."""
+    """Abstract state: the current swing ``(trajectory, step)``, the footholds and plan used.
+
+    Immutable (a new one is stored every tick, trajectories are never changed in place and
+    the footholds array is read-only), so a deep copy, which Drake makes of abstract state
+    around each update, returns ``self``.
+    """
 
     __slots__ = ("footholds", "plan", "swing")
 
     def __init__(self, swing, footholds: np.ndarray, plan: FootstepPlan):
+        footholds.flags.writeable = False
         self.swing = swing
         self.footholds = footholds
         self.plan = plan
 
     def __deepcopy__(self, memo):
-        return _SwingMemory(self.swing, self.footholds.copy(), self.plan)
+        return self
 
 
 class SwingFootPlanner(LeafSystem):
@@ -45,7 +57,8 @@ class SwingFootPlanner(LeafSystem):
     A periodic unrestricted update every ``period`` [s] starts each swing at lift-off and
     re-solves it from the current reference state when the target moves
     (:class:`~loco_drake.walking.swing.FootTrajectoryPlanner`); the outputs sample the stored
-    trajectory at the context time (no direct feedthrough from the inputs).
+    trajectory at the context time (no direct feedthrough from the inputs), through one
+    cache entry of float rows per tick.
 
     ``foot_references`` is an abstract :class:`~loco_drake.walking.swing.FootReferences`:
     per foot (``left``, ``right``) the sole frame's ``X_WF`` (``RigidTransform``), spatial
@@ -76,12 +89,12 @@ class SwingFootPlanner(LeafSystem):
         self.DeclareInitializationUnrestrictedUpdateEvent(self._update)
         self.DeclarePeriodicUnrestrictedUpdateEvent(period, 0.0, self._update)
         prerequisites = {self.abstract_state_ticket(self._memory_index), self.time_ticket()}
-        self._references_cache = self.DeclareCacheEntry(
-            "foot_references",
-            ValueProducer(allocate=lambda: AbstractValue.Make(self._sample_model(plan)),
-                          calc=self._calc_references_cache),
+        # the rows of both feet and the torso, computed once per tick for all three outputs
+        self._rows_cache = self.DeclareCacheEntry(
+            "foot_reference_rows",
+            ValueProducer(allocate=lambda: AbstractValue.Make(None), calc=self._calc_rows),
             prerequisites_of_calc=prerequisites)
-        cache = {self._references_cache.ticket()}
+        cache = {self._rows_cache.ticket()}
         self.DeclareAbstractOutputPort(
             "foot_references", lambda: AbstractValue.Make(self._sample_model(plan)),
             self._calc_references, prerequisites_of_calc=cache)
@@ -108,22 +121,23 @@ class SwingFootPlanner(LeafSystem):
         state.get_mutable_abstract_state(self._memory_index).set_value(
             _SwingMemory(swing, footholds, plan))
 
-    def _calc_references_cache(self, context, value):
+    def _calc_rows(self, context, value):
+        """``(left + right rows (38 floats), torso (7), left_in_contact, right_in_contact)``."""
         m = self._memory(context)
-        value.set_value(self._core.references(m.plan, m.footholds, context.get_time(),
-                                              m.swing))
-
-    def _references(self, context) -> FootReferences:
-        return self._references_cache.Eval(context)
+        left, right, left_contact, right_contact = self._core.reference_rows(
+            m.plan, m.footholds, context.get_time(), m.swing)
+        value.set_value((left + right, torso_row(left, right), left_contact, right_contact))
 
     def _calc_references(self, context, output):
-        output.set_value(self._references(context))
+        rows, _, left_contact, right_contact = self._rows_cache.Eval(context)
+        output.set_value(FootReferences(FootReference.from_row(rows[:19], left_contact),
+                                        FootReference.from_row(rows[19:], right_contact)))
 
     def _calc_vector(self, context, output):
-        output.SetFromVector(self._references(context).to_wbc_array().reshape(-1))
+        output.SetFromVector(self._rows_cache.Eval(context)[0])
 
     def _calc_torso(self, context, output):
-        output.SetFromVector(self._references(context).torso().to_wbc_vector())
+        output.SetFromVector(self._rows_cache.Eval(context)[1])
 
 
 def AddSwingFootPlanner(builder, plan, params=None, period=1e-3) -> SwingFootPlanner:

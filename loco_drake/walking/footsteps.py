@@ -9,6 +9,7 @@ the whole-body walking adds ``double_support_time`` of each step for the weight 
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -78,7 +79,7 @@ class FootstepPlan:
 
     def step_index(self, t: float) -> int:
         """Index of the step active at time ``t`` [s], clamped to ``[0, K-1]``."""
-        k = int(np.floor((t - self.start_time) / self.step_time + 1e-12))
+        k = math.floor((t - self.start_time) / self.step_time + 1e-12)
         return min(max(k, 0), self.num_steps - 1)
 
     def step_start(self, k: int) -> float:

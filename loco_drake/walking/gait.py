@@ -133,6 +133,18 @@ def gait_phase(plan: FootstepPlan, t: float) -> GaitPhase:
     return GaitPhase(k, SINGLE, contact, stance, swing, k - 1, k + 1, tau / t_ss, tau, t_ss)
 
 
+def swing_step(plan: FootstepPlan, t: float) -> int:
+    """Step ``k`` whose foot swings at ``t`` [s], or -1 in double support.
+
+    The same as ``gait_phase(plan, t)``'s ``step_index`` if it ``is_single_support``, for
+    callers that need only this (the swing planner, every tick).
+    """
+    k = plan.step_index(t)
+    if not 1 <= k <= plan.num_steps - 2 or t < plan.step_start(k) + plan.double_support_time:
+        return -1
+    return k
+
+
 def step_index(plan: FootstepPlan, t: float) -> int:
     """Active step index at ``t`` [s]."""
     return gait_phase(plan, t).step_index

@@ -34,7 +34,7 @@ from pydrake.common.eigen_geometry import Quaternion
 from pydrake.math import RigidTransform
 
 from loco_drake.errors import ConfigError
-from loco_drake.tools.polynomials import polyval, solve_polynomial
+from loco_drake.tools.polynomials import solve_polynomial
 from loco_drake.tools.quaternions import (
     QuaternionTrajectory,
     angular_acceleration,
@@ -42,12 +42,7 @@ from loco_drake.tools.quaternions import (
 )
 from loco_drake.tools.validation import as_finite_array, check_nonnegative, check_positive
 from loco_drake.walking.footsteps import LEFT, RIGHT, FootstepPlan
-from loco_drake.walking.gait import (
-    foothold_indices,
-    gait_phase,
-    liftoff_time,
-    touchdown_time,
-)
+from loco_drake.walking.gait import liftoff_time, swing_step, touchdown_time
 
 _ZERO3 = np.zeros(3)
 
@@ -67,8 +62,32 @@ def mean_yaw(yaw_a: float, yaw_b: float) -> float:
     return yaw_a + 0.5 * wrap_angle(yaw_b - yaw_a)
 
 
-def _axis(coeffs, tau):
-    return tuple(polyval(coeffs, tau, d) for d in range(3))
+def quintic_to_rest(p0: float, v0: float, a0: float, p1: float, T: float) -> tuple:
+    """Coefficients (ascending powers) of the quintic from ``(p0, v0, a0)`` at 0 to rest at
+    ``p1`` at ``T`` [s]: (4.14) with zero final velocity and acceleration, in closed form.
+
+    Solving the six boundary conditions of (3.3)–(3.4) by hand gives ``c0 = p0``,
+    ``c1 = v0``, ``c2 = a0/2`` and, with ``d = p1 - p0``,
+    ``c3 = (20 d - 12 v0 T - 3 a0 T²)/(2T³)``, ``c4 = (-30 d + 16 v0 T + 3 a0 T²)/(2T⁴)``,
+    ``c5 = (12 d - 6 v0 T - a0 T²)/(2T⁵)``: the swing re-solves this every tick while the
+    target moves, and plain floats are far cheaper than a linear solve.
+    """
+    d, vT, aT2 = p1 - p0, v0 * T, a0 * T * T
+    T3 = 2.0 * T * T * T
+    return (p0, v0, 0.5 * a0, (20.0 * d - 12.0 * vT - 3.0 * aT2) / T3,
+            (-30.0 * d + 16.0 * vT + 3.0 * aT2) / (T3 * T),
+            (12.0 * d - 6.0 * vT - aT2) / (T3 * T * T))
+
+
+def polynomial_state(coeffs, tau: float) -> tuple[float, float, float]:
+    """Value, first and second derivative of ``Σ c_i τ^i`` (3.2) at ``tau`` (Horner's
+    scheme run for the polynomial and its two derivatives at once; ``coeffs`` ascending)."""
+    p = v = a = 0.0
+    for c in reversed(coeffs):
+        a = a * tau + v
+        v = v * tau + p
+        p = p * tau + c
+    return p, v, 2.0 * a
 
 
 class SwingTrajectory:
@@ -127,9 +146,8 @@ class SwingTrajectory:
     def _solve_xy(self, ts, p, v, a, target, te):
         T = te - ts
         self.t_xy, self.t_xy_end = ts, te
-        self.c_xy = solve_polynomial(
-            [(0.0, 0, p[:2]), (0.0, 1, v[:2]), (0.0, 2, a[:2]),
-             (T, 0, target[:2]), (T, 1, (0.0, 0.0)), (T, 2, (0.0, 0.0))], 5)
+        self.c_x = quintic_to_rest(float(p[0]), float(v[0]), float(a[0]), float(target[0]), T)
+        self.c_y = quintic_to_rest(float(p[1]), float(v[1]), float(a[1]), float(target[1]), T)
 
     def _set_z(self, ts, z, vz, az, z_target, z_mid: bool):
         T = self.t1 - ts
@@ -138,24 +156,28 @@ class SwingTrajectory:
         if z_mid:
             rows.append((self.t_mid - ts, 0, self.apex))
         self.t_z = ts
-        self.c_z = solve_polynomial(rows, 6 if z_mid else 5)
+        self.c_z = tuple(solve_polynomial(rows, 6 if z_mid else 5).tolist())
 
-    def _xy(self, t: float):
+    def state(self, t: float) -> tuple[list, list, list]:
+        """Position [m], velocity [m/s], acceleration [m/s²] of F at ``t`` as three lists
+        of floats (held outside ``[t0, t1]``; x and y also outside ``[t_xy, t_xy_end]``)."""
+        if t <= self.t0:
+            return self.start.tolist(), [0.0] * 3, [0.0] * 3
+        if t >= self.t1:
+            return self.target.tolist(), [0.0] * 3, [0.0] * 3
         if t < self.t_xy:
-            return self.start[:2], (0.0, 0.0), (0.0, 0.0)
-        if t >= self.t_xy_end:
-            return self.target[:2], (0.0, 0.0), (0.0, 0.0)
-        return _axis(self.c_xy, t - self.t_xy)
+            x, y = (self.start[0], 0.0, 0.0), (self.start[1], 0.0, 0.0)
+        elif t >= self.t_xy_end:
+            x, y = (self.target[0], 0.0, 0.0), (self.target[1], 0.0, 0.0)
+        else:
+            tau = t - self.t_xy
+            x, y = polynomial_state(self.c_x, tau), polynomial_state(self.c_y, tau)
+        z = polynomial_state(self.c_z, t - self.t_z)
+        return [float(x[0]), float(y[0]), z[0]], [x[1], y[1], z[1]], [x[2], y[2], z[2]]
 
     def position(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Position [m], velocity [m/s], acceleration [m/s²] of F at ``t`` (held outside)."""
-        if t <= self.t0:
-            return self.start.copy(), _ZERO3.copy(), _ZERO3.copy()
-        if t >= self.t1:
-            return self.target.copy(), _ZERO3.copy(), _ZERO3.copy()
-        xy = self._xy(t)
-        z = _axis(self.c_z, t - self.t_z)
-        return tuple(np.array([xy[d][0], xy[d][1], z[d]]) for d in range(3))
+        return tuple(np.array(row) for row in self.state(t))
 
     def rotation(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Quaternion ``[w, x, y, z]``, ``ω_WF`` [rad/s] and ``ω̇_WF`` [rad/s²] at ``t``."""
@@ -163,6 +185,13 @@ class SwingTrajectory:
             return self._start_quaternion.copy(), np.zeros(3), np.zeros(3)
         q, qd, qdd = self.orientation(t)
         return q, angular_velocity(q, qd), angular_acceleration(q, qd, qdd)
+
+    def rotation_row(self, t: float) -> list:
+        """``[ζ (4), ω_WF (3), ω̇_WF (3)]`` at ``t`` as 10 floats (:meth:`rotation`)."""
+        if self.orientation is None:
+            return self._start_quaternion.tolist() + [0.0] * 6
+        q, w, wd = self.rotation(t)
+        return q.tolist() + w.tolist() + wd.tolist()
 
     def resolve(self, t: float, target) -> SwingTrajectory:
         """A copy heading for ``target`` [m] from the current reference state at ``t`` [s].
@@ -175,7 +204,11 @@ class SwingTrajectory:
         target = as_finite_array("target", target, (3,))
         if not self.t0 <= t < self.t1:
             raise ValueError(f"t={t!r} must lie in [t0, t1) = [{self.t0}, {self.t1})")
-        p, v, a = self.position(t)
+        return self._resolve(t, target)
+
+    def _resolve(self, t: float, target: np.ndarray) -> SwingTrajectory:
+        """:meth:`resolve` without its checks (the planner's every-tick call)."""
+        p, v, a = self.state(t)
         new = object.__new__(SwingTrajectory)
         new.__dict__.update(self.__dict__)
         new.target = target
@@ -216,6 +249,12 @@ class FootReference:
         V, A = self.V_WF, self.A_WF
         return np.concatenate([self.position, self.quaternion, V[3:], V[:3], A[3:], A[:3]])
 
+    @classmethod
+    def from_row(cls, row, in_contact: bool) -> FootReference:
+        """The reference of a 19-float row ``[p, ζ, v, ω, a, ω̇]`` (:meth:`to_wbc_vector`)."""
+        return cls(np.array(row[0:3]), np.array(row[3:7]), np.array(row[10:13] + row[7:10]),
+                   np.array(row[16:19] + row[13:16]), bool(in_contact))
+
 
 @dataclass
 class FootReferences:
@@ -251,26 +290,50 @@ def _yaw_of(q) -> float:
     return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
 
 
+def _torso(q_left, q_right, rate_left, rate_right, acc_left, acc_right):
+    """``(yaw, rate, acc)`` of the torso: the mean yaw of the feet (angle-wrapped) with the
+    mean yaw rate [rad/s] and acceleration [rad/s²] (note after 4.25)."""
+    yaw = mean_yaw(_yaw_of(q_left), _yaw_of(q_right))
+    return yaw, 0.5 * (rate_left + rate_right), 0.5 * (acc_left + acc_right)
+
+
 def torso_reference(left: FootReference, right: FootReference) -> TorsoReference:
     """Mean yaw of the feet (angle-wrapped) with the mean yaw rate and acceleration."""
-    yaw = mean_yaw(_yaw_of(left.quaternion), _yaw_of(right.quaternion))
-    rate = 0.5 * (left.V_WF[2] + right.V_WF[2])
-    acc = 0.5 * (left.A_WF[2] + right.A_WF[2])
+    yaw, rate, acc = _torso(left.quaternion, right.quaternion, left.V_WF[2], right.V_WF[2],
+                            left.A_WF[2], right.A_WF[2])
     return TorsoReference(yaw_quaternion(yaw), np.array([0.0, 0.0, rate]),
                           np.array([0.0, 0.0, acc]))
 
 
+def torso_row(left_row, right_row) -> list:
+    """:func:`torso_reference` of two 19-float foot rows, as ``[ζ; ω]`` (7 floats)."""
+    yaw, rate, _acc = _torso(left_row[3:7], right_row[3:7], left_row[12], right_row[12],
+                             left_row[18], right_row[18])
+    return [math.cos(0.5 * yaw), 0.0, 0.0, math.sin(0.5 * yaw), 0.0, 0.0, rate]
+
+
+def stance_row(foothold, yaw: float) -> list:
+    """Row ``[p, ζ, v, ω, a, ω̇]`` (19 floats) of a foot at rest on ``foothold`` [m] with
+    ``yaw`` [rad]."""
+    return [*foothold, math.cos(0.5 * yaw), 0.0, 0.0, math.sin(0.5 * yaw)] + [0.0] * 12
+
+
+def swing_row(trajectory: SwingTrajectory, t: float) -> list:
+    """Row ``[p, ζ, v, ω, a, ω̇]`` (19 floats) of the swing foot at ``t`` [s]."""
+    p, v, a = trajectory.state(t)
+    r = trajectory.rotation_row(t)
+    return p + r[0:4] + v + r[4:7] + a + r[7:10]
+
+
 def stance_reference(foothold, yaw: float) -> FootReference:
     """A foot at rest on ``foothold`` [m] with ``yaw`` [rad]."""
-    return FootReference(np.array(foothold, dtype=float), yaw_quaternion(yaw), np.zeros(6),
-                         np.zeros(6), True)
+    return FootReference.from_row(stance_row(np.asarray(foothold, dtype=float).tolist(),
+                                             float(yaw)), True)
 
 
 def swing_reference(trajectory: SwingTrajectory, t: float) -> FootReference:
     """The swing foot's reference at ``t`` [s]."""
-    p, v, a = trajectory.position(t)
-    q, w, wd = trajectory.rotation(t)
-    return FootReference(p, q, np.concatenate([w, v]), np.concatenate([wd, a]), False)
+    return FootReference.from_row(swing_row(trajectory, t), False)
 
 
 @dataclass(frozen=True)
@@ -332,10 +395,9 @@ class FootTrajectoryPlanner:
         Returns:
             ``(trajectory or None, step index of the swing or -1)``.
         """
-        g = gait_phase(plan, t)
-        if not g.is_single_support:
+        k = swing_step(plan, t)
+        if k < 0:
             return None, -1
-        k = g.step_index
         F = np.asarray(footholds, dtype=float)
         target = F[k + 1]
         trajectory, step = swing if swing is not None else (None, -1)
@@ -344,22 +406,38 @@ class FootTrajectoryPlanner:
             trajectory = SwingTrajectory(F[k - 1], target, plan.yaws[k - 1], plan.yaws[k + 1],
                                          liftoff_time(plan, k), touchdown_time(plan, k),
                                          self.params.clearance, lift, land, F[k][2])
-        elif (np.linalg.norm(target - trajectory.target) > self.params.resolve_tolerance
-              and t < trajectory.t1 - self.params.min_resolve_time):
-            trajectory = trajectory.resolve(max(t, trajectory.t0), target)
+        elif t < trajectory.t1 - self.params.min_resolve_time:
+            dx, dy, dz = (target - trajectory.target).tolist()
+            if math.sqrt(dx * dx + dy * dy + dz * dz) > self.params.resolve_tolerance:
+                # a finite copy (the footholds come from a checked plan and the planner)
+                trajectory = trajectory._resolve(max(t, trajectory.t0), target.copy())
         return trajectory, k
+
+    def reference_rows(self, plan: FootstepPlan, footholds, t: float, swing):
+        """Both feet's references at ``t`` [s] given the swing state from :meth:`update`.
+
+        Returns:
+            ``(left_row, right_row, left_in_contact, right_in_contact)``, each row the 19
+            floats ``[p, ζ, v, ω, a, ω̇]`` of :meth:`FootReference.to_wbc_vector`.
+        """
+        trajectory, step = swing if swing is not None else (None, -1)
+        k = plan.step_index(t)
+        k_swing = swing_step(plan, t)
+        other = 1 if k == 0 else k - 1  # the swinging foot is mapped to its lift-off foothold
+        rows, contact = {}, {}
+        for j in (k, other):
+            side = plan.sides[j]
+            swinging = k_swing >= 0 and j == other
+            if swinging and trajectory is not None and step == k_swing:
+                rows[side] = swing_row(trajectory, t)
+            else:
+                rows[side] = stance_row(footholds[j].tolist(), float(plan.yaws[j]))
+            contact[side] = not swinging
+        return rows[LEFT], rows[RIGHT], contact[LEFT], contact[RIGHT]
 
     def references(self, plan: FootstepPlan, footholds, t: float, swing) -> FootReferences:
         """Both feet's references at ``t`` [s] given the swing state from :meth:`update`."""
-        F = np.asarray(footholds, dtype=float)
-        refs = {}
-        trajectory, step = swing if swing is not None else (None, -1)
-        g = gait_phase(plan, t)
-        for side, j in foothold_indices(plan, t).items():
-            swinging = g.is_single_support and side == g.swing_side
-            if swinging and trajectory is not None and step == g.step_index:
-                refs[side] = swing_reference(trajectory, t)
-            else:
-                refs[side] = stance_reference(F[j], plan.yaws[j])
-                refs[side].in_contact = not swinging
-        return FootReferences(refs[LEFT], refs[RIGHT])
+        left, right, left_contact, right_contact = self.reference_rows(
+            plan, np.asarray(footholds, dtype=float), t, swing)
+        return FootReferences(FootReference.from_row(left, left_contact),
+                              FootReference.from_row(right, right_contact))

@@ -80,3 +80,16 @@ def test_plan_checks():
     bad = FootstepPlan(np.zeros((3, 3)), (LEFT, RIGHT, RIGHT), 0.8, double_support_time=0.2)
     with pytest.raises(ConfigError, match=r"sides\[2\]='right'"):
         gait_phase(bad, 0.0)
+
+
+def test_swing_step_agrees_with_gait_phase():
+    """swing_step is gait_phase's step index in single support and -1 otherwise, on a grid
+    that crosses every phase boundary."""
+    from loco_drake.walking.footstep_generation import straight_walk
+    from loco_drake.walking.gait import gait_phase, swing_step
+
+    plan = straight_walk(num_steps=6, step_length=0.25, step_time=0.6,
+                         double_support_time=0.15)
+    for t in np.arange(-0.1, plan.end_time + 0.5, 0.005):
+        g = gait_phase(plan, t)
+        assert swing_step(plan, t) == (g.step_index if g.is_single_support else -1)

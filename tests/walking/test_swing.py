@@ -156,3 +156,22 @@ def test_swing_without_turn_matches_the_quaternion_trajectory():
         np.testing.assert_allclose(q, reference(t)[0], atol=1e-12)
         np.testing.assert_allclose(w, 0.0, atol=1e-12)
         np.testing.assert_allclose(wd, 0.0, atol=1e-12)
+
+
+def test_closed_form_quintic_matches_the_boundary_value_solve():
+    """quintic_to_rest equals the generic solve of (3.3)–(3.4) for the same six conditions,
+    and polynomial_state evaluates value and derivatives like polyval."""
+    from loco_drake.tools.polynomials import polyval, solve_polynomial
+    from loco_drake.walking.swing import polynomial_state, quintic_to_rest
+
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        p0, v0, a0, p1 = rng.normal(size=4)
+        T = rng.uniform(0.05, 1.0)
+        expected = solve_polynomial([(0.0, 0, p0), (0.0, 1, v0), (0.0, 2, a0),
+                                     (T, 0, p1), (T, 1, 0.0), (T, 2, 0.0)], 5)
+        coeffs = quintic_to_rest(p0, v0, a0, p1, T)
+        np.testing.assert_allclose(coeffs, expected, rtol=1e-9, atol=1e-9 / T**5)
+        tau = rng.uniform(0.0, T)
+        for d, value in enumerate(polynomial_state(coeffs, tau)):
+            assert value == pytest.approx(polyval(coeffs, tau, d), rel=1e-12, abs=1e-9)
