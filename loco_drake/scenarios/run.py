@@ -96,6 +96,14 @@ class RunScenario:
         controller_period: QP, planner and gait-state-machine period [s].
         fall_height: pelvis height under which the robot has fallen [m].
         wbc: whole-body QP parameters.
+        walk_steps: > 0: walk → run → walk (:mod:`loco_drake.scenarios.walk_run_walk`): the
+            robot starts standing and walks with DCM walking (ch. 5); the single support of
+            walking step ``walk_steps`` is the first BID stance (the launch); the run
+            follows the joystick; at the first running touch-down after ``handover_after``
+            [s] (plus ``handover_delay``) DCM walking takes over and stops the robot.
+        walk_step_length, walk_step_time, walk_double_support: walking steps [m, s, s].
+        handover_after, handover_delay: the hand-over back to walking [s].
+        walk_max_step: longest step of the walk after the run [m].
     """
 
     name: str = "flat"
@@ -126,6 +134,13 @@ class RunScenario:
     controller_period: float = 1e-3
     fall_height: float = 0.5
     wbc: WbcConfig = field(default_factory=_running_wbc)
+    walk_steps: int = 0
+    walk_step_length: float = 0.3
+    walk_step_time: float = 0.8
+    walk_double_support: float = 0.2
+    handover_after: float = 0.0
+    handover_delay: float = 0.0
+    walk_max_step: float = 0.4
 
     def __post_init__(self) -> None:
         self.validate()
@@ -157,6 +172,24 @@ class RunScenario:
         for i, row in enumerate(self.yaw_rate_points):
             if len(row) != 2 or not all(math.isfinite(v) for v in row):
                 raise ConfigError(f"yaw_rate_points[{i}]={row!r} must be [t_start, ω]")
+        if int(self.walk_steps) != self.walk_steps or self.walk_steps < 0 or \
+                self.walk_steps == 1:
+            raise ConfigError(f"walk_steps={self.walk_steps!r} must be 0 (no walking) or an "
+                              "integer >= 2 (the launch step of the walk)")
+        if self.walk_steps:
+            for name in ("walk_step_length", "walk_step_time", "walk_double_support",
+                         "walk_max_step"):
+                check_positive(name, getattr(self, name))
+            for name in ("handover_after", "handover_delay"):
+                value = getattr(self, name)
+                if not (math.isfinite(value) and value >= 0):
+                    raise ConfigError(f"{name}={value!r} must be a finite number >= 0")
+            if self.walk_double_support >= self.walk_step_time:
+                raise ConfigError(f"walk_double_support={self.walk_double_support!r} must be "
+                                  f"< walk_step_time={self.walk_step_time!r}")
+            if self.handover_after <= self.launch_time:
+                raise ConfigError(f"handover_after={self.handover_after!r} must be after the "
+                                  f"launch at {self.launch_time:.3f} s")
         _ = self.scaling  # validates the gait scaling fields
         self.wbc.validate()
 
@@ -165,6 +198,14 @@ class RunScenario:
         """The TORO → model gait scaling."""
         return GaitScaling(self.flight_fraction, self.touchdown_leg_ratio,
                            self.apex_above_touchdown)
+
+    @property
+    def launch_time(self) -> float:
+        """Start of the first BID stance of a walk → run → walk [s]: the single support of
+        walking step ``walk_steps`` (0 without walking)."""
+        if not self.walk_steps:
+            return 0.0
+        return self.walk_steps * self.walk_step_time + self.walk_double_support
 
     @property
     def gait_speed(self) -> float:
@@ -189,12 +230,15 @@ SCENARIOS = {
                   "forces": [[3.0, 4.5, -150.0, 0.0, 0.0], [5.5, 6.5, 0.0, 80.0, 0.0]]},
              ("Fig. 6.15 protocol at 2 m/s: -150 N backwards 3-4.5 s, 80 N sideways 5.5-6.5 s; "
               "the joystick reference is re-anchored to the measured CoM at every touch-down")),
-    "walk-run-walk": ({"speed": 2.0, "duration": 9.0,
-                           "speed_points": [[0.0, 0.0], [0.5, 0.0], [2.5, 2.0], [4.5, 2.0],
-                                         [6.5, 0.0]]},
-                      ("jog in place, accelerate into a 2 m/s run, slow back to jogging in "
-                      "place (no walking gait: the DCM walking and BID running controllers are "
-                      "not switched)")),
+    "walk-run-walk": ({"speed": 2.0, "duration": 10.5, "walk_steps": 3,
+                       "reference_leash": [0.0, 0.0],
+                       "speed_points": [[0.0, 0.375], [2.6, 0.375], [4.1, 2.0], [5.6, 2.0],
+                                        [7.6, 0.0]],
+                       "handover_after": 8.2},
+                      ("DCM walking (0.3 m steps of 0.8 s) from standing; the single support "
+                       "of step 3 launches the first BID stance (2.6 s); the run accelerates to "
+                       "2 m/s, holds it and slows to running in place; at the first touch-down "
+                       "after 8.2 s DCM walking takes over from the measured DCM and stops")),
     "turn": ({"speed": 1.5, "duration": 10.0, "ramp_time": 2.0, "crossover_clearance": 0.05,
                   "yaw_rate_points": [[3.0, 0.5], [6.0, 0.0]]},
              "curving run, 0.5 rad/s for 3 s, leg cross-over avoidance"),
@@ -237,6 +281,9 @@ class RunDiagram:
     visualizer: object
     mass: float
     x0: np.ndarray
+    mode_switch: object = None  # walk → run → walk only
+    handover: object = None
+    walk_chains: dict = field(default_factory=dict)
 
 
 def _straight_leg_length(robot) -> float:
@@ -276,8 +323,14 @@ def initial_state(plant, instance, robot, apex_height: float, speed: float) -> n
 
 
 def MakeRunningDiagram(scenario: RunScenario, meshcat=None) -> RunDiagram:
-    """Build the whole-body running diagram of ``scenario`` (recorded into ``meshcat``)."""
+    """Build the whole-body running diagram of ``scenario`` (recorded into ``meshcat``);
+    with ``walk_steps`` the walk → run → walk diagram
+    (:func:`~loco_drake.scenarios.walk_run_walk.MakeWalkRunWalkDiagram`)."""
     scenario.validate()
+    if scenario.walk_steps:
+        from loco_drake.scenarios.walk_run_walk import MakeWalkRunWalkDiagram
+
+        return MakeWalkRunWalkDiagram(scenario, meshcat)
     robot = _robot(scenario)
     design = scaled_gait_design(_straight_leg_length(robot), scenario.scaling)
     gait = running_gait_for_speed(design, scenario.gait_speed)
@@ -300,44 +353,15 @@ def MakeRunningDiagram(scenario: RunScenario, meshcat=None) -> RunDiagram:
                                                                               [instance])])
     soles0 = np.array([plant.GetFrameByName(f, instance).CalcPoseInWorld(context).translation()
                        for f in robot.sole_frames])
-    reference = scenario.make_reference(com0[:2])
-    targets = JoystickTargets(
-        reference, scenario.step_width, first_side=1,
-        crossover_clearance=(scenario.crossover_clearance
-                             if scenario.crossover_clearance >= 0 else None))
-    params = BidPlannerParams(
-        mass=mass, stance_time=gait.stance_time, touchdown_height=gait.touchdown_height,
-        apex_height=gait.apex_height, num_stances=scenario.num_stances,
-        terminal=scenario.terminal, project_to_leg=scenario.project_to_leg,
-        max_touchdown_leg_length=(design.max_touchdown_leg_length
-                                  if scenario.leg_length_limit else None),
-        period=scenario.controller_period,
-        reference_leash=(tuple(scenario.reference_leash) if scenario.reference_leash
-                         else None))
-
     controller = AddWholeBodyController(builder, plant, instance, robot, scenario.wbc,
                                         scenario.controller_period)
     com_state = AddCenterOfMassState(builder, plant, instance)
-    running_gait = AddRunningGaitStateMachine(builder, scenario.controller_period)
-    heading = lambda t: float(reference.pose_row(float(t))[4])
-    planner = AddWholeBodyRunningPlanner(
-        builder, params, targets, plant, instance, robot, com0, soles0,
-        RunningSwingParams(clearance=scenario.swing_clearance), heading,
-        scenario.project_to_leg)
-    builder.Connect(com_state.get_output_port(), running_gait.GetInputPort("com_state"))
-    builder.Connect(com_state.get_output_port(), planner.GetInputPort("com_state"))
-    builder.Connect(plant.get_state_output_port(instance), planner.GetInputPort("plant_state"))
-    builder.Connect(planner.GetOutputPort("gait_timing"),
-                    running_gait.GetInputPort("gait_timing"))
-    builder.Connect(running_gait.GetOutputPort("gait_state"), planner.GetInputPort("gait_state"))
+    reference = scenario.make_reference(com0[:2])
+    planner, running_gait = add_running_chain(builder, scenario, plant, instance, robot, design,
+                                              gait, mass, com0, soles0, reference, com_state)
     for name in ("com_force_desired", "contact_state", "foot_references", "torso_reference"):
         builder.Connect(planner.GetOutputPort(name), controller.GetInputPort(name))
-    body = plant.GetBodyByName(robot.pelvis_body, instance)
-    forces = [ForceInterval(r[0], r[1], list(r[2:5])) for r in scenario.forces]
-    perturbation = builder.AddSystem(BodyForceSchedule(body, forces))
-    perturbation.set_name("perturbation")
-    builder.Connect(perturbation.GetOutputPort("applied_spatial_force"),
-                    plant.get_applied_spatial_force_input_port())
+    perturbation = add_perturbation(builder, scenario, plant, robot, instance)
 
     visualizer = None
     if meshcat is not None:
@@ -355,14 +379,65 @@ def MakeRunningDiagram(scenario: RunScenario, meshcat=None) -> RunDiagram:
     for name in ("com_force_desired", "contact_state", "foot_references", "aim_points",
                  "targets", "phase", "diagnostics"):
         ports[name] = planner.GetOutputPort(name)
-    logs = {}
-    for name, port in ports.items():
-        logs[name] = LogVectorOutput(port, builder, LOG_PERIOD)
-        logs[name].set_name(f"log_{name}")
+    logs = add_logs(builder, ports)
     diagram = builder.Build()
     diagram.set_name("run")
     return RunDiagram(diagram, plant, scene_graph, instance, robot, controller, planner, gait,
                       design, running_gait, reference, terrain, logs, visualizer, mass, x0)
+
+
+def add_logs(builder, ports: dict) -> dict:
+    """A ``LogVectorOutput`` of every port, named ``log_<name>``."""
+    logs = {}
+    for name, port in ports.items():
+        logs[name] = LogVectorOutput(port, builder, LOG_PERIOD)
+        logs[name].set_name(f"log_{name}")
+    return logs
+
+
+def add_perturbation(builder, scenario: RunScenario, plant, robot, instance):
+    """The scheduled pelvis forces of ``scenario`` into the plant."""
+    body = plant.GetBodyByName(robot.pelvis_body, instance)
+    forces = [ForceInterval(r[0], r[1], list(r[2:5])) for r in scenario.forces]
+    perturbation = builder.AddSystem(BodyForceSchedule(body, forces))
+    perturbation.set_name("perturbation")
+    builder.Connect(perturbation.GetOutputPort("applied_spatial_force"),
+                    plant.get_applied_spatial_force_input_port())
+    return perturbation
+
+
+def add_running_chain(builder, scenario: RunScenario, plant, instance, robot, design, gait,
+                      mass, com0, soles0, reference, com_state, first_side: int = 1,
+                      initial_gait_state=None):
+    """The running gait state machine and the whole-body running planner, connected to the
+    CoM state, the plant and each other; returns ``(planner, running_gait)``."""
+    targets = JoystickTargets(
+        reference, scenario.step_width, first_side=first_side,
+        crossover_clearance=(scenario.crossover_clearance
+                             if scenario.crossover_clearance >= 0 else None))
+    params = BidPlannerParams(
+        mass=mass, stance_time=gait.stance_time, touchdown_height=gait.touchdown_height,
+        apex_height=gait.apex_height, num_stances=scenario.num_stances,
+        terminal=scenario.terminal, project_to_leg=scenario.project_to_leg,
+        max_touchdown_leg_length=(design.max_touchdown_leg_length
+                                  if scenario.leg_length_limit else None),
+        period=scenario.controller_period,
+        reference_leash=(tuple(scenario.reference_leash) if scenario.reference_leash
+                         else None))
+    kwargs = {} if initial_gait_state is None else {"initial_state": initial_gait_state}
+    running_gait = AddRunningGaitStateMachine(builder, scenario.controller_period, **kwargs)
+    heading = lambda t: float(reference.pose_row(float(t))[4])
+    planner = AddWholeBodyRunningPlanner(
+        builder, params, targets, plant, instance, robot, com0, soles0,
+        RunningSwingParams(clearance=scenario.swing_clearance), heading,
+        scenario.project_to_leg)
+    builder.Connect(com_state.get_output_port(), running_gait.GetInputPort("com_state"))
+    builder.Connect(com_state.get_output_port(), planner.GetInputPort("com_state"))
+    builder.Connect(plant.get_state_output_port(instance), planner.GetInputPort("plant_state"))
+    builder.Connect(planner.GetOutputPort("gait_timing"),
+                    running_gait.GetInputPort("gait_timing"))
+    builder.Connect(running_gait.GetOutputPort("gait_state"), planner.GetInputPort("gait_state"))
+    return planner, running_gait
 
 
 def _add_visualization(builder, scene_graph, meshcat, plant, instance, robot, scenario,

@@ -54,6 +54,7 @@ class RunLog:
     pelvis: np.ndarray
     soles: np.ndarray  # (T, 2, 3)
     shoulder_pitch: np.ndarray  # (T, 2) left, right [rad]
+    mode: np.ndarray  # (T,) gait mode: 0 walk in, 1 run, 2 walk out (1 without walking)
 
     def arrays(self) -> dict:
         """The signals as a dict (for ``save_signal_log``)."""
@@ -141,7 +142,8 @@ def _collect_log(built: RunDiagram, root_context) -> RunLog:
         foot_references=rows("foot_references"), aim_points=rows("aim_points"),
         actuation=rows("actuation"), qp_success=rows("qp_diagnostics")[:, 0],
         perturbation=rows("perturbation"), reference=reference, joystick=joystick, pelvis=pelvis, soles=soles,
-        shoulder_pitch=np.stack(shoulder, axis=1))
+        shoulder_pitch=np.stack(shoulder, axis=1),
+        mode=rows("mode")[:, 0] if "mode" in data else np.ones(n))
 
 
 def _first_position(plant, instance) -> int:
@@ -203,6 +205,7 @@ def compute_metrics(scenario: RunScenario, built: RunDiagram, log: RunLog, wall:
         "target_deviation_max_m": float(np.max(target_dev)) if target_dev.size else None,
         "arm_swing_amplitude_rad": arm_amp,
         **com_error_metrics(scenario, log, t_end),
+        **transition_metrics(built, log, root_context),
         "gait": {"stance_time_s": built.gait.stance_time,
                  "flight_time_s": built.gait.flight_time,
                  "touchdown_height_m": built.gait.touchdown_height,
@@ -242,6 +245,29 @@ def com_error_metrics(scenario: RunScenario, log: RunLog, t_end: float) -> dict:
     return {"com_error": {"reference": stats(during, log.reference),
                           "joystick": stats(during, log.joystick),
                           "before_push": stats(before, log.reference)}}
+
+
+def transition_metrics(built: RunDiagram, log: RunLog, root_context) -> dict:
+    """Walk → run → walk: ``transition`` with the launch and hand-over times [s], the
+    running stances between them, the peak forward CoM speed (mean over 0.5 s windows)
+    [m/s], the time walked after the hand-over [s], the final mode and the final horizontal
+    CoM speed [m/s]; empty for a run without walking."""
+    if built.mode_switch is None:
+        return {}
+    t_h = float(built.handover.handover(built.handover.GetMyContextFromRoot(root_context))[0])
+    records = built.planner.stance_records(built.planner.GetMyContextFromRoot(root_context))
+    window = max(int(round(0.5 / max(log.t[1] - log.t[0], 1e-9))), 1)
+    vx = np.convolve(log.com_velocity[:, 0], np.ones(window) / window, mode="valid")
+    walked = float(log.t[-1] - t_h) if np.isfinite(t_h) and log.mode[-1] == 2 else 0.0
+    return {"transition": {
+        "launch_time_s": float(built.mode_switch.launch_time),
+        "handover_time_s": t_h if np.isfinite(t_h) else None,
+        "running_stances": len(records),
+        "peak_speed_mps": float(vx.max()) if vx.size else 0.0,
+        "walked_after_handover_s": walked,
+        "final_mode": ("walk_in", "run", "walk_out")[int(round(log.mode[-1]))],
+        "final_speed_mps": float(np.linalg.norm(log.com_velocity[-1, :2])),
+    }}
 
 
 def _aim_errors(log: RunLog, records) -> np.ndarray:

@@ -311,8 +311,11 @@ class BidRunningController:
             times = np.append(times, times[-1] + p.stride_time * np.arange(1, extra + 1))
         return times
 
-    def step(self, memory: RunMemory, time: float, com_state, gait: GaitState) -> RunMemory:
-        """One control tick at ``time`` [s] with CoM ``[x; ẋ]`` and the current gait phase."""
+    def step(self, memory: RunMemory, time: float, com_state, gait: GaitState,
+             foothold=None) -> RunMemory:
+        """One control tick at ``time`` [s] with CoM ``[x; ẋ]`` and the current gait phase;
+        ``foothold`` [m] (≥ 2,): at a touch-down, the measured position of the landed foot
+        (None: the aim point it was sent to, or its target before any plan)."""
         p = self.params
         com = np.asarray(com_state, dtype=float)
         j, stance = gait.stance_index, gait.phase == STANCE
@@ -320,7 +323,7 @@ class BidRunningController:
         takeoff = (not stance) and memory.phase == STANCE
         m = memory
         if touchdown:
-            m = self._on_touchdown(m, j, time, com, gait)
+            m = self._on_touchdown(m, j, time, com, gait, foothold)
             m = self._reanchor(m, time, com)
         elif takeoff:
             m = self._on_takeoff(m, time, com)
@@ -406,13 +409,16 @@ class BidRunningController:
         c_a, c_b = self._gains
         return c_a * (beyond - feet_xy[-1]) + c_b * (feet_xy[-1] - feet_xy[-2])
 
-    def _on_touchdown(self, m: RunMemory, j: int, time: float, com, gait) -> RunMemory:
+    def _on_touchdown(self, m: RunMemory, j: int, time: float, com, gait,
+                      foothold=None) -> RunMemory:
         target = (
             m.targets[0]
             if m.targets is not None and m.index == j
             else self._footholds(m, j, [time] * self.params.num_stances)[0]
         )
         foot = m.aim[0].copy() if m.plan is not None and m.index == j else target.copy()
+        if foothold is not None:
+            foot[:2] = np.asarray(foothold, dtype=float)[:2]
         foot[2] = target[2]
         first = j == 0  # the drop before the first stance was not planned
         record = StanceRecord(

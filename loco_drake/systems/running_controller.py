@@ -16,6 +16,11 @@ task references of the :class:`~loco_drake.systems.whole_body_controller.WholeBo
 
 At a touch-down the stance foot of the new plan is the *measured* sole position (the aim
 point is frozen shortly before landing, see :mod:`loco_drake.running.wb_swing`).
+
+While the gait is held (``HOLD``: another controller drives the robot) the planner keeps
+its memory at the measured state (CoM, soles and their velocities), so that a launch — the
+gait's first stance, begun from a walking single support — plans from the actual robot and
+the airborne foot's swing reference starts where the foot is.
 """
 
 from __future__ import annotations
@@ -34,7 +39,7 @@ from loco_drake.systems.bid_running import (
     RunMemory,
     stance_leg_force,
 )
-from loco_drake.systems.running_gait import STANCE, GaitState
+from loco_drake.systems.running_gait import HOLD, STANCE, GaitState
 from loco_drake.wbc.controller import FOOT_REFERENCE_SIZE
 
 #: Layout of the ``diagnostics`` output.
@@ -174,24 +179,42 @@ class WholeBodyRunningPlanner(LeafSystem):
         return list(self.memory(context).bid.records)
 
     # ----------------------------------------------------------------- update
-    def _measured_soles(self, context) -> np.ndarray:
+    def _measured_soles(self, context, velocities: bool = False):
         plant, ctx = self._plant, self._scratch
         plant.SetPositionsAndVelocities(ctx, self._instance, self._plant_port.Eval(context))
-        return np.array([f.CalcPoseInWorld(ctx).translation() for f in self._soles])
+        p = np.array([f.CalcPoseInWorld(ctx).translation() for f in self._soles])
+        if not velocities:
+            return p
+        v = np.array([f.CalcSpatialVelocityInWorld(ctx).translational() for f in self._soles])
+        return p, v
+
+    def _held(self, context, memory: WholeBodyRunMemory) -> WholeBodyRunMemory:
+        """Memory of a held gait: the measured state, records and counters kept."""
+        t = context.get_time()
+        soles, velocities = self._measured_soles(context, velocities=True)
+        old = memory.bid
+        bid = self.controller.initial_memory(self._com_port.Eval(context), soles).replace(
+            records=old.records, failures=old.failures, safeguard_ticks=old.safeguard_ticks,
+            reference_offset=old.reference_offset, index=old.index)
+        feet = tuple(FootSwingState(p.copy(), v.copy(), np.zeros(3), t, p.copy())
+                     for p, v in zip(soles, velocities))
+        return WholeBodyRunMemory(bid, feet)
 
     def _Update(self, context, state) -> None:
         t = context.get_time()
         memory = self.memory(context)
         gait = GaitState.from_vector(self._gait_port.Eval(context))
+        if gait.phase == HOLD:
+            state.get_mutable_abstract_state(self._index).set_value(self._held(context, memory))
+            return
         com = self._com_port.Eval(context)
         bid = memory.bid
         j, stance = gait.stance_index, gait.phase == STANCE
         k = 0 if self.targets.side(j) > 0 else 1  # foot of stance j
-        if stance and (bid.phase != STANCE or bid.index != j) and bid.plan is not None:
-            aim = bid.aim.copy()  # the executed foothold is the measured sole
-            aim[0, :2] = self._measured_soles(context)[k, :2]
-            bid = bid.replace(aim=aim)
-        new = self.controller.step(bid, t, com, gait)
+        foothold = None
+        if stance and (bid.phase != STANCE or bid.index != j):
+            foothold = self._measured_soles(context)[k]  # the executed foothold is measured
+        new = self.controller.step(bid, t, com, gait, foothold)
         feet = list(memory.feet)
         if (not stance) and memory.bid.phase == STANCE:  # take-off of foot k' of the stance
             k_up = 0 if self.targets.side(memory.bid.index) > 0 else 1

@@ -7,6 +7,10 @@ The phase of a BID running gait is not scheduled by a footstep plan but follows 
   (the instant (6.6) predicts);
 * stance → flight (take-off) when the stance time ``T_s`` since touch-down is over.
 
+A gait that is switched off (``HOLD``, e.g. while another controller walks) starts with a
+*launch*: a stance from the current state (the walking single support becomes the first BID
+stance) when it is switched on; switching it off returns it to ``HOLD``.
+
 :func:`running_gait_transition` is the pure rule; :class:`RunningGaitStateMachine` keeps the
 :class:`GaitState` in its discrete state and applies the rule every ``period``.
 """
@@ -20,6 +24,7 @@ from pydrake.systems.framework import EventStatus, LeafSystem
 
 from loco_drake.tools.validation import check_nonnegative, check_positive
 
+HOLD = -1  # not running (switched off)
 FLIGHT = 0
 STANCE = 1
 _TIME_TOLERANCE = 1e-9  # [s] a stance of T_s ends at the tick that reaches T_s
@@ -29,7 +34,7 @@ class GaitState(NamedTuple):
     """Phase of the running gait.
 
     Attributes:
-        phase: ``FLIGHT`` (0) or ``STANCE`` (1).
+        phase: ``FLIGHT`` (0), ``STANCE`` (1) or ``HOLD`` (-1, not running).
         start_time: time [s] at which the current phase began (take-off or touch-down).
         touchdowns: number of touch-downs so far; the current stance has index
             ``touchdowns - 1``, the upcoming one (in flight) index ``touchdowns``.
@@ -65,6 +70,7 @@ def running_gait_transition(
     com_vertical_velocity: float,
     touchdown_com_height: float,
     stance_time: float,
+    enabled: bool = True,
 ) -> GaitState:
     """One step of the running gait state machine.
 
@@ -75,11 +81,17 @@ def running_gait_transition(
         com_vertical_velocity: ż [m/s].
         touchdown_com_height: absolute touch-down height z_TD of the upcoming stance [m].
         stance_time: T_s of the current stance [s].
+        enabled: False switches the gait off (``HOLD``, touch-downs kept).
 
     Returns:
         The phase at ``time``: touch-down when ``z ≤ z_TD`` and ``ż < 0`` in flight, take-off
-        when ``time - start_time ≥ T_s`` in stance; otherwise ``state`` unchanged.
+        when ``time - start_time ≥ T_s`` in stance; a launch (a stance beginning at ``time``)
+        when a held gait is enabled; ``HOLD`` when disabled; otherwise ``state`` unchanged.
     """
+    if not enabled:
+        return state if state.phase == HOLD else GaitState(HOLD, time, state.touchdowns)
+    if state.phase == HOLD:
+        return GaitState(STANCE, time, state.touchdowns + 1)
     if state.phase == FLIGHT:
         if com_height <= touchdown_com_height and com_vertical_velocity < 0.0:
             return GaitState(STANCE, time, state.touchdowns + 1)
@@ -98,14 +110,16 @@ class RunningGaitStateMachine(LeafSystem):
         input_ports:
         - com_state
         - gait_timing
+        - enabled (optional)
         output_ports:
         - gait_state
 
     ``com_state`` is ``[x; ẋ]`` (6) [m, m/s]; ``gait_timing`` (2) is
     ``[z_TD, T_s]``: the absolute touch-down height [m] of the upcoming stance (safeguarded,
     (6.8)) and the stance time [s] of the current or upcoming stance, as published by the BID
-    planner. Discrete state: ``[phase, start_time, touchdowns]`` (see :class:`GaitState`),
-    advanced by :func:`running_gait_transition` every ``period`` [s].
+    planner; ``enabled`` (1) > 0.5 runs the gait (unconnected: always on). Discrete state:
+    ``[phase, start_time, touchdowns]`` (see :class:`GaitState`), advanced by
+    :func:`running_gait_transition` every ``period`` [s].
 
     ``gait_state`` (3) is the phase *at the current time*: the stored state with the transition
     rule applied to the current inputs. It therefore has direct feedthrough from both inputs,
@@ -124,6 +138,7 @@ class RunningGaitStateMachine(LeafSystem):
         check_nonnegative("initial_state.touchdowns", initial_state.touchdowns)
         self._com_port = self.DeclareVectorInputPort("com_state", 6)
         self._timing_port = self.DeclareVectorInputPort("gait_timing", 2)
+        self._enabled_port = self.DeclareVectorInputPort("enabled", 1)
         self._state_index = self.DeclareDiscreteState(initial_state.vector())
         self.DeclareVectorOutputPort("gait_state", 3, self._CalcGaitState)
         self.DeclarePeriodicUnrestrictedUpdateEvent(period, 0.0, self._Update)
@@ -135,6 +150,8 @@ class RunningGaitStateMachine(LeafSystem):
     def _current(self, context) -> GaitState:
         com = self._com_port.Eval(context)
         z_td, stance_time = self._timing_port.Eval(context)
+        enabled = (not self._enabled_port.HasValue(context)
+                   or float(self._enabled_port.Eval(context)[0]) > 0.5)
         return running_gait_transition(
             self.stored_state(context),
             context.get_time(),
@@ -142,6 +159,7 @@ class RunningGaitStateMachine(LeafSystem):
             float(com[5]),
             float(z_td),
             float(stance_time),
+            enabled,
         )
 
     def _CalcGaitState(self, context, output) -> None:

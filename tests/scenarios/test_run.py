@@ -37,6 +37,41 @@ def test_planner_and_controller_have_no_direct_feedthrough():
         assert not system.HasAnyDirectFeedthrough(), system.get_name()
 
 
+def test_walk_run_walk_validates_and_launches_in_a_walking_single_support():
+    """The transition fields are checked; the launch is the single support of the walking
+    step ``walk_steps``; the diagram holds the mode switch and both walking chains."""
+    with pytest.raises(ConfigError, match="walk_steps"):
+        make_scenario("walk-run-walk", walk_steps=1)
+    with pytest.raises(ConfigError, match="handover_after"):
+        make_scenario("walk-run-walk", handover_after=1.0)
+    scenario = make_scenario("walk-run-walk")
+    assert scenario.launch_time == pytest.approx(
+        scenario.walk_steps * scenario.walk_step_time + scenario.walk_double_support)
+    built = MakeRunningDiagram(scenario)
+    assert built.mode_switch.launch_time == scenario.launch_time
+    assert set(built.walk_chains) == {"walk_in", "walk_out"}
+    assert not built.planner.HasAnyDirectFeedthrough()
+
+
+@pytest.mark.slow
+def test_walk_run_walk_launches_runs_and_walks_to_a_stop():
+    """Walking, a launch into BID running that reaches at least 1.8 m/s, the hand-over at a
+    running touch-down and DCM walking to a stop: no fall, no QP failure, standing still in
+    the walking-out mode at the end."""
+    from loco_drake.scenarios.run_run import run_run
+
+    metrics = run_run(make_scenario("walk-run-walk"), None, html=False, progress=False)
+    assert metrics["fell"] is False
+    assert metrics["qp"]["failures"] == 0
+    tr = metrics["transition"]
+    assert tr["running_stances"] >= 10
+    assert tr["peak_speed_mps"] >= 1.8
+    assert tr["handover_time_s"] is not None and tr["handover_time_s"] >= 8.2
+    assert tr["final_mode"] == "walk_out"
+    assert tr["walked_after_handover_s"] >= 1.0
+    assert tr["final_speed_mps"] < 0.2
+
+
 @pytest.mark.slow
 def test_short_run_keeps_flight_phases_without_qp_failures():
     """A 4.5 s run (ramp to 2 m/s in 1.5 s, then steady; ≥ 8 strides, a stride being one
