@@ -26,9 +26,10 @@ class FootstepSource(LeafSystem):
         if not isinstance(plan, FootstepPlan):
             raise TypeError(f"plan must be a FootstepPlan, got {type(plan).__name__}")
         self._plan = plan
+        # a constant: computed once, not again at every time step
         self.DeclareAbstractOutputPort(
-            "footstep_plan", lambda: AbstractValue.Make(plan), self._calc_plan
-        )
+            "footstep_plan", lambda: AbstractValue.Make(plan), self._calc_plan,
+            prerequisites_of_calc={self.nothing_ticket()})
 
     @property
     def plan(self) -> FootstepPlan:

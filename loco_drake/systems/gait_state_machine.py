@@ -6,7 +6,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from loco_drake.walking.footsteps import FootstepPlan
-from loco_drake.walking.gait import GaitPhase, check_gait_plan, gait_phase
+from loco_drake.walking.gait import GaitPhase, check_gait_plan, contact_flags, gait_phase
 
 
 class GaitStateMachine(LeafSystem):
@@ -48,7 +48,7 @@ class GaitStateMachine(LeafSystem):
         return gait_phase(self._plan_port.Eval(context), context.get_time())
 
     def _calc_contact(self, context, output):
-        output.SetFromVector(self._phase(context).contact_vector)
+        output.SetFromVector(contact_flags(self._plan_port.Eval(context), context.get_time()))
 
     def _calc_phase(self, context, output):
         output.set_value(self._phase(context))

@@ -119,17 +119,19 @@ def clamp_foothold(stance, stance_yaw: float, target, side: str, limits: Footste
     then the forward offset is shortened so that the distance stays within
     ``max_step_length``.  Only x and y change; z is kept.
     """
-    stance, target = np.asarray(stance, dtype=float), np.array(target, dtype=float)
-    R = _rot(stance_yaw)
-    d = R.T @ (target[:2] - stance[:2])
+    # plain floats: the walking planner clamps its adjusted foothold every control tick
+    sx, sy, sz = np.asarray(stance, dtype=float).tolist()
+    tx, ty, tz = np.asarray(target, dtype=float).tolist()
+    c, s = math.cos(stance_yaw), math.sin(stance_yaw)
+    ex, ey = tx - sx, ty - sy
+    forward, lateral = c * ex + s * ey, -s * ex + c * ey  # R(ψ)ᵀ (target - stance)
     sign = 1.0 if side == LEFT else -1.0
-    d[1] = sign * min(max(sign * d[1], limits.min_step_width), limits.max_step_width)
-    dz = target[2] - stance[2]
+    lateral = sign * min(max(sign * lateral, limits.min_step_width), limits.max_step_width)
+    dz = tz - sz
     reach_sq = max(limits.max_step_length**2 - dz * dz, 0.0)
-    dx_max = math.sqrt(max(reach_sq - d[1] * d[1], 0.0))
-    d[0] = min(max(d[0], -dx_max), dx_max)
-    target[:2] = stance[:2] + R @ d
-    return target
+    dx_max = math.sqrt(max(reach_sq - lateral * lateral, 0.0))
+    forward = min(max(forward, -dx_max), dx_max)
+    return np.array([sx + c * forward - s * lateral, sy + s * forward + c * lateral, tz])
 
 
 def validate_footsteps(footholds, sides, yaws=None, limits: FootstepLimits | None = None):

@@ -145,6 +145,15 @@ def swing_step(plan: FootstepPlan, t: float) -> int:
     return k
 
 
+def contact_flags(plan: FootstepPlan, t: float) -> list[float]:
+    """``[left, right]`` contact flags (1.0/0.0) at ``t`` [s]: :func:`contact_state` without
+    building the :class:`GaitPhase` (the gait state machine publishes this every tick)."""
+    k = swing_step(plan, t)
+    if k < 0:
+        return [1.0, 1.0]
+    return [1.0, 0.0] if plan.sides[k] == LEFT else [0.0, 1.0]
+
+
 def step_index(plan: FootstepPlan, t: float) -> int:
     """Active step index at ``t`` [s]."""
     return gait_phase(plan, t).step_index

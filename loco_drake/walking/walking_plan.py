@@ -309,12 +309,14 @@ class WalkingDcmPlanner:
             mask = np.zeros(dcm_plan.ecmp_waypoints.shape[0], dtype=bool)
             mask[2 * k + 2 - first: 2 * k + 4 - first] = True
             alpha = nominal[1] = float(step_adjustment_gains(dcm_plan, mask)[2 * k + 1 - first])
-        reference = dcm_plan.sample(t - waypoint_time(plan, first))[0]
-        target = reference if dcm_shift is None else reference + np.asarray(dcm_shift)
-        error = np.asarray(dcm, dtype=float) - target
-        scale = 0.5 if k + 1 == plan.num_steps - 1 else 1.0
-        shift = np.array([error[0], error[1], 0.0]) / (alpha * scale)
-        new = clamp_foothold(F[k], plan.yaws[k], F[k + 1] + shift, plan.sides[k + 1], p.limits)
+        target = dcm_plan.sample(t - waypoint_time(plan, first))[0].tolist()
+        if dcm_shift is not None:
+            target = [target[i] + dcm_shift[i] for i in range(3)]
+        gain = alpha * (0.5 if k + 1 == plan.num_steps - 1 else 1.0)
+        nominal_target = F[k + 1].tolist()
+        moved = [nominal_target[0] + (dcm[0] - target[0]) / gain,
+                 nominal_target[1] + (dcm[1] - target[1]) / gain, nominal_target[2]]
+        new = clamp_foothold(F[k], plan.yaws[k], moved, plan.sides[k + 1], p.limits)
         if self.ground_height is not None:
             new[2] = float(self.ground_height(new[0], new[1]))
         return new, new - F[k + 1]

@@ -93,3 +93,14 @@ def test_swing_step_agrees_with_gait_phase():
     for t in np.arange(-0.1, plan.end_time + 0.5, 0.005):
         g = gait_phase(plan, t)
         assert swing_step(plan, t) == (g.step_index if g.is_single_support else -1)
+
+
+def test_contact_flags_agree_with_contact_state():
+    """contact_flags equals contact_state (from gait_phase) across every phase boundary."""
+    from loco_drake.walking.footstep_generation import straight_walk
+    from loco_drake.walking.gait import contact_flags
+
+    plan = straight_walk(num_steps=6, step_length=0.25, step_time=0.6,
+                         double_support_time=0.15)
+    for t in np.arange(-0.1, plan.end_time + 0.5, 0.005):
+        assert contact_flags(plan, t) == contact_state(plan, t).tolist()
