@@ -90,6 +90,10 @@ class RunScenario:
             gait puts it (``[0, 0]``: integrated from the measured CoM every stance); empty:
             the time-anchored reference of §6.8.2.
         forces: rows ``[t_start s, t_end s, F_x N, F_y N, F_z N]`` on the pelvis.
+        observer: estimate the unknown force on the CoM (5.68)–(5.76) from the measured
+            contact force and leave it to the perturbation in stance (see
+            :class:`~loco_drake.systems.running_controller.WholeBodyRunningPlanner`).
+        observer_gain: k_F of the observer [1/s].
         duration: simulated time [s].
         time_step: plant step [s] (discrete SAP).
         contact_approximation: Drake's discrete contact approximation.
@@ -128,6 +132,8 @@ class RunScenario:
     torque_limits: str = "off"  # as in the thesis' running simulations (§6.8.2)
     reference_leash: list[float] = field(default_factory=list)
     forces: list[list[float]] = field(default_factory=list)
+    observer: bool = False
+    observer_gain: float = 10.0
     duration: float = 10.0
     time_step: float = 1e-3
     contact_approximation: str = "lagged"
@@ -153,7 +159,7 @@ class RunScenario:
             if not (isinstance(value, (int, float)) and math.isfinite(value)) or value < 0:
                 raise ConfigError(f"{name}={value!r} must be a finite number >= 0")
         for name in ("duration", "time_step", "controller_period", "fall_height",
-                     "swing_clearance"):
+                     "swing_clearance", "observer_gain"):
             check_positive(name, getattr(self, name))
         check_choice("torque_limits", self.torque_limits, ("model", "off"))
         check_choice("terminal", self.terminal, ("velocity", "periodic", "stop"))
@@ -362,6 +368,7 @@ def MakeRunningDiagram(scenario: RunScenario, meshcat=None) -> RunDiagram:
     for name in ("com_force_desired", "contact_state", "foot_references", "torso_reference"):
         builder.Connect(planner.GetOutputPort(name), controller.GetInputPort(name))
     perturbation = add_perturbation(builder, scenario, plant, robot, instance)
+    add_observer(builder, scenario, plant, mass, com_state, planner)
 
     visualizer = None
     if meshcat is not None:
@@ -393,6 +400,26 @@ def add_logs(builder, ports: dict) -> dict:
         logs[name] = LogVectorOutput(port, builder, LOG_PERIOD)
         logs[name].set_name(f"log_{name}")
     return logs
+
+
+def add_observer(builder, scenario: RunScenario, plant, mass: float, com_state, planner):
+    """With ``scenario.observer``: the disturbance observer (5.68)–(5.76) on the measured
+    contact force, feeding the running planner's ``perturbation_estimate``."""
+    if not scenario.observer:
+        return None
+    from loco_drake.systems.contact_force import AddContactForceSum
+    from loco_drake.systems.disturbance_observer import AddDisturbanceObserver
+    from loco_drake.walking.observer import DisturbanceObserverParams
+
+    observer = AddDisturbanceObserver(builder, DisturbanceObserverParams(
+        mass=mass, k_F=scenario.observer_gain, dt=scenario.controller_period,
+        force_limit=500.0))
+    contact_force = AddContactForceSum(builder, plant)
+    builder.Connect(contact_force.get_output_port(), observer.GetInputPort("known_force"))
+    builder.Connect(com_state.get_output_port(), observer.GetInputPort("com_state"))
+    builder.Connect(observer.GetOutputPort("perturbation_estimate"),
+                    planner.GetInputPort("perturbation_estimate"))
+    return observer
 
 
 def add_perturbation(builder, scenario: RunScenario, plant, robot, instance):

@@ -66,6 +66,7 @@ class WholeBodyRunMemory:
 
     bid: RunMemory
     feet: tuple
+    perturbation: np.ndarray = None  # F̂ [N] sampled at the last update (None: zero)
 
     def __deepcopy__(self, memo):
         return self
@@ -85,6 +86,7 @@ class WholeBodyRunningPlanner(LeafSystem):
         - com_state
         - gait_state
         - plant_state
+        - perturbation_estimate (optional)
         output_ports:
         - com_force_desired
         - contact_state
@@ -98,7 +100,11 @@ class WholeBodyRunningPlanner(LeafSystem):
 
     ``com_state`` ``[x; ẋ]`` (6); ``gait_state`` (3) of the
     :class:`~loco_drake.systems.running_gait.RunningGaitStateMachine`; ``plant_state`` the
-    robot's ``[q; v]`` (for the measured sole positions at touch-down). A periodic
+    robot's ``[q; v]`` (for the measured sole positions at touch-down);
+    ``perturbation_estimate`` (3) [N] an observer's estimate ``F̂`` of the unknown force on
+    the CoM (unconnected: zero), which the stance force leaves to the perturbation: the leg
+    pushes ``m (ẍ_plan - g_vec) - F̂``, so that the CoM follows the frozen stance profile
+    under a constant push (the running counterpart of the leaning force of (5.86)). A periodic
     unrestricted update every ``params.period`` [s] runs the BID controller and advances
     the swing references by one period; outputs are read from that state (and the time, for
     the force), so none has direct feedthrough. Keeps a scratch plant Context: supports one
@@ -139,6 +145,7 @@ class WholeBodyRunningPlanner(LeafSystem):
         self._com_port = self.DeclareVectorInputPort("com_state", 6)
         self._gait_port = self.DeclareVectorInputPort("gait_state", 3)
         self._plant_port = self.DeclareVectorInputPort("plant_state", n_state)
+        self._fhat_port = self.DeclareVectorInputPort("perturbation_estimate", 3)
         soles = np.asarray(initial_soles, dtype=float)
         bid = self.controller.initial_memory(initial_com_state, soles)
         memory = WholeBodyRunMemory(bid, tuple(FootSwingState.at_rest(s) for s in soles))
@@ -235,14 +242,22 @@ class WholeBodyRunningPlanner(LeafSystem):
                 feet[k] = swing_step(feet[k], t, dt, new.aim[0], t_first, floors[0],
                                      self._swing)
             feet[o] = swing_step(feet[o], t, dt, new.aim[1], t_next, floors[1], self._swing)
+        f_hat = (np.array(self._fhat_port.Eval(context), dtype=float)
+                 if self._fhat_port.HasValue(context) else None)
         state.get_mutable_abstract_state(self._index).set_value(
-            WholeBodyRunMemory(new, tuple(feet)))
+            WholeBodyRunMemory(new, tuple(feet), f_hat))
 
     # ----------------------------------------------------------------- outputs
     def _CalcForce(self, context, output) -> None:
-        bid = self.memory(context).bid
+        memory = self.memory(context)
+        bid = memory.bid
+        if not bid.contact.any():
+            output.SetFromVector(np.zeros(3))
+            return
         force = stance_leg_force(bid, context.get_time(), self._params.mass, self._project)
-        output.SetFromVector(force if bid.contact.any() else np.zeros(3))
+        if memory.perturbation is not None:
+            force = force - memory.perturbation
+        output.SetFromVector(force)
 
     def _foot_yaw(self, memory: WholeBodyRunMemory, k: int) -> float:
         plan = memory.bid.plan

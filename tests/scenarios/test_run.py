@@ -88,3 +88,37 @@ def test_short_run_keeps_flight_phases_without_qp_failures():
     assert metrics["flight_fraction_min"] >= 0.3
     assert abs(metrics["speed_steady_mps"] - 2.0) < 0.2
     assert metrics["foothold_error_max_m"] < 0.05
+
+
+def test_stance_force_leaves_the_estimated_perturbation_to_it():
+    """With an observer the push scenario connects the estimate to the planner; in stance
+    the commanded leg force is the frozen profile's m(ẍ - g) minus the estimate F̂, in
+    flight zero."""
+    import numpy as np
+
+    from loco_drake.systems.bid_running import stance_leg_force
+    from loco_drake.systems.running_controller import WholeBodyRunMemory
+    from loco_drake.systems.running_gait import FLIGHT, STANCE, GaitState
+
+    built = MakeRunningDiagram(make_scenario("push", duration=1.0, observer=True))
+    planner = built.planner
+    assert planner.GetInputPort("perturbation_estimate").HasValue(
+        planner.GetMyContextFromRoot(built.diagram.CreateDefaultContext()))
+    ctrl = planner.controller
+    com = np.array([0.0, 0.0, 0.95, 1.0, 0.0, 0.0])
+    memory = ctrl.initial_memory(com, [[0, 0.08, 0], [0, -0.08, 0]])
+    memory = ctrl.step(memory, 0.0, com, GaitState(FLIGHT, 0.0, 0))
+    t_td = memory.plan.time_to_touchdown
+    td = memory.plan.touchdown_states[0].ravel()
+    stance = ctrl.step(memory, t_td, td, GaitState(STANCE, t_td, 1))
+    context = planner.CreateDefaultContext()
+    f_hat = np.array([-150.0, 20.0, 5.0])
+    old = planner.memory(context)
+    context.SetTime(t_td + 0.05)
+    for bid, expected in ((stance, stance_leg_force(stance, t_td + 0.05, ctrl.params.mass,
+                                                    False) - f_hat),
+                          (memory, np.zeros(3))):
+        context.get_mutable_abstract_state(0).set_value(WholeBodyRunMemory(bid, old.feet, f_hat))
+        np.testing.assert_allclose(
+            planner.GetOutputPort("com_force_desired").Eval(context), expected, atol=1e-9)
+    assert np.linalg.norm(expected) == 0.0 and stance.contact.any()
