@@ -336,6 +336,17 @@ class DcmPlanner:
         """Plan over ``ecmp_waypoints`` (N, 3) [m] and ``durations`` (N-1,) [s] (5.42)."""
         return _plan_checked(ecmp_waypoints, durations, self.dz_vrp, self.g, self.b, validate)
 
+    def replan(self, base: DcmPlan, start: int, rows) -> DcmPlan:
+        """``base`` with its eCMP waypoints ``start …`` replaced by ``rows`` (M, 3) [m].
+
+        The same plan as :meth:`plan` over the new waypoints, number for number: the
+        backward iteration (5.42)–(5.43) is resumed from ``base`` after the last replaced
+        waypoint (its later transitions see the same numbers), so only the transitions up
+        to it are recomputed.  For step adjustment, which moves one foothold every tick.
+        ``base`` must come from this planner; inputs are not checked.
+        """
+        return _replan(base, start, np.asarray(rows, dtype=float))
+
 
 def plan_dcm(ecmp_waypoints, durations, dz_vrp, g=9.81, *, validate: bool = True) -> DcmPlan:
     """DCM reference over eCMP waypoints by closed-form backward iteration (5.34)–(5.45).
@@ -428,6 +439,35 @@ def _plan(W: np.ndarray, T: list, dz: float, g: float, b: float) -> DcmPlan:
     xi_end.append(tuple(v[n]))
     times = [0.0, *accumulate(T)]
     return DcmPlan(b, dz, g, W, v, T, times, xi_ini, xi_end, coeffs)
+
+
+def _replan(base: DcmPlan, start: int, rows: np.ndarray) -> DcmPlan:
+    """:meth:`DcmPlanner.replan`; the loop is :func:`_plan`'s, resumed."""
+    W = base._w.copy()
+    stop = start + rows.shape[0]  # one past the last replaced waypoint
+    W[start:stop] = rows
+    W.flags.writeable = False
+    dz, T = base.dz_vrp, base._T
+    n = len(T)
+    v = list(base._v)
+    for j, p in enumerate(rows.tolist(), start):
+        p[2] += dz
+        v[j] = p
+    xi_ini = list(base._xi_ini)
+    coeffs = base._c  # same durations
+    X, Y, Z = v[n] if stop > n else (xi_ini[stop] if stop < n else base._xi_end[n - 1])
+    for i in range(min(stop, n) - 1, -1, -1):
+        E, s = coeffs[i]
+        p = v[i]
+        q = v[i + 1]
+        a = 1.0 - E - s
+        X = a * p[0] + s * q[0] + E * X
+        Y = a * p[1] + s * q[1] + E * Y
+        Z = a * p[2] + s * q[2] + E * Z
+        xi_ini[i] = (X, Y, Z)
+    xi_end = xi_ini[1:]
+    xi_end.append(tuple(v[n]))
+    return DcmPlan(base.b, dz, base.g, W, v, T, base._t, xi_ini, xi_end, coeffs)
 
 
 def step_adjustment_gains(plan: DcmPlan, adjustable) -> np.ndarray:

@@ -293,10 +293,25 @@ class WalkingDcmPlanner:
                 F[k + 1], delta = self._adjusted(plan, t, k, first, F, nominal, dcm, dcm_shift)
                 # the adjusted foothold is new every tick: plan it outside the memo
                 return self._sample(plan, t, F, k, first, last, delta,
-                                    self._plan(plan, F, first, last))
+                                    self._adjusted_plan(plan, F, k, first, last, nominal[0]))
             if len(prev) > k + 1:
                 F[k + 1] = prev[k + 1]
         return self._sample(plan, t, F, k, first, last, delta)
+
+    def _adjusted_plan(self, plan, F, k, first, last, nominal: DcmPlan) -> DcmPlan:
+        """:meth:`_plan` over ``F`` whose foothold ``k+1`` moved, from the ``nominal`` plan.
+
+        Only the waypoints that read ``F[k+1]`` are recomputed (its heel and toe; for the
+        last two footholds also the final midpoints), and the DCM iteration resumes after
+        them (:meth:`~loco_drake.walking.dcm_plan.DcmPlanner.replan`): the same numbers as
+        a full replan, for less work.
+        """
+        p = self.params
+        g0 = 2 * (k + 1)
+        g1 = 2 * plan.num_steps - 1 if k + 1 >= plan.num_steps - 2 else g0 + 1
+        rows = ecmp_waypoints(plan, F, p.heel_offset, p.toe_offset, g0, min(g1, last),
+                              p.stance_offset)
+        return self._planner.replan(nominal, g0 - first, rows)
 
     def _adjusted(self, plan, t, k, first, F, nominal: list, dcm, dcm_shift):
         """Adjusted ``F_{k+1}`` and its shift (5.64)–(5.67), clamped to the reach.

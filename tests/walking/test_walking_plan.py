@@ -228,3 +228,21 @@ def test_step_adjustment_keeps_the_commanded_ecmp_nearer_its_reference():
     with_adjustment, end_with = _push_recovery(True)
     assert with_adjustment < 0.7 * without
     assert end_without < 1e-3 and end_with < 1e-3
+
+
+def test_adjusted_replan_equals_a_full_replan_exactly():
+    """The partial replan after moving foothold k+1 (every swing of the walk, the last ones
+    included) gives bit for bit the plan of a full replan over the moved footholds."""
+    plan = straight_walk(num_steps=7, step_length=0.25, step_time=0.7,
+                         double_support_time=0.2)
+    planner = WalkingDcmPlanner(WalkingPlanParams(dz_vrp=0.8, stance_offset=0.02))
+    for k in range(1, plan.num_steps - 1):
+        t = plan.step_start(k) + plan.double_support_time + 0.1
+        _, first, last = planner._window(plan, t)
+        F = np.array(plan.footholds)
+        nominal = planner._plan(plan, F, first, last)
+        F[k + 1] += [0.03, -0.02, 0.01]
+        full = planner._plan(plan, F, first, last)
+        partial = planner._adjusted_plan(plan, F, k, first, last, nominal)
+        for name in ("ecmp_waypoints", "xi_ini", "xi_end", "vrp_waypoints", "times"):
+            np.testing.assert_array_equal(getattr(partial, name), getattr(full, name))
