@@ -113,9 +113,10 @@ class SwingFootPlanner(LeafSystem):
         plan = self._plan_port.Eval(context)
         footholds = (self._footholds_port.Eval(context)
                      if self._footholds_port.HasValue(context) else plan.footholds)
-        footholds = np.array(footholds, dtype=float)
+        # the planner publishes a new array every tick and the plan's is read-only: no copy
+        footholds = np.asarray(footholds, dtype=float)
         if footholds.shape != plan.footholds.shape:  # e.g. a planner still on an old plan
-            footholds = np.array(plan.footholds)
+            footholds = plan.footholds
         swing = self._core.update(plan, footholds, context.get_time(),
                                   self._memory(context).swing)
         state.get_mutable_abstract_state(self._memory_index).set_value(

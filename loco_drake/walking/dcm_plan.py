@@ -225,6 +225,11 @@ class DcmPlan:
         (5.40), (5.45), (5.38); ``t`` is clamped to ``[0, duration]``.  The three arrays are
         rows of one freshly allocated (3, 3) array.
         """
+        out = np.array(self.sample_floats(t))
+        return out[0], out[1], out[2]
+
+    def sample_floats(self, t: float) -> tuple[tuple, tuple, tuple]:
+        """:meth:`sample` as three tuples of floats (for callers on plain floats)."""
         t = float(t)
         ts = self._t
         i = bisect_right(ts, t) - 1
@@ -250,8 +255,7 @@ class DcmPlan:
         x1 = v1 + ex * (e1 - v1) + s * d1
         x2 = v2 + ex * (e2 - v2) + s * d2
         r0, r1, r2 = v0 + phi * d0, v1 + phi * d1, v2 + phi * d2
-        out = np.array(((x0, x1, x2), ((x0 - r0) / b, (x1 - r1) / b, (x2 - r2) / b), (r0, r1, r2)))
-        return out[0], out[1], out[2]
+        return (x0, x1, x2), ((x0 - r0) / b, (x1 - r1) / b, (x2 - r2) / b), (r0, r1, r2)
 
     def dcm(self, t: float) -> np.ndarray:
         """DCM ``ξ(t)`` [m] (5.40)."""

@@ -324,7 +324,7 @@ class WalkingDcmPlanner:
             mask = np.zeros(dcm_plan.ecmp_waypoints.shape[0], dtype=bool)
             mask[2 * k + 2 - first: 2 * k + 4 - first] = True
             alpha = nominal[1] = float(step_adjustment_gains(dcm_plan, mask)[2 * k + 1 - first])
-        target = dcm_plan.sample(t - waypoint_time(plan, first))[0].tolist()
+        target = dcm_plan.sample_floats(t - waypoint_time(plan, first))[0]
         if dcm_shift is not None:
             target = [target[i] + dcm_shift[i] for i in range(3)]
         gain = alpha * (0.5 if k + 1 == plan.num_steps - 1 else 1.0)
