@@ -15,7 +15,9 @@ is ``heel_j`` (reached at ``t_j + T_ds``) and ``2j+1`` is ``toe_j`` (reached at 
 
 :class:`WalkingDcmPlanner` replans the DCM every call over the receding preview from the
 current transition to the end of step ``k + preview_steps`` (terminal constraint: the DCM
-stops on the last previewed VRP, (5.42)–(5.43)).
+stops on the last previewed VRP, (5.42)–(5.43)); a plan whose inputs repeat comes from a
+memo, and one whose only change is the adjusted foothold is recomputed from that foothold's
+waypoints backwards.
 
 Step adjustment (5.64)–(5.67), during single support of step ``k``: the waypoints of the
 next foothold ``F_{k+1}`` (the mask ``{2k+2, 2k+3}``) move by a common ``Δr``; the first
