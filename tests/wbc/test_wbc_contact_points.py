@@ -3,10 +3,10 @@
 import dataclasses
 
 import numpy as np
+from wbc_helpers import weight_force
 
 from loco_drake.robots.config import load_robot_config
 from loco_drake.wbc.controller import WholeBodyControl
-from wbc_helpers import weight_force
 
 
 def test_eight_contact_points_per_foot_hold_the_weight():
