@@ -96,7 +96,7 @@ def record(kind: str, start: float, stop: float, stride: int = 1,
     count = [0]
 
     def recording_assemble(q, v, contact, com_force, feet=None, torso=None, momentum=None):
-        assemble(q, v, contact, com_force, feet, torso, momentum)
+        ok = assemble(q, v, contact, com_force, feet, torso, momentum)
         k = count[0]
         count[0] += 1
         t = k * period
@@ -106,6 +106,7 @@ def record(kind: str, start: float, stop: float, stride: int = 1,
                                None if feet is None else np.array(feet),
                                None if torso is None else np.array(torso)))
             rec.qps.append(snapshot(kernel.qp))
+        return ok
 
     kernel.assemble = recording_assemble  # the tick calls self.assemble(...)
     simulator = Simulator(built.diagram)
