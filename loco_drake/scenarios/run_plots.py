@@ -17,10 +17,19 @@ from loco_drake.plotting import (
 )
 
 
+def _reanchored(log) -> bool:
+    """True if the reference the targets follow departs from the time-anchored joystick."""
+    return bool(np.any(np.abs(log.reference[:, :2] - log.joystick[:, :2]) > 1e-9))
+
+
 def plot_com_path(path, log, title: str = "") -> Path:
-    """Fig. 6.14: CoM path (top view) and x, y, speed against the joystick reference."""
+    """Fig. 6.14: CoM path (top view) and x, y, speed against the joystick reference (and,
+    if it was re-anchored to the measured CoM, the time-anchored joystick, grey)."""
     fig = Figure(figsize=(10, 7))
     top = fig.add_subplot(2, 1, 1)
+    if _reanchored(log):
+        top.plot(log.joystick[:, 0], log.joystick[:, 1], color="0.6", linewidth=0.8,
+                 label="joystick (time-anchored)")
     top.plot(log.reference[:, 0], log.reference[:, 1], **DESIRED_STYLE, label="joystick")
     top.plot(log.com[:, 0], log.com[:, 1], color="tab:blue", label="CoM")
     for k, name in enumerate(("left", "right")):
@@ -55,15 +64,23 @@ def plot_com_path(path, log, title: str = "") -> Path:
 
 
 def plot_com_error(path, log, shaded=(), title: str = "") -> Path:
-    """Fig. 6.15: CoM minus joystick reference (x, y) and the CoM height, pushes shaded."""
+    """Fig. 6.15: CoM minus joystick reference (x, y) and the CoM height, pushes shaded;
+    with a re-anchored reference also the error against the time-anchored joystick
+    (grey)."""
     fig = Figure(figsize=(9, 6))
     err = log.com[:, :2] - log.reference[:, :2]
+    both = _reanchored(log)
     for j in range(3):
         ax = fig.add_subplot(3, 1, j + 1)
         _shade(ax, shaded)
         if j < 2:
-            ax.plot(log.t, err[:, j], color=AXIS_COLORS[j])
+            if both:
+                ax.plot(log.t, log.com[:, j] - log.joystick[:, j], color="0.6",
+                        linewidth=0.8, label="against the time-anchored joystick")
+            ax.plot(log.t, err[:, j], color=AXIS_COLORS[j], label="against the reference")
             ax.set_ylabel(f"{AXIS_NAMES[j]} error [m]")
+            if both:
+                ax.legend(loc="best", fontsize=7)
         else:
             ax.plot(log.t, log.com[:, 2], color=AXIS_COLORS[2])
             ax.set_ylabel("CoM z [m]")
@@ -103,6 +120,9 @@ def plot_stance_forces(path, log, records, title: str = "") -> Path:
 def write_plots(out: Path, scenario, log, records) -> list:
     """All running plots of a run into ``out``; returns their paths."""
     shaded = [(r[0], r[1], "push") for r in scenario.forces]
+    running = np.flatnonzero(log.mode == 1)
+    if scenario.walk_steps and running.size:  # walk → run → walk: the run shaded
+        shaded.append((float(log.t[running[0]]), float(log.t[running[-1]]), "run"))
     return [
         plot_com_path(out / "com_path.png", log, f"whole-body running: {scenario.name}"),
         plot_com_error(out / "com_error.png", log, shaded,
