@@ -369,14 +369,17 @@ def _add_footstep_source(builder, scenario, plan, step_width, limits, terrain):
 
 
 def _add_observer(builder, scenario, mass, plant, instance, com_state, planner):
-    """Observer on the measured contact force (known) and the CoM velocity (5.68–5.76)."""
+    """Observer on the measured contact force (known) and the CoM velocity (5.68–5.76).
+
+    The plant reports the contact force of the step it just took, so the observer adds it
+    to the momentum of that interval (``known_force_timing="last"``)."""
     if not scenario.observer:
         return None
     from loco_drake.systems.contact_force import AddContactForceSum
 
     observer = AddDisturbanceObserver(builder, DisturbanceObserverParams(
         mass=mass, k_F=scenario.observer_gain, dt=scenario.controller_period,
-        force_limit=500.0))
+        force_limit=500.0), known_force_timing="last")
     contact_force = AddContactForceSum(builder, plant, instance)
     builder.Connect(contact_force.get_output_port(), observer.GetInputPort("known_force"))
     builder.Connect(com_state.get_output_port(), observer.GetInputPort("com_state"))

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
+from loco_drake.tools.validation import check_choice
 from loco_drake.walking.observer import DisturbanceObserver, DisturbanceObserverParams
 
 
@@ -25,11 +26,26 @@ class DisturbanceObserverSystem(LeafSystem):
     ``m g_vec``.  The discrete state, two groups ``p̂`` (3) and ``F̂`` (3), is updated every
     ``params.dt`` [s] by (5.75–5.76), starting from ``p̂_0 = m ẋ_0`` at initialization;
     ``perturbation_estimate`` is the ``F̂`` group.
+
+    ``known_force_timing`` says over which interval ``known_force`` acts:
+
+    * ``"next"``: over the coming interval (a commanded force held by a zero-order hold,
+      as in the point-mass model): :meth:`DisturbanceObserver.step`;
+    * ``"last"``: over the interval that just ended (a measured contact force, e.g. a
+      plant's sampled contact output, reported after the step that applied it):
+      :meth:`DisturbanceObserver.step_measured`; the momentum group then holds the
+      prediction ``p̂_{k-1} + F̂_{k-1} Δt``.
     """
 
-    def __init__(self, params: DisturbanceObserverParams, gravity: float = 9.81):
+    TIMINGS = ("next", "last")
+
+    def __init__(self, params: DisturbanceObserverParams, gravity: float = 9.81,
+                 known_force_timing: str = "next"):
         super().__init__()
+        check_choice("known_force_timing", known_force_timing, self.TIMINGS)
+        self._measured = known_force_timing == "last"
         self._observer = DisturbanceObserver(params)
+        self._dt = params.dt
         self._gravity_force = (0.0, 0.0, -params.mass * gravity)
         self._state_port = self.DeclareVectorInputPort("com_state", 6)
         self._force_port = self.DeclareVectorInputPort("known_force", 3)
@@ -42,7 +58,10 @@ class DisturbanceObserverSystem(LeafSystem):
 
     def _initialize(self, context, discrete_state):
         xd = self._state_port.Eval(context)[3:]
-        discrete_state.set_value(self._momentum_index, self._observer.initial_state(xd))
+        p0 = self._observer.initial_state(xd)
+        if self._measured:  # the first tick's p̂ equals m ẋ_0 (no estimate at the start)
+            p0 = p0 - (self._force_port.Eval(context) + self._gravity_force) * self._dt
+        discrete_state.set_value(self._momentum_index, p0)
         discrete_state.set_value(self._estimate_index, np.zeros(3))
 
     def _update(self, context, discrete_state):
@@ -51,13 +70,17 @@ class DisturbanceObserverSystem(LeafSystem):
         g = self._gravity_force
         known = [measured[0] + g[0], measured[1] + g[1], measured[2] + g[2]]
         p_hat = context.get_discrete_state(self._momentum_index).get_value().tolist()
-        p_next, f_hat = self._observer.step(p_hat, xd, known)
+        if self._measured:
+            p_next, f_hat = self._observer.step_measured(p_hat, xd, known)
+        else:
+            p_next, f_hat = self._observer.step(p_hat, xd, known)
         discrete_state.set_value(self._momentum_index, p_next)
         discrete_state.set_value(self._estimate_index, f_hat)
 
 
-def AddDisturbanceObserver(builder, params, gravity=9.81) -> DisturbanceObserverSystem:
+def AddDisturbanceObserver(builder, params, gravity=9.81,
+                           known_force_timing="next") -> DisturbanceObserverSystem:
     """Add a :class:`DisturbanceObserverSystem` named ``disturbance_observer``."""
-    system = builder.AddSystem(DisturbanceObserverSystem(params, gravity))
+    system = builder.AddSystem(DisturbanceObserverSystem(params, gravity, known_force_timing))
     system.set_name("disturbance_observer")
     return system

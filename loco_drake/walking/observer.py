@@ -112,3 +112,29 @@ class DisturbanceObserver:
             scale = p.force_limit / norm
             return p_next, [raw[i] * scale for i in range(3)]
         return p_next, raw
+
+    def step_measured(self, prediction, xd, f_known_last) -> tuple[list, list]:
+        """One tick when the known force is *measured*: ``F_known`` [N] (gravity included)
+        is the force that acted over the interval that just ended, as a simulator's or a
+        robot's contact force sensing reports it after the step.
+
+        (5.76) is then completed one tick later, when that force is known: with the
+        ``prediction = p̂_{k-1} + F̂_{k-1} Δt`` [kg m/s] held by the caller,
+
+            ``p̂_k = prediction + F_known,k-1 Δt``,   ``F̂_k = k_F (m ẋ_k - p̂_k)``  (5.75),
+
+        and the next prediction is ``p̂_k + F̂_k Δt``.  Integrating the measured force in
+        the interval it acted in keeps impacts (a large contact force during one step) out
+        of the estimate; :meth:`step` would add it one interval late.  Returns
+        ``(next prediction, F̂_k clamped)`` as lists of floats.
+        """
+        p = self.params
+        k_F, mass, dt = p.k_F, p.mass, p.dt
+        p_hat = [prediction[i] + f_known_last[i] * dt for i in range(3)]
+        raw = [k_F * (mass * xd[i] - p_hat[i]) for i in range(3)]
+        p_next = [p_hat[i] + raw[i] * dt for i in range(3)]
+        norm = math.sqrt(raw[0] * raw[0] + raw[1] * raw[1] + raw[2] * raw[2])
+        if norm > p.force_limit:
+            scale = p.force_limit / norm
+            return p_next, [raw[i] * scale for i in range(3)]
+        return p_next, raw

@@ -80,3 +80,40 @@ def test_params_are_validated():
             DisturbanceObserverParams(**kwargs)
     with pytest.raises(ConfigError, match="params"):
         DisturbanceObserver({"mass": M})
+
+
+def _measured_run(timing, f_p, impacts, steps=600, dt=1e-3, k_F=20.0):
+    """A discrete point mass whose momentum changes by the step's force (as in a discrete
+    simulator) and whose known force is reported *after* the step; ``impacts`` maps a step
+    index to a one-step known force spike [N].  Returns the estimates F̂_k (k, 3)."""
+    params = DisturbanceObserverParams(mass=M, k_F=k_F, dt=dt)
+    obs = DisturbanceObserver(params)
+    xd = np.array([0.3, 0.0, 0.0])
+    known_last = M * G_VEC * 0.0  # support + gravity of the step that just ended
+    state = (obs.initial_state(xd) - (known_last * dt if timing == "last" else 0.0)).tolist()
+    step = obs.step_measured if timing == "last" else obs.step
+    out = []
+    for k in range(steps):
+        state, f_hat = step(state, xd.tolist(), known_last.tolist())
+        out.append(f_hat)
+        support = -M * G_VEC + impacts.get(k, np.zeros(3))
+        known_last = support + M * G_VEC  # the force the coming step applies, known after it
+        xd = xd + dt * (known_last + f_p) / M
+    return np.array(out)
+
+
+def test_measured_known_force_keeps_impacts_out_of_the_estimate():
+    """With the known force reported after the step that applied it (a simulator's contact
+    force), ``step_measured`` integrates it in its own interval: one-step impact spikes of
+    3 kN leave the estimate of a constant 60 N perturbation on its first-order lag
+    (< 1e-9 N apart from a spike-free run), while adding the same measurement with
+    :meth:`step` puts a k_F Δt F_spike error (~60 N) on the estimate at the impact."""
+    f_p = np.array([0.0, 60.0, 0.0])
+    spikes = {300: np.array([0.0, 0.0, 3000.0]), 450: np.array([500.0, 0.0, 3000.0])}
+    clean = _measured_run("last", f_p, {})
+    with_spikes = _measured_run("last", f_p, spikes)
+    np.testing.assert_allclose(with_spikes, clean, atol=1e-9)
+    lag = 1.0 - (1.0 - 20.0 * 1e-3) ** np.arange(600)  # F̂_0 = 0: no step yet
+    np.testing.assert_allclose(clean[:, 1], 60.0 * lag, atol=1e-6)
+    late = _measured_run("next", f_p, spikes)
+    assert np.max(np.abs(late[:, 2])) > 50.0
