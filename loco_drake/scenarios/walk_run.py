@@ -190,7 +190,6 @@ def _lean_metrics(scenario: WalkScenario, log: WalkLog) -> dict:
         relative = err[ramp] / np.maximum(np.abs(applied[ramp]), 1e-9)
         out["observer_error_max_n"] = float(np.max(err[ramp]))
         out["observer_error_relative_max"] = float(np.max(relative))
-        # touch-down impacts give single-sample spikes; the 95th percentile shows the rest
         out["observer_error_relative_p95"] = float(np.percentile(relative, 95))
     feet_mid = 0.5 * (log.soles[:, 0, 1] + log.soles[:, 1, 1])
     held = log.t >= scenario.lean_start + scenario.lean_ramp
