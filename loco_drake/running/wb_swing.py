@@ -61,18 +61,23 @@ class RunningSwingParams:
             contact even with small tracking errors).
         freeze_time: the goal stops moving this long before touch-down [s].
         min_duration: shortest remaining time a quintic is solved for [s].
+        arrival_lead: the reference reaches the aim this long before the predicted
+            touch-down [s], so that a sole tracking it with a lag is down when the CoM
+            reaches the touch-down height (0: at the touch-down).
     """
 
     clearance: float = 0.12
     penetration: float = 0.005
     freeze_time: float = 0.03
     min_duration: float = 0.004
+    arrival_lead: float = 0.0
 
     def __post_init__(self) -> None:
         check_positive("clearance", self.clearance)
         check_nonnegative("penetration", self.penetration)
         check_nonnegative("freeze_time", self.freeze_time)
         check_positive("min_duration", self.min_duration)
+        check_nonnegative("arrival_lead", self.arrival_lead)
 
 
 @dataclass(frozen=True)
@@ -121,6 +126,7 @@ def swing_step(
     Returns:
         The reference at ``time + dt``.
     """
+    touchdown_time = touchdown_time - params.arrival_lead
     remaining = touchdown_time - time
     if remaining > params.freeze_time:
         goal = np.array([aim[0], aim[1], floor_height - params.penetration], dtype=float)

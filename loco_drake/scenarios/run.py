@@ -83,6 +83,11 @@ class RunScenario:
         num_stances: previewed stances N.
         project_to_leg: command the point-foot projection (6.46) of the force.
         swing_clearance: sole height at mid-swing [m].
+        swing_arrival_lead: the swing reference lands this long before the predicted
+            touch-down [s] (the sole lags its reference).
+        touchdown_sole_height: > 0: the touch-down also waits until the landing sole is
+            this close to the floor [m] (or the CoM is 5 cm below z_TD); 0: the CoM alone
+            decides (the thesis' rule).
         torque_limits: ``"model"`` (the robot's) or ``"off"`` (every joint
             :data:`UNLIMITED_TORQUE`, as in the thesis' TORO runs).
         reference_leash: ``[along, across]`` [m]: at each touch-down the joystick reference
@@ -129,6 +134,8 @@ class RunScenario:
     num_stances: int = 3
     project_to_leg: bool = False
     swing_clearance: float = 0.12
+    swing_arrival_lead: float = 0.0
+    touchdown_sole_height: float = 0.0
     torque_limits: str = "off"  # as in the thesis' running simulations (§6.8.2)
     reference_leash: list[float] = field(default_factory=list)
     forces: list[list[float]] = field(default_factory=list)
@@ -154,7 +161,7 @@ class RunScenario:
     def validate(self) -> None:
         """Raise :class:`ConfigError` naming the first invalid field."""
         for name in ("speed", "start_speed", "ramp_start", "ramp_time", "design_speed",
-                     "step_width"):
+                     "step_width", "swing_arrival_lead", "touchdown_sole_height"):
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and math.isfinite(value)) or value < 0:
                 raise ConfigError(f"{name}={value!r} must be a finite number >= 0")
@@ -452,11 +459,14 @@ def add_running_chain(builder, scenario: RunScenario, plant, instance, robot, de
         reference_leash=(tuple(scenario.reference_leash) if scenario.reference_leash
                          else None))
     kwargs = {} if initial_gait_state is None else {"initial_state": initial_gait_state}
+    if scenario.touchdown_sole_height > 0:
+        kwargs["contact_height"] = scenario.touchdown_sole_height
     running_gait = AddRunningGaitStateMachine(builder, scenario.controller_period, **kwargs)
     heading = lambda t: float(reference.pose_row(float(t))[4])
     planner = AddWholeBodyRunningPlanner(
         builder, params, targets, plant, instance, robot, com0, soles0,
-        RunningSwingParams(clearance=scenario.swing_clearance), heading,
+        RunningSwingParams(clearance=scenario.swing_clearance,
+                           arrival_lead=scenario.swing_arrival_lead), heading,
         scenario.project_to_leg)
     builder.Connect(com_state.get_output_port(), running_gait.GetInputPort("com_state"))
     builder.Connect(com_state.get_output_port(), planner.GetInputPort("com_state"))
@@ -464,6 +474,9 @@ def add_running_chain(builder, scenario: RunScenario, plant, instance, robot, de
     builder.Connect(planner.GetOutputPort("gait_timing"),
                     running_gait.GetInputPort("gait_timing"))
     builder.Connect(running_gait.GetOutputPort("gait_state"), planner.GetInputPort("gait_state"))
+    if scenario.touchdown_sole_height > 0:
+        builder.Connect(planner.GetOutputPort("landing_sole_height"),
+                        running_gait.GetInputPort("landing_sole_height"))
     return planner, running_gait
 
 

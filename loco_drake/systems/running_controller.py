@@ -67,6 +67,7 @@ class WholeBodyRunMemory:
     bid: RunMemory
     feet: tuple
     perturbation: np.ndarray = None  # F̂ [N] sampled at the last update (None: zero)
+    landing_sole_height: float = 0.0  # [m] sole of the upcoming stance above its floor
 
     def __deepcopy__(self, memo):
         return self
@@ -93,6 +94,7 @@ class WholeBodyRunningPlanner(LeafSystem):
         - foot_references
         - torso_reference
         - gait_timing
+        - landing_sole_height
         - aim_points
         - targets
         - phase
@@ -113,6 +115,8 @@ class WholeBodyRunningPlanner(LeafSystem):
     Outputs: ``com_force_desired`` (3) [N] external CoM force; ``contact_state`` (2);
     ``foot_references`` (2 × 19) sole references ``[p, ζ, v, ω, a, ω̇]``;
     ``torso_reference`` (7) ``[ζ; ω]``; ``gait_timing`` (2) ``[z_TD, T_s]``;
+    ``landing_sole_height`` (1) [m] the measured sole of the current or upcoming stance above
+    its floor (for a touch-down that waits for the foot);
     ``aim_points`` (6) [m]; ``targets`` (3 N) [m]; ``phase`` (1) 0 flight, 1 stance;
     ``diagnostics`` see :data:`DIAGNOSTICS`.
 
@@ -161,6 +165,8 @@ class WholeBodyRunningPlanner(LeafSystem):
             ("torso_reference", 7, self._CalcTorso, state | {self.time_ticket()}),
             ("gait_timing", 2, lambda c, o: o.SetFromVector(self.memory(c).bid.gait_timing),
              state),
+            ("landing_sole_height", 1,
+             lambda c, o: o.SetFromVector([self.memory(c).landing_sole_height]), state),
             ("aim_points", 6, lambda c, o: o.SetFromVector(self.memory(c).bid.aim.reshape(6)),
              state),
             ("targets", 3 * n, self._CalcTargets, state),
@@ -219,8 +225,9 @@ class WholeBodyRunningPlanner(LeafSystem):
         j, stance = gait.stance_index, gait.phase == STANCE
         k = 0 if self.targets.side(j) > 0 else 1  # foot of stance j
         foothold = None
+        soles = self._measured_soles(context)
         if stance and (bid.phase != STANCE or bid.index != j):
-            foothold = self._measured_soles(context)[k]  # the executed foothold is measured
+            foothold = soles[k]  # the executed foothold is measured
         new = self.controller.step(bid, t, com, gait, foothold)
         feet = list(memory.feet)
         if (not stance) and memory.bid.phase == STANCE:  # take-off of foot k' of the stance
@@ -244,8 +251,10 @@ class WholeBodyRunningPlanner(LeafSystem):
             feet[o] = swing_step(feet[o], t, dt, new.aim[1], t_next, floors[1], self._swing)
         f_hat = (np.array(self._fhat_port.Eval(context), dtype=float)
                  if self._fhat_port.HasValue(context) else None)
+        k_next = 0 if self.targets.side(gait.touchdowns) > 0 else 1  # foot of the next stance
+        floor = 0.0 if new.targets is None else float(new.targets[1 if stance else 0, 2])
         state.get_mutable_abstract_state(self._index).set_value(
-            WholeBodyRunMemory(new, tuple(feet), f_hat))
+            WholeBodyRunMemory(new, tuple(feet), f_hat, float(soles[k_next, 2]) - floor))
 
     # ----------------------------------------------------------------- outputs
     def _CalcForce(self, context, output) -> None:

@@ -7,6 +7,11 @@ The phase of a BID running gait is not scheduled by a footstep plan but follows 
   (the instant (6.6) predicts);
 * stance → flight (take-off) when the stance time ``T_s`` since touch-down is over.
 
+Optionally the touch-down also waits for the landing sole (whole-body feet track their swing
+references with a lag, so the CoM can reach ``z_TD`` before the foot is down): flight → stance
+then needs the sole within ``contact_height`` of the floor, or the CoM ``late_drop`` below
+``z_TD`` (a foot that does not arrive).
+
 A gait that is switched off (``HOLD``, e.g. while another controller walks) starts with a
 *launch*: a stance from the current state (the walking single support becomes the first BID
 stance) when it is switched on; switching it off returns it to ``HOLD``.
@@ -71,6 +76,9 @@ def running_gait_transition(
     touchdown_com_height: float,
     stance_time: float,
     enabled: bool = True,
+    landing_sole_height: float | None = None,
+    contact_height: float = 0.01,
+    late_drop: float = 0.05,
 ) -> GaitState:
     """One step of the running gait state machine.
 
@@ -82,6 +90,10 @@ def running_gait_transition(
         touchdown_com_height: absolute touch-down height z_TD of the upcoming stance [m].
         stance_time: T_s of the current stance [s].
         enabled: False switches the gait off (``HOLD``, touch-downs kept).
+        landing_sole_height: height of the landing sole above its floor [m]; None: the
+            touch-down follows the CoM alone (the thesis' rule).
+        contact_height: the landing sole is down within this height [m].
+        late_drop: without the sole down, the touch-down happens this far below z_TD [m].
 
     Returns:
         The phase at ``time``: touch-down when ``z ≤ z_TD`` and ``ż < 0`` in flight, take-off
@@ -94,7 +106,9 @@ def running_gait_transition(
         return GaitState(STANCE, time, state.touchdowns + 1)
     if state.phase == FLIGHT:
         if com_height <= touchdown_com_height and com_vertical_velocity < 0.0:
-            return GaitState(STANCE, time, state.touchdowns + 1)
+            if (landing_sole_height is None or landing_sole_height <= contact_height
+                    or com_height <= touchdown_com_height - late_drop):
+                return GaitState(STANCE, time, state.touchdowns + 1)
         return state
     if time - state.start_time >= stance_time - _TIME_TOLERANCE:
         return GaitState(FLIGHT, time, state.touchdowns)
@@ -111,13 +125,16 @@ class RunningGaitStateMachine(LeafSystem):
         - com_state
         - gait_timing
         - enabled (optional)
+        - landing_sole_height (optional)
         output_ports:
         - gait_state
 
     ``com_state`` is ``[x; ẋ]`` (6) [m, m/s]; ``gait_timing`` (2) is
     ``[z_TD, T_s]``: the absolute touch-down height [m] of the upcoming stance (safeguarded,
     (6.8)) and the stance time [s] of the current or upcoming stance, as published by the BID
-    planner; ``enabled`` (1) > 0.5 runs the gait (unconnected: always on). Discrete state:
+    planner; ``enabled`` (1) > 0.5 runs the gait (unconnected: always on);
+    ``landing_sole_height`` (1) [m] the landing sole above its floor (unconnected: the
+    touch-down follows the CoM alone). Discrete state:
     ``[phase, start_time, touchdowns]`` (see :class:`GaitState`), advanced by
     :func:`running_gait_transition` every ``period`` [s].
 
@@ -132,13 +149,18 @@ class RunningGaitStateMachine(LeafSystem):
         self,
         period: float = 1e-3,
         initial_state: GaitState = INITIAL_GAIT_STATE,
+        contact_height: float = 0.01,
+        late_drop: float = 0.05,
     ) -> None:
         super().__init__()
         check_positive("period", period)
+        self._contact_height = check_positive("contact_height", contact_height)
+        self._late_drop = check_nonnegative("late_drop", late_drop)
         check_nonnegative("initial_state.touchdowns", initial_state.touchdowns)
         self._com_port = self.DeclareVectorInputPort("com_state", 6)
         self._timing_port = self.DeclareVectorInputPort("gait_timing", 2)
         self._enabled_port = self.DeclareVectorInputPort("enabled", 1)
+        self._sole_port = self.DeclareVectorInputPort("landing_sole_height", 1)
         self._state_index = self.DeclareDiscreteState(initial_state.vector())
         self.DeclareVectorOutputPort("gait_state", 3, self._CalcGaitState)
         self.DeclarePeriodicUnrestrictedUpdateEvent(period, 0.0, self._Update)
@@ -152,6 +174,8 @@ class RunningGaitStateMachine(LeafSystem):
         z_td, stance_time = self._timing_port.Eval(context)
         enabled = (not self._enabled_port.HasValue(context)
                    or float(self._enabled_port.Eval(context)[0]) > 0.5)
+        sole = (float(self._sole_port.Eval(context)[0]) if self._sole_port.HasValue(context)
+                else None)
         return running_gait_transition(
             self.stored_state(context),
             context.get_time(),
@@ -160,6 +184,9 @@ class RunningGaitStateMachine(LeafSystem):
             float(z_td),
             float(stance_time),
             enabled,
+            sole,
+            self._contact_height,
+            self._late_drop,
         )
 
     def _CalcGaitState(self, context, output) -> None:

@@ -44,6 +44,19 @@ def test_running_gait_launches_from_hold_and_holds_when_disabled():
         GaitState(HOLD, 2.1, 5)
 
 
+def test_touchdown_can_wait_for_the_landing_sole():
+    """With the landing sole's height the CoM condition alone no longer starts a stance:
+    the sole must be down (within the contact height), or the CoM the late drop below
+    z_TD; without it (None) the thesis' CoM rule holds."""
+    flight = GaitState(FLIGHT, 0.0, 2)
+    args = (flight, 0.3, 0.89, -1.0, 0.9, 0.2, True)
+    assert running_gait_transition(*args) == GaitState(STANCE, 0.3, 3)
+    assert running_gait_transition(*args, 0.04, 0.01, 0.05) == flight
+    assert running_gait_transition(*args, 0.008, 0.01, 0.05) == GaitState(STANCE, 0.3, 3)
+    late = (flight, 0.3, 0.849, -1.0, 0.9, 0.2, True, 0.04, 0.01, 0.05)
+    assert running_gait_transition(*late) == GaitState(STANCE, 0.3, 3)
+
+
 def test_walk_out_steps_onto_the_capture_point_and_ends_side_by_side():
     """The swing foot's next foothold is the stance foot plus the DCM offset grown over the
     swing, e^{T_ss/b}(ξ - r) (5.9), when inside the limits; the stance foot then steps

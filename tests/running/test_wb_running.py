@@ -60,6 +60,26 @@ def test_receding_swing_reaches_a_fixed_aim_at_touchdown():
     assert min(heights) >= -0.005 - 1e-12
 
 
+def test_swing_with_arrival_lead_lands_that_much_earlier():
+    """With an arrival lead the reference is on the aim, at rest, ``lead`` before the
+    predicted touch-down, where without it the sole is still moving."""
+    lead = 0.03
+    dt, t_td, aim = 1e-3, 0.5, np.array([0.9, 0.08, 0.0])
+    states = {}
+    for name, params in (("lead", RunningSwingParams(arrival_lead=lead)),
+                         ("none", RunningSwingParams())):
+        state, t = FootSwingState.at_rest([0.0, 0.1, 0.0], time=0.0), 0.0
+        while t < t_td - lead - 1e-9:
+            state = swing_step(state, t, dt, aim, t_td, 0.0, params)
+            t += dt
+        states[name] = state
+    np.testing.assert_allclose(states["lead"].position, [0.9, 0.08, -0.005], atol=1e-6)
+    assert np.linalg.norm(states["lead"].velocity) < 1e-3
+    assert np.linalg.norm(states["none"].velocity) > 0.01
+    with pytest.raises(ConfigError, match="arrival_lead"):
+        RunningSwingParams(arrival_lead=-0.01)
+
+
 def test_swing_goal_is_frozen_before_touchdown():
     """Inside the freeze time a moved aim point no longer changes the goal."""
     params = RunningSwingParams(freeze_time=0.03)
