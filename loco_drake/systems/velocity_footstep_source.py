@@ -79,14 +79,22 @@ class VelocityFootstepSource(LeafSystem):
                else np.zeros(3))
         cmd = tuple(float(c) for c in cmd)
         keep = min(old.step_index(context.get_time()) + 2, old.num_steps)
+        # A plan extended with (keep, cmd) extends to itself again: the extension reads only
+        # footholds 0…keep-1, which it keeps.  The plan's memo remembers that pair, so a
+        # steady command costs one extension per step instead of one per tick.
+        key = ("velocity_extension", id(self))
+        if old._cache.get(key) == (keep, cmd):
+            return
         times = np.zeros(old.num_steps)
         F, Y = extend_with_velocity(old.footholds[:keep], old.yaws[:keep], old.sides,
                                     lambda t: cmd, times, old.step_time, self._step_width,
                                     self._limits, self._height_fn)
         if np.array_equal(F, old.footholds) and np.array_equal(Y, old.yaws):
+            old._cache[key] = (keep, cmd)
             return
         plan = make_plan(F, old.sides, Y, old.step_time, old.double_support_time,
                          old.start_time, self._limits)
+        plan._cache[key] = (keep, cmd)
         state.get_mutable_abstract_state(self._plan_index).set_value(plan)
 
     def _calc_plan(self, context, output):

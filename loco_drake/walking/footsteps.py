@@ -67,6 +67,12 @@ class FootstepPlan:
         object.__setattr__(self, "sides", sides)
         object.__setattr__(self, "yaws", yaws)
 
+    def __deepcopy__(self, memo) -> FootstepPlan:
+        """The plan itself: it is immutable (frozen, read-only arrays; ``_cache`` only
+        memoises facts derived from it).  Drake deep-copies abstract state around every
+        update; keeping the object keeps its identity and memo for the planners."""
+        return self
+
     @property
     def num_steps(self) -> int:
         """Number of footholds K."""
