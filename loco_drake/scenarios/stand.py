@@ -46,6 +46,8 @@ class StandScenario:
         contact_approximation: Drake's discrete contact approximation (``"lagged"``,
             ``"similar"``, ...).
         controller_period: [s] whole-body QP period (1e-3 = 1 kHz).
+        pipelined_controller: Compute the QP in a second process, overlapping the plant
+            step (one period more actuation latency; see ``WholeBodyController``).
         k_xi: [1/s] DCM tracking gain of (5.61)-(5.63).
         push_force: [N] magnitude of the torso push (0: none).
         push_direction: ``"x"``, ``"y"``, ``"-x"`` or ``"-y"`` (world frame).
@@ -65,6 +67,7 @@ class StandScenario:
     time_step: float = 1e-3
     contact_approximation: str = "lagged"
     controller_period: float = 1e-3
+    pipelined_controller: bool = False
     k_xi: float = 3.0
     push_force: float = 0.0
     push_direction: str = "x"
@@ -253,7 +256,8 @@ def MakeStandDiagram(scenario: StandScenario, meshcat=None) -> StandDiagram:
     plant.SetPositions(context, instance, q0)
     com_reference = plant.CalcCenterOfMassPositionInWorld(context, [instance])
     controller = AddWholeBodyController(builder, plant, instance, robot, scenario.wbc,
-                                        scenario.controller_period)
+                                        scenario.controller_period,
+                                        scenario.pipelined_controller)
     regulator = builder.AddSystem(DcmStandingRegulator(plant, instance, com_reference,
                                                        scenario.k_xi))
     regulator.set_name("dcm_regulator")

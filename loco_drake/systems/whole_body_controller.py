@@ -55,17 +55,33 @@ class WholeBodyController(LeafSystem):
     The kernel (model Context, QP, timing lists) lives on the system: it supports one
     Context at a time.  ``solves``/``failures`` are also kept in the discrete state.
 
+    Pipelined (``pipelined=True``): the QP runs in a second process
+    (:class:`~loco_drake.wbc.pipeline.RemoteWholeBodyControl`) while the simulation steps
+    the plant, so the two use two CPU cores.  The update at tick ``k`` hands the inputs of
+    tick ``k`` to the worker and stores the torques it computed from the inputs of tick
+    ``k - 1``: one period more latency than the synchronous controller (whose torques
+    computed at tick ``k`` act from the plant step of tick ``k + 1``).
+
     Args:
         robot: Robot description (same model as the simulated plant).
         config: QP weights, gains and solver.
         period: [s] update period (1e-3: 1 kHz).
+        pipelined: Compute the QP in a worker process, one period behind (see above).
     """
 
     def __init__(self, robot: RobotConfig, config: WbcConfig | None = None,
-                 period: float = 1e-3) -> None:
+                 period: float = 1e-3, pipelined: bool = False) -> None:
         super().__init__()
         self.period = check_positive("period", period)
-        self.kernel = WholeBodyControl(robot, config)
+        self.pipelined = bool(pipelined)
+        if self.pipelined:
+            from loco_drake.wbc.pipeline import RemoteWholeBodyControl
+
+            self._remote = RemoteWholeBodyControl(robot, config)
+            self.kernel = self._remote.local
+        else:
+            self._remote = None
+            self.kernel = WholeBodyControl(robot, config)
         m = self.kernel.model
         self.num_actuators = m.num_actuators
         n_state = m.num_positions + m.num_velocities
@@ -80,7 +96,7 @@ class WholeBodyController(LeafSystem):
         self._diag = self.DeclareDiscreteState(BasicVector(np.array([0.0, 0.0, 0.0, 0.0, 0.0])))
         self._wrench = self.DeclareDiscreteState(12)
         self.DeclarePeriodicDiscreteUpdateEvent(self.period, 0.0, self._update)
-        self.DeclareInitializationDiscreteUpdateEvent(self._update)
+        self.DeclareInitializationDiscreteUpdateEvent(self._initialize)
         self.DeclareStateOutputPort("actuation", self._tau)
         self.DeclareStateOutputPort("foot_wrenches", self._wrench)
         self.DeclareStateOutputPort("qp_diagnostics", self._diag)
@@ -90,7 +106,12 @@ class WholeBodyController(LeafSystem):
         self.DeclareVectorOutputPort("solve_time", 1, self._calc_solve_time,
                                      prerequisites_of_calc=ticket)
 
-    def _update(self, context, discrete_state) -> None:
+    def _initialize(self, context, discrete_state) -> None:
+        if self._remote is not None and self._remote.pending:
+            self._remote.collect()  # a tick left from a previous simulation
+        self._update(context, discrete_state, initial=True)
+
+    def _update(self, context, discrete_state, initial: bool = False) -> None:
         x = self._state_port.Eval(context)
         nq = self.kernel.model.num_positions
         contact = (self._contact_port.Eval(context) > 0.5
@@ -100,8 +121,14 @@ class WholeBodyController(LeafSystem):
         torso = self._torso_port.Eval(context) if self._torso_port.HasValue(context) else None
         momentum = (self._momentum_port.Eval(context)
                     if self._momentum_port.HasValue(context) else None)
-        sol = self.kernel.compute(x[:nq], x[nq:], contact, self._force_port.Eval(context),
-                                  feet, torso, momentum)
+        inputs = (x[:nq], x[nq:], contact, self._force_port.Eval(context), feet, torso,
+                  momentum)
+        remote = self._remote
+        if remote is None:
+            sol = self.kernel.compute(*inputs)
+        else:
+            sol = remote.compute(*inputs) if initial else remote.collect()
+            remote.submit(*inputs)
         old = context.get_discrete_state(self._diag).get_value()
         discrete_state.set_value(self._tau, sol.torques)
         discrete_state.set_value(self._wrench, sol.foot_wrenches.ravel())
@@ -122,11 +149,11 @@ class WholeBodyController(LeafSystem):
 
 
 def AddWholeBodyController(builder: DiagramBuilder, plant, robot_instance, robot: RobotConfig,
-                           config: WbcConfig | None = None,
-                           period: float = 1e-3) -> WholeBodyController:
+                           config: WbcConfig | None = None, period: float = 1e-3,
+                           pipelined: bool = False) -> WholeBodyController:
     """Add a :class:`WholeBodyController` wired to ``plant``'s state and actuation ports of
     ``robot_instance``; the reference inputs are left to the caller."""
-    controller = builder.AddSystem(WholeBodyController(robot, config, period))
+    controller = builder.AddSystem(WholeBodyController(robot, config, period, pipelined))
     controller.set_name("whole_body_controller")
     builder.Connect(plant.get_state_output_port(robot_instance),
                     controller.GetInputPort("plant_state"))

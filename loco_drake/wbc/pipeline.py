@@ -1,0 +1,215 @@
+"""The whole-body QP tick in a second process, overlapping the simulation step.
+
+:class:`RemoteWholeBodyControl` runs a :class:`~loco_drake.wbc.controller.WholeBodyControl`
+(its own model, QP and solver) in a worker process started with ``spawn``.  The caller
+``submit``\\ s one tick's inputs and later ``collect``\\ s its :class:`WbcSolution`; in between
+the worker computes on the other CPU core while the caller goes on (e.g. steps the plant).
+Data cross in two shared-memory arrays; two semaphores hand the tick over and back.
+
+Used by :class:`~loco_drake.systems.whole_body_controller.WholeBodyController` with
+``pipelined=True``: the torques stored at tick ``k`` are then those of the state of tick
+``k - 1`` (one tick more latency than the synchronous controller, whose torques are applied
+from the next plant step).
+
+A failure inside the worker (e.g. a NaN reference) is re-raised by ``collect`` with the
+worker's message.  The worker stops on :meth:`close`, when this object is garbage
+collected, or with the parent process (it is a daemon).
+"""
+
+from __future__ import annotations
+
+import multiprocessing as mp
+import traceback
+import weakref
+
+import numpy as np
+
+from loco_drake.errors import ConfigError
+from loco_drake.robots.config import RobotConfig
+from loco_drake.wbc.config import WbcConfig
+from loco_drake.wbc.controller import (
+    FOOT_REFERENCE_SIZE,
+    TORSO_REFERENCE_SIZE,
+    WbcSolution,
+    WholeBodyControl,
+)
+
+#: Seconds to wait for the worker to start (imports, model, compiled kernels) or answer.
+START_TIMEOUT_S = 120.0
+TICK_TIMEOUT_S = 60.0
+
+
+class _Layout:
+    """Offsets of the input and output blocks in the shared arrays."""
+
+    def __init__(self, num_state: int, num_actuators: int, num_forces: int) -> None:
+        sizes_in = [("state", num_state), ("com_force", 3), ("momentum", 3), ("contact", 2),
+                    ("feet", 2 * FOOT_REFERENCE_SIZE), ("torso", TORSO_REFERENCE_SIZE),
+                    ("flags", 4)]  # has momentum, has feet, has torso, stop
+        sizes_out = [("torques", num_actuators), ("forces", num_forces), ("wrenches", 12),
+                     ("info", 4)]  # success, solve time, tick time, error
+        self.inputs, self.num_in = self._offsets(sizes_in)
+        self.outputs, self.num_out = self._offsets(sizes_out)
+
+    @staticmethod
+    def _offsets(sizes):
+        out, k = {}, 0
+        for name, n in sizes:
+            out[name] = slice(k, k + n)
+            k += n
+        return out, k
+
+
+def _serve(robot, config, shared_in, shared_out, request, done, errors) -> None:
+    """Worker loop: wait for a tick, compute it, answer (runs in the worker process)."""
+    try:
+        kernel = WholeBodyControl(robot, config)
+        m = kernel.model
+        nq = m.num_positions
+        lay = _Layout(nq + m.num_velocities, m.num_actuators, kernel.layout.num_forces)
+        x_in = np.frombuffer(shared_in, dtype=np.float64)
+        x_out = np.frombuffer(shared_out, dtype=np.float64)
+        # Warm up the compiled kernels on the nominal state before reporting ready.
+        kernel.compute(m.q_nominal, np.zeros(m.num_velocities), (1, 1),
+                       [0.0, 0.0, m.mass * m.gravity])
+        kernel.reset_statistics()
+    except Exception:  # noqa: BLE001 (reported to the parent)
+        errors.put(traceback.format_exc(limit=4))
+        done.release()
+        return
+    done.release()  # ready
+    I, O = lay.inputs, lay.outputs
+    while True:
+        request.acquire()
+        data = x_in.copy()
+        flags = data[I["flags"]]
+        if flags[3] > 0.0:
+            return
+        state = data[I["state"]]
+        try:
+            sol = kernel.compute(
+                state[:nq], state[nq:], data[I["contact"]] > 0.5, data[I["com_force"]],
+                data[I["feet"]].reshape(2, FOOT_REFERENCE_SIZE) if flags[1] > 0.0 else None,
+                data[I["torso"]] if flags[2] > 0.0 else None,
+                data[I["momentum"]] if flags[0] > 0.0 else None)
+        except Exception:  # noqa: BLE001 (re-raised by the parent)
+            errors.put(traceback.format_exc(limit=4))
+            x_out[O["info"]] = (0.0, 0.0, 0.0, 1.0)
+            done.release()
+            continue
+        x_out[O["torques"]] = sol.torques
+        x_out[O["forces"]] = sol.forces
+        x_out[O["wrenches"]] = sol.foot_wrenches.ravel()
+        x_out[O["info"]] = (1.0 if sol.success else 0.0, sol.solve_time_s, sol.tick_time_s, 0.0)
+        done.release()
+
+
+def _stop(process, shared_in, request, stop_index) -> None:
+    """Ask the worker to stop and wait briefly; terminate it if it does not."""
+    if process.is_alive():
+        np.frombuffer(shared_in, dtype=np.float64)[stop_index] = 1.0
+        request.release()
+        process.join(timeout=5.0)
+    if process.is_alive():
+        process.terminate()
+
+
+class RemoteWholeBodyControl:
+    """A :class:`WholeBodyControl` computed in a worker process (see the module docstring).
+
+    Args:
+        robot, config: as for :class:`WholeBodyControl` (both are sent to the worker).
+
+    Attributes:
+        local: A :class:`WholeBodyControl` in this process for the model data (names,
+            sizes, limits) and the statistics: every collected tick appends its solve and
+            tick times and counts its solve/failure there, so metrics read it as usual.
+
+    Raises:
+        ConfigError: invalid robot/config (checked here before starting the worker) or a
+            worker that failed to start.
+    """
+
+    def __init__(self, robot: RobotConfig, config: WbcConfig | None = None) -> None:
+        config = config if config is not None else WbcConfig()
+        self.local = local = WholeBodyControl(robot, config)
+        m = local.model
+        self._nq = m.num_positions
+        self._lay = lay = _Layout(m.num_positions + m.num_velocities, m.num_actuators,
+                                  local.layout.num_forces)
+        ctx = mp.get_context("spawn")
+        self._shared_in = ctx.RawArray("d", lay.num_in)
+        self._shared_out = ctx.RawArray("d", lay.num_out)
+        self._in = np.frombuffer(self._shared_in, dtype=np.float64)
+        self._out = np.frombuffer(self._shared_out, dtype=np.float64)
+        self._request, self._done = ctx.Semaphore(0), ctx.Semaphore(0)
+        self._errors = ctx.SimpleQueue()
+        self._process = ctx.Process(
+            target=_serve, name="loco-drake-wbc", daemon=True,
+            args=(robot, config, self._shared_in, self._shared_out, self._request, self._done,
+                  self._errors))
+        self._process.start()
+        self._finalizer = weakref.finalize(
+            self, _stop, self._process, self._shared_in, self._request,
+            lay.inputs["flags"].start + 3)
+        if not self._done.acquire(timeout=START_TIMEOUT_S) or not self._errors.empty():
+            message = self._errors.get() if not self._errors.empty() else "timed out"
+            self.close()
+            raise ConfigError(f"the whole-body controller worker did not start: {message}")
+        self.pending = False
+
+    def submit(self, q, v, contact, com_force, foot_references=None, torso_reference=None,
+               angular_momentum_reference=None) -> None:
+        """Hand one tick's inputs (as for :meth:`WholeBodyControl.compute`) to the worker."""
+        if self.pending:
+            raise RuntimeError("submit() called twice without collect()")
+        I, buf = self._lay.inputs, self._in
+        nq = self._nq
+        buf[I["state"].start:I["state"].start + nq] = q
+        buf[I["state"].start + nq:I["state"].stop] = v
+        buf[I["contact"]] = [1.0 if c else 0.0 for c in contact]
+        buf[I["com_force"]] = com_force
+        flags = [0.0, 0.0, 0.0, 0.0]
+        if angular_momentum_reference is not None:
+            buf[I["momentum"]] = angular_momentum_reference
+            flags[0] = 1.0
+        if foot_references is not None:
+            buf[I["feet"]] = np.ravel(foot_references)
+            flags[1] = 1.0
+        if torso_reference is not None:
+            buf[I["torso"]] = torso_reference
+            flags[2] = 1.0
+        buf[I["flags"]] = flags
+        self._request.release()
+        self.pending = True
+
+    def collect(self) -> WbcSolution:
+        """Wait for the submitted tick and return its solution (counted in ``local``)."""
+        if not self.pending:
+            raise RuntimeError("collect() called without submit()")
+        if not self._done.acquire(timeout=TICK_TIMEOUT_S):
+            raise RuntimeError("the whole-body controller worker did not answer "
+                               f"(alive: {self._process.is_alive()})")
+        self.pending = False
+        O, out = self._lay.outputs, self._out
+        success, solve_time, tick_time, error = out[O["info"]].tolist()
+        if error > 0.0:
+            raise ConfigError(self._errors.get().strip().splitlines()[-1])
+        local = self.local
+        local.solves += 1
+        if not success:
+            local.failures += 1
+        local.solve_times.append(solve_time)
+        local.tick_times.append(tick_time)
+        return WbcSolution(out[O["torques"]].copy(), out[O["forces"]].copy(), bool(success),
+                           int(success), solve_time, tick_time,
+                           out[O["wrenches"]].reshape(2, 6).copy())
+
+    def compute(self, *args, **kwargs) -> WbcSolution:
+        """Synchronous tick: :meth:`submit` then :meth:`collect`."""
+        self.submit(*args, **kwargs)
+        return self.collect()
+
+    def close(self) -> None:
+        """Stop the worker (idempotent)."""
+        self._finalizer()

@@ -1,0 +1,103 @@
+"""The whole-body QP in a worker process: same solution, errors surfaced, pipelined system."""
+
+import numpy as np
+import pytest
+from wbc_helpers import perturbed_state, weight_force
+
+from loco_drake.errors import ConfigError
+from loco_drake.wbc.config import WbcConfig
+from loco_drake.wbc.controller import WholeBodyControl
+from loco_drake.wbc.pipeline import RemoteWholeBodyControl
+
+
+@pytest.fixture(scope="module")
+def remote(robot):
+    worker = RemoteWholeBodyControl(robot, WbcConfig())
+    yield worker
+    worker.close()
+
+
+def test_worker_solution_equals_the_local_one(robot, remote):
+    """For seeded states and contact combinations the worker returns the torques, forces
+    and wrenches of a local controller fed the same ticks in the same order, and counts
+    each tick in ``remote.local``."""
+    local = WholeBodyControl(robot, WbcConfig())
+    rng = np.random.default_rng(7)
+    solves = remote.local.solves
+    for contact in ((1, 1), (1, 0), (0, 1), (1, 1)):
+        q, v = perturbed_state(local, rng)
+        F = weight_force(local) + rng.normal(0.0, 20.0, 3)
+        a = local.compute(q, v, contact, F)
+        remote.submit(q, v, contact, F)
+        b = remote.collect()
+        assert b.success and a.success
+        np.testing.assert_allclose(b.torques, a.torques, atol=1e-9)
+        np.testing.assert_allclose(b.forces, a.forces, atol=1e-9)
+        np.testing.assert_allclose(b.foot_wrenches, a.foot_wrenches, atol=1e-9)
+    assert remote.local.solves == solves + 4
+    assert len(remote.local.tick_times) >= 4
+
+
+def test_worker_error_is_raised_with_its_message(remote):
+    m = remote.local.model
+    with pytest.raises(ConfigError, match="com_force_desired"):
+        remote.compute(m.q_nominal, np.zeros(m.num_velocities), (1, 1), [0.0, np.nan, 700.0])
+    # the worker goes on serving after an error
+    sol = remote.compute(m.q_nominal, np.zeros(m.num_velocities), (1, 1),
+                         [0.0, 0.0, m.mass * m.gravity])
+    assert sol.success
+
+
+def test_submit_and_collect_must_alternate(remote):
+    m = remote.local.model
+    with pytest.raises(RuntimeError, match="without submit"):
+        remote.collect()
+    remote.submit(m.q_nominal, np.zeros(m.num_velocities), (1, 1), [0.0, 0.0, 690.0])
+    with pytest.raises(RuntimeError, match="twice"):
+        remote.submit(m.q_nominal, np.zeros(m.num_velocities), (1, 1), [0.0, 0.0, 690.0])
+    remote.collect()
+
+
+def test_pipelined_stand_holds_the_robot_one_tick_behind():
+    """A 1 s stand with the pipelined controller: no QP failure, CoM within 1 cm of its
+    reference; the torques collected at each update answer the inputs handed over at the
+    update before (checked against a synchronous kernel), and the controller's state holds
+    the last collected torques."""
+    from pydrake.systems.analysis import Simulator
+
+    from loco_drake.scenarios.stand import MakeStandDiagram, StandScenario
+
+    built = MakeStandDiagram(StandScenario(duration=1.0, pipelined_controller=True))
+    controller = built.controller
+    remote = controller._remote
+    submitted, collected = [], []
+    submit, collect = remote.submit, remote.collect
+
+    def recording_submit(q, v, contact, force, *rest):
+        submitted.append((np.array(q), np.array(v), tuple(contact), np.array(force)))
+        submit(q, v, contact, force, *rest)
+
+    def recording_collect():
+        sol = collect()
+        collected.append(sol.torques)
+        return sol
+
+    remote.submit, remote.collect = recording_submit, recording_collect
+    simulator = Simulator(built.diagram)
+    simulator.Initialize()
+    simulator.AdvanceTo(1.0)
+    ctx = simulator.get_context()
+    assert controller.counts(ctx)[1] == 0
+    assert len(submitted) == len(collected) + 1 >= 1001  # one tick still with the worker
+    plant_ctx = built.plant.GetMyContextFromRoot(ctx)
+    com = built.plant.CalcCenterOfMassPositionInWorld(plant_ctx, [built.robot_instance])
+    assert np.linalg.norm(com - built.com_reference) < 0.01
+    tau = controller.GetOutputPort("actuation").Eval(controller.GetMyContextFromRoot(ctx))
+    np.testing.assert_allclose(tau, collected[-1], atol=1e-12)
+    reference = WholeBodyControl(controller.kernel.robot, controller.kernel.config)
+    # The initialization computes tick 0 synchronously and hands over its inputs again;
+    # from then on the update that collects answer k hands over input k + 1.
+    for k in range(40):
+        q, v, contact, force = submitted[k]
+        expected = reference.compute(q, v, contact, force).torques
+        np.testing.assert_allclose(collected[k], expected, atol=1e-6)
