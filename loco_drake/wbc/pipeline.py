@@ -19,6 +19,7 @@ collected, or with the parent process (it is a daemon).
 from __future__ import annotations
 
 import multiprocessing as mp
+import os
 import traceback
 import weakref
 
@@ -79,8 +80,11 @@ def _serve(robot, config, shared_in, shared_out, request, done, errors) -> None:
         return
     done.release()  # ready
     I, O = lay.inputs, lay.outputs
+    parent = os.getppid()
     while True:
-        request.acquire()
+        while not request.acquire(timeout=1.0):
+            if os.getppid() != parent:  # orphaned (the parent was killed): stop
+                return
         data = x_in.copy()
         flags = data[I["flags"]]
         if flags[3] > 0.0:
