@@ -125,27 +125,51 @@ class BodyForceSchedule(LeafSystem):
         self._body_index = body.index()
         self._forces = list(forces)
         self._point = as_finite_array("point", point, (3,))
+        # (start, end, force tuple, ramp) as floats: the output is evaluated every tick.
+        self._intervals = [(float(f.start), float(f.end), tuple(float(x) for x in f.force),
+                            bool(f.ramp)) for f in self._forces]
+        self._idle = []  # no force: an empty list for the plant
+        self._last = (None, None)  # (force tuple, its one-element list), reused while equal
         self.DeclareAbstractOutputPort(
             "applied_spatial_force", lambda: Value([ExternallyAppliedSpatialForce()]),
             self._calc_spatial)
         self.DeclareVectorOutputPort("force", BasicVector(3), self._calc_force)
 
+    def _force_tuple(self, t: float) -> tuple:
+        fx = fy = fz = 0.0
+        for start, end, (x, y, z), ramp in self._intervals:
+            if ramp:
+                if t < start:
+                    continue
+                c = min(1.0, (t - start) / (end - start))
+            elif start <= t < end:
+                c = 1.0
+            else:
+                continue
+            fx += c * x
+            fy += c * y
+            fz += c * z
+        return fx, fy, fz
+
     def force_at(self, t: float) -> np.ndarray:
         """Total force at ``t`` [N]."""
-        total = np.zeros(3)
-        for f in self._forces:
-            total += f.value(t)
-        return total
+        return np.array(self._force_tuple(t))
 
     def _calc_spatial(self, context, output):
-        from pydrake.multibody.math import SpatialForce
-        from pydrake.multibody.plant import ExternallyAppliedSpatialForce
+        force = self._force_tuple(context.get_time())
+        if force == (0.0, 0.0, 0.0):
+            output.set_value(self._idle)
+            return
+        if force != self._last[0]:
+            from pydrake.multibody.math import SpatialForce
+            from pydrake.multibody.plant import ExternallyAppliedSpatialForce
 
-        push = ExternallyAppliedSpatialForce()
-        push.body_index = self._body_index
-        push.p_BoBq_B = self._point
-        push.F_Bq_W = SpatialForce(np.zeros(3), self.force_at(context.get_time()))
-        output.set_value([push])
+            push = ExternallyAppliedSpatialForce()
+            push.body_index = self._body_index
+            push.p_BoBq_B = self._point
+            push.F_Bq_W = SpatialForce(np.zeros(3), np.array(force))
+            self._last = (force, [push])
+        output.set_value(self._last[1])
 
     def _calc_force(self, context, output):
         output.SetFromVector(self.force_at(context.get_time()))
