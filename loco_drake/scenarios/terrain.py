@@ -118,6 +118,8 @@ class Terrain:
     # ----------------------------------------------------------------- evaluation
     def height(self, x, y):
         """Ground height [m] at (x, y) [m]; arrays broadcast, scalars give a float."""
+        if self.kind == "flat" and isinstance(x, float) and isinstance(y, float):
+            return float(self.params["z"])  # the per-tick scalar query of flat ground
         xa, ya = np.broadcast_arrays(np.asarray(x, float), np.asarray(y, float))
         z = getattr(self, f"_height_{self.kind}")(xa, ya)
         return float(z) if z.ndim == 0 else z
