@@ -375,7 +375,7 @@ def MakeRunningDiagram(scenario: RunScenario, meshcat=None) -> RunDiagram:
     for name in ("com_force_desired", "contact_state", "foot_references", "torso_reference"):
         builder.Connect(planner.GetOutputPort(name), controller.GetInputPort(name))
     perturbation = add_perturbation(builder, scenario, plant, robot, instance)
-    add_observer(builder, scenario, plant, mass, com_state, planner)
+    add_observer(builder, scenario, plant, instance, mass, com_state, planner)
 
     visualizer = None
     if meshcat is not None:
@@ -409,7 +409,8 @@ def add_logs(builder, ports: dict) -> dict:
     return logs
 
 
-def add_observer(builder, scenario: RunScenario, plant, mass: float, com_state, planner):
+def add_observer(builder, scenario: RunScenario, plant, instance, mass: float, com_state,
+                 planner):
     """With ``scenario.observer``: the disturbance observer (5.68)–(5.76) on the measured
     contact force, feeding the running planner's ``perturbation_estimate``."""
     if not scenario.observer:
@@ -420,8 +421,8 @@ def add_observer(builder, scenario: RunScenario, plant, mass: float, com_state, 
 
     observer = AddDisturbanceObserver(builder, DisturbanceObserverParams(
         mass=mass, k_F=scenario.observer_gain, dt=scenario.controller_period,
-        force_limit=500.0))
-    contact_force = AddContactForceSum(builder, plant)
+        force_limit=500.0), known_force_timing="last")  # measured: the last interval's force
+    contact_force = AddContactForceSum(builder, plant, instance)
     builder.Connect(contact_force.get_output_port(), observer.GetInputPort("known_force"))
     builder.Connect(com_state.get_output_port(), observer.GetInputPort("com_state"))
     builder.Connect(observer.GetOutputPort("perturbation_estimate"),
