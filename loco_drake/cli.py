@@ -21,6 +21,10 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"loco-drake: error: {message}\n")
 
 
+PIPELINED_HELP = ("compute the whole-body QP in a second process (uses a second"
+                  " CPU core; one control period more latency)")
+
+
 def _add_common(p, command):
     p.add_argument("--scenario", default="flat", help="scenario name (see `loco-drake scenarios`)")
     p.add_argument("--duration", type=float, default=None, help="simulated time [s]")
@@ -50,6 +54,7 @@ def build_parser() -> argparse.ArgumentParser:
     walk.add_argument("--no-observer", action="store_true", help="switch the observer off")
     walk.add_argument("--bisect-push", action="store_true",
                       help="find the largest survived 0.1 s push forward and sideways")
+    walk.add_argument("--pipelined", action="store_true", help=PIPELINED_HELP)
     run = sub.add_parser("run", help="whole-body BID running of the humanoid")
     _add_common(run, "run")
     run.add_argument("--speed", type=float, default=None, help="target speed [m/s]")
@@ -65,6 +70,7 @@ def build_parser() -> argparse.ArgumentParser:
     stand.add_argument("--robot", default="loco_humanoid", help="robot YAML or bundled name")
     stand.add_argument("--out", type=Path, default=None, help="output directory")
     stand.add_argument("--no-html", action="store_true", help="do not write replay.html")
+    stand.add_argument("--pipelined", action="store_true", help=PIPELINED_HELP)
     diagram = sub.add_parser("diagram", help="render a system diagram to SVG")
     diagram.add_argument("name", help="walk, stand, pointmass-walk, ...")
     diagram.add_argument("--out", type=Path, default=None, help="SVG file (default diagrams/)")
@@ -100,6 +106,8 @@ def _walk(args) -> int:
             overrides[name] = getattr(args, name)
     if args.no_observer:
         overrides["observer"] = False
+    if args.pipelined:
+        overrides["pipelined_controller"] = True
     scenario = make_scenario(args.scenario, **overrides)
     load_robot_config(scenario.robot)  # a bad robot fails before anything starts
     if args.bisect_push:
@@ -136,7 +144,7 @@ def _stand(args) -> int:
     scenario = StandScenario(duration=args.duration, push_force=args.push_force,
                              push_direction=args.push_direction,
                              push_duration=args.push_duration, push_time=args.push_time,
-                             robot=args.robot)
+                             robot=args.robot, pipelined_controller=args.pipelined)
     load_robot_config(scenario.robot)  # a bad robot fails before anything starts
     out = args.out or default_out_dir("stand", "push" if args.push_force > 0 else "still")
     _summary(run_stand(scenario, out, html=not args.no_html), out)

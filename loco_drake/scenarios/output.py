@@ -200,7 +200,8 @@ def controller_metrics(controller, root_context, solver: str) -> dict:
 
     Returns:
         ``{"qp": {solves, failures, solve_ms_median, solve_ms_p99, solver},
-        "controller_tick_ms_median", "controller_tick_ms_p99"}``.
+        "controller_tick_ms_median", "controller_tick_ms_p99", "controller_pipelined"}``
+        (the last: the QP ran in a second process, one period behind).
     """
     kernel = controller.kernel
     solves, failures = controller.counts(root_context)
@@ -212,6 +213,7 @@ def controller_metrics(controller, root_context, solver: str) -> dict:
                "solve_ms_p99": percentile(solve_ms, 99), "solver": solver},
         "controller_tick_ms_median": percentile(tick_ms, 50),
         "controller_tick_ms_p99": percentile(tick_ms, 99),
+        "controller_pipelined": bool(getattr(controller, "pipelined", False)),
     }
 
 

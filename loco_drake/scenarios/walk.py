@@ -97,6 +97,8 @@ class WalkScenario:
         time_step: [s] plant step (discrete SAP).
         contact_approximation: Drake's discrete contact approximation.
         controller_period: [s] whole-body QP period.
+        pipelined_controller: compute the QP in a second process, overlapping the plant
+            step (one period more actuation latency; see ``WholeBodyController``).
         planner_period: [s] DCM planner and swing planner period.
         duration: [s] simulated time; 0: until 1.5 s after the last step begins.
         fall_height: [m] pelvis height above the ground under which the robot has fallen.
@@ -135,6 +137,7 @@ class WalkScenario:
     time_step: float = 1e-3
     contact_approximation: str = "lagged"
     controller_period: float = 1e-3
+    pipelined_controller: bool = False
     planner_period: float = 1e-3
     duration: float = 0.0
     fall_height: float = 0.5
@@ -306,7 +309,8 @@ def MakeWalkingDiagram(scenario: WalkScenario, meshcat=None) -> WalkDiagram:
     mass = plant.CalcTotalMass(plant.CreateDefaultContext(), [instance])
 
     controller = AddWholeBodyController(builder, plant, instance, robot, scenario.wbc,
-                                        scenario.controller_period)
+                                        scenario.controller_period,
+                                        scenario.pipelined_controller)
     com_state = AddCenterOfMassState(builder, plant, instance)
     source = _add_footstep_source(builder, scenario, plan, step_width, limits, terrain)
     gait = AddGaitStateMachine(builder, plan)
