@@ -17,13 +17,13 @@ def as_finite_array(name: str, value, shape: tuple | None = None) -> np.ndarray:
         arr = np.asarray(value, dtype=float)
     except (TypeError, ValueError) as exc:
         raise ConfigError(f"{name}={value!r} is not numeric") from exc
-    if shape is not None:
+    if shape is not None and arr.shape != shape:
         ok = arr.ndim == len(shape) and all(
             s is None or s == a for s, a in zip(shape, arr.shape)
         )
         if not ok:
             raise ConfigError(f"{name} has shape {arr.shape}, expected {shape}")
-    if not np.all(np.isfinite(arr)):
+    if not np.isfinite(arr).all():
         raise ConfigError(f"{name}={_short(arr)} contains NaN or inf")
     return arr
 

@@ -7,6 +7,8 @@ Torso reference (7): ``[ζ (4) wxyz, ω (3) [rad/s]]``.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from loco_drake.errors import ConfigError
@@ -42,7 +44,8 @@ def check_references(com_force, foot_references, torso_reference, angular_moment
     if torso_reference is not None:
         torso_reference = as_finite_array("torso_reference", torso_reference,
                                           (TORSO_REFERENCE_SIZE,))
-        norm = np.linalg.norm(torso_reference[:4])
+        w, x, y, z = torso_reference[:4].tolist()
+        norm = math.sqrt(w * w + x * x + y * y + z * z)
         if not norm > 1e-9:
             raise ConfigError(f"torso_reference quaternion={torso_reference[:4].tolist()!r} "
                               "has zero norm")
