@@ -19,6 +19,11 @@ is every other project system (planners, gait, observer, CoM state, regulator, s
 its scene graph, loggers and the event dispatch.  The timers add ~1 µs per wrapped call;
 the RTF is measured in the same run.
 
+**pipelined** (stand and walk, measured right after the synchronous run): the same run
+with ``pipelined_controller=True``, the QP in a worker process that overlaps the plant
+step (one control period more latency); its ``controller`` row is the in-process part
+(handing the tick over and back), the QP kernel's own time is spent in the worker.
+
 ``plant alone``: the same plant and ground with the controller replaced by a constant
 torque source (the nominal standing torques), for the cost of the simulation itself.
 """
@@ -40,6 +45,7 @@ import loco_drake.systems
 
 CONTROLLER = "WholeBodyController"
 TARGET_STAND_RTF = 1.5
+TARGET_WALK_RTF = 1.0
 
 
 def _project_systems() -> list[type]:
@@ -108,16 +114,20 @@ def timed_systems():
             setattr(cls, name, value)
 
 
-def _build(kind: str, duration: float, robot: str):
+def _build(kind: str, duration: float, robot: str, pipelined: bool = False):
     """``(diagram, controller system)`` of scenario ``kind``."""
+    if pipelined and kind not in ("stand", "walk"):
+        raise ValueError(f"pipelined={pipelined!r} is available for stand and walk")
     if kind == "stand":
         from loco_drake.scenarios.stand import MakeStandDiagram, StandScenario
 
-        built = MakeStandDiagram(StandScenario(robot=robot, duration=duration))
+        built = MakeStandDiagram(StandScenario(robot=robot, duration=duration,
+                                               pipelined_controller=pipelined))
     elif kind == "walk":
         from loco_drake.scenarios.walk import MakeWalkingDiagram, make_scenario
 
-        built = MakeWalkingDiagram(make_scenario("flat", robot=robot, duration=duration))
+        built = MakeWalkingDiagram(make_scenario("flat", robot=robot, duration=duration,
+                                                 pipelined_controller=pipelined))
     elif kind == "run":
         from loco_drake.scenarios.run import MakeRunningDiagram, make_scenario
 
@@ -127,11 +137,14 @@ def _build(kind: str, duration: float, robot: str):
     return built.diagram, built.controller
 
 
-def simulate(kind: str, duration: float, robot: str = "loco_humanoid") -> dict:
+def simulate(kind: str, duration: float, robot: str = "loco_humanoid",
+             pipelined: bool = False) -> dict:
     """Simulate ``kind`` for ``duration`` [s] with the system timers; the wall time [s],
-    RTF and the per-tick split [µs per simulated ms]."""
+    RTF and the per-tick split [µs per simulated ms].  ``pipelined``: the QP runs in a
+    worker process (the controller row is then the in-process part: handing the tick over
+    and back)."""
     with timed_systems() as timers:
-        diagram, controller = _build(kind, duration, robot)
+        diagram, controller = _build(kind, duration, robot, pipelined)
         simulator = Simulator(diagram)
         simulator.Initialize()
         kernel = controller.kernel
@@ -147,6 +160,7 @@ def simulate(kind: str, duration: float, robot: str = "loco_humanoid") -> dict:
     per_tick = 1e6 / ticks
     return {
         "kind": kind, "robot": robot, "duration": duration, "wall": wall,
+        "pipelined": pipelined,
         "rtf": duration / wall, "ticks": ticks,
         "controller_us": ctrl * per_tick,
         "kernel_us": float(np.sum(kernel.tick_times)) * per_tick,
@@ -193,11 +207,13 @@ def plant_alone(duration: float, robot: str = "loco_humanoid") -> dict:
 
 def simulation_rows(res: dict, case: str | None = None) -> list[dict]:
     """Rows of one :func:`simulate` result."""
-    case = case or f"{res['kind']}, {res['robot']}, {res['duration']:g} s"
+    mode = ", pipelined QP" if res.get("pipelined") else ""
+    case = case or f"{res['kind']}{mode}, {res['robot']}, {res['duration']:g} s"
     rows = [{"case": case, "metric": "real-time factor (simulated / wall time)", "unit": "×",
              "value": res["rtf"]}]
-    if res["kind"] == "stand":
-        rows[0].update(target=f"≥ {TARGET_STAND_RTF}", target_met=res["rtf"] >= TARGET_STAND_RTF)
+    target = {"stand": TARGET_STAND_RTF, "walk": TARGET_WALK_RTF}.get(res["kind"])
+    if target is not None:
+        rows[0].update(target=f"≥ {target}", target_met=res["rtf"] >= target)
     parts = [("wall time per tick (1 ms simulated)", "total_us"),
              ("  plant step and framework", "plant_us"),
              ("  controller system (WholeBodyController)", "controller_us"),
@@ -216,7 +232,17 @@ def run(quick: bool) -> list[dict]:
         {"stand": 4.0, "walk": 4.0, "run": 3.0}
     rows = []
     for kind, duration in durations.items():
-        rows += simulation_rows(simulate(kind, duration))
+        sync = simulate(kind, duration)
+        rows += simulation_rows(sync)
+        if kind in ("stand", "walk"):
+            # The same run with the QP in a second process, right after (one ratio).
+            piped = simulate(kind, duration, pipelined=True)
+            rows += simulation_rows(piped)
+            rows.append({"case": f"{kind}, loco_humanoid, {duration:g} s",
+                         "metric": "real-time factor, pipelined QP vs synchronous",
+                         "unit": "×", "value": piped["rtf"] / sync["rtf"],
+                         "note": "pipelined: the QP in a worker process overlapping the plant "
+                                 "step, one control period more latency"})
     alone = plant_alone(0.05 if quick else 2.0)
     rows.append({"case": f"plant alone, loco_humanoid, {alone['duration']:g} s",
                  "metric": "real-time factor, constant torques (no controller)", "unit": "×",
