@@ -119,7 +119,7 @@ def plot_stance_forces(path, log, records, title: str = "") -> Path:
 
 def write_plots(out: Path, scenario, log, records) -> list:
     """All running plots of a run into ``out``; returns their paths."""
-    shaded = [(r[0], r[1], "push") for r in scenario.forces]
+    shaded = [(r[0], r[1], "push" if i == 0 else None) for i, r in enumerate(scenario.forces)]
     running = np.flatnonzero(log.mode == 1)
     if scenario.walk_steps and running.size:  # walk → run → walk: the run shaded
         shaded.append((float(log.t[running[0]]), float(log.t[running[-1]]), "run"))
