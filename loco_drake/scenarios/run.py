@@ -238,6 +238,9 @@ class RunScenario:
 
 SCENARIOS = {
     "flat": ({}, "speed ramp from rest to 2 m/s on flat ground, then steady"),
+    "fast": ({"speed": 3.0, "flight_fraction": 0.6},
+             ("speed ramp from rest to 3 m/s with f_flight = 0.6, then steady: the fastest "
+              "run found that holds 10 s with the torque limits off (3.25 m/s falls)")),
     "hop": ({"speed": 0.0, "duration": 4.0}, "running in place (hopping from foot to foot)"),
     "push": ({"speed": 1.5, "duration": 10.0, "ramp_time": 2.0, "reference_leash": [0.0, 0.0],
                   "forces": [[3.0, 4.5, -150.0, 0.0, 0.0], [5.5, 6.5, 0.0, 80.0, 0.0]]},
