@@ -122,3 +122,19 @@ def test_stance_force_leaves_the_estimated_perturbation_to_it():
         np.testing.assert_allclose(
             planner.GetOutputPort("com_force_desired").Eval(context), expected, atol=1e-9)
     assert np.linalg.norm(expected) == 0.0 and stance.contact.any()
+
+
+@pytest.mark.slow
+def test_push_recovery_keeps_the_com_near_the_reanchored_reference():
+    """The Fig. 6.15 pushes (-150 N backwards for 1.5 s, 80 N sideways for 1 s) at 1.5 m/s:
+    no fall, no QP failure, the CoM within 0.7 m behind and 0.3 m beside the reference the
+    targets follow, which the pushes set back (the time-anchored joystick runs away)."""
+    from loco_drake.scenarios.run_run import run_run
+
+    metrics = run_run(make_scenario("push"), None, html=False, progress=False)
+    assert metrics["fell"] is False
+    assert metrics["qp"]["failures"] == 0
+    err = metrics["com_error"]
+    assert err["reference"]["x_min"] > -0.7
+    assert err["reference"]["y_abs_max"] < 0.3
+    assert err["joystick"]["x_min"] < err["reference"]["x_min"] - 0.2
