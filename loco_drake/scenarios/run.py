@@ -18,6 +18,13 @@ descending (the instant the ballistic prediction (6.6) planned the swing foot to
 the flight of the whole-body CoM is exactly ballistic, so the foot and the CoM meet the
 plan together); stance → flight when the stance time is over.
 
+Options: the joystick reference re-anchored to the measured CoM at each touch-down
+(``reference_leash``, used by ``push``); a disturbance observer whose estimate the stance
+force leaves to the perturbation (``observer``); swing references that land early and a
+touch-down that waits for the landing sole (``swing_arrival_lead``,
+``touchdown_sole_height``). With ``walk_steps`` the diagram is the walk → run → walk of
+:mod:`loco_drake.scenarios.walk_run_walk`.
+
 No ``from __future__ import annotations``: ``yaml_load_typed`` reads the field types.
 """
 
