@@ -256,7 +256,7 @@ def transition_metrics(built: RunDiagram, log: RunLog, root_context) -> dict:
         return {}
     t_h = float(built.handover.handover(built.handover.GetMyContextFromRoot(root_context))[0])
     records = built.planner.stance_records(built.planner.GetMyContextFromRoot(root_context))
-    window = max(int(round(0.5 / max(log.t[1] - log.t[0], 1e-9))), 1)
+    window = max(round(0.5 / max(log.t[1] - log.t[0], 1e-9)), 1)
     vx = np.convolve(log.com_velocity[:, 0], np.ones(window) / window, mode="valid")
     walked = float(log.t[-1] - t_h) if np.isfinite(t_h) and log.mode[-1] == 2 else 0.0
     return {"transition": {
@@ -265,7 +265,7 @@ def transition_metrics(built: RunDiagram, log: RunLog, root_context) -> dict:
         "running_stances": len(records),
         "peak_speed_mps": float(vx.max()) if vx.size else 0.0,
         "walked_after_handover_s": walked,
-        "final_mode": ("walk_in", "run", "walk_out")[int(round(log.mode[-1]))],
+        "final_mode": ("walk_in", "run", "walk_out")[round(log.mode[-1])],
         "final_speed_mps": float(np.linalg.norm(log.com_velocity[-1, :2])),
     }}
 

@@ -138,7 +138,7 @@ def MakeWalkRunWalkDiagram(scenario: RunScenario, meshcat=None) -> RunDiagram:
     controller = AddWholeBodyController(builder, plant, instance, robot, scenario.wbc, period)
     com_state = AddCenterOfMassState(builder, plant, instance)
     source = AddFootstepSource(builder, walk_in)
-    walk_in_ports, walk_in_planner, walk_in_systems = _add_walking_chain(
+    walk_in_ports, walk_in_planner, _ = _add_walking_chain(
         builder, "walk_in", source.GetOutputPort("footstep_plan"), walk_in, params, mass, com_state,
         period, 0.08)
     reference = scenario.make_reference(com0[:2])
@@ -158,7 +158,7 @@ def MakeWalkRunWalkDiagram(scenario: RunScenario, meshcat=None) -> RunDiagram:
     model = handover.GetOutputPort("footstep_plan").Allocate().get_value()
     relay = builder.AddSystem(WalkOutFootholds(model))
     relay.set_name("walk_out_footholds")
-    walk_out_ports, walk_out_planner, walk_out_systems = _add_walking_chain(
+    walk_out_ports, walk_out_planner, _ = _add_walking_chain(
         builder, "walk_out", handover.GetOutputPort("footstep_plan"), model, params, mass, com_state,
         period, 0.08, relay)
 

@@ -105,10 +105,10 @@ def running_gait_transition(
     if state.phase == HOLD:
         return GaitState(STANCE, time, state.touchdowns + 1)
     if state.phase == FLIGHT:
-        if com_height <= touchdown_com_height and com_vertical_velocity < 0.0:
-            if (landing_sole_height is None or landing_sole_height <= contact_height
-                    or com_height <= touchdown_com_height - late_drop):
-                return GaitState(STANCE, time, state.touchdowns + 1)
+        sole_down = (landing_sole_height is None or landing_sole_height <= contact_height
+                     or com_height <= touchdown_com_height - late_drop)
+        if com_height <= touchdown_com_height and com_vertical_velocity < 0.0 and sole_down:
+            return GaitState(STANCE, time, state.touchdowns + 1)
         return state
     if time - state.start_time >= stance_time - _TIME_TOLERANCE:
         return GaitState(FLIGHT, time, state.touchdowns)
