@@ -253,8 +253,8 @@ SCENARIOS = {
                   "forces": [[3.0, 4.5, -150.0, 0.0, 0.0], [5.5, 6.5, 0.0, 80.0, 0.0]]},
              ("Fig. 6.15 protocol at 1.5 m/s: -150 N backwards 3-4.5 s, 80 N sideways 5.5-6.5 s; "
               "the joystick reference is re-anchored to the measured CoM at every touch-down "
-              "(at 2 m/s the model falls in about half of the runs with the pushes shifted by "
-              "up to 0.25 s)")),
+              "(at 2 m/s, 3 of 4 runs with the pushes shifted by 0-0.15 s recover; the "
+              "unshifted one falls at 6.9 s)")),
     "walk-run-walk": ({"speed": 2.0, "duration": 10.5, "walk_steps": 3,
                        "reference_leash": [0.0, 0.0],
                        "speed_points": [[0.0, 0.375], [2.6, 0.375], [4.1, 2.0], [5.6, 2.0],
