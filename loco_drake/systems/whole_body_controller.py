@@ -40,6 +40,9 @@ class WholeBodyController(LeafSystem):
         - solve_time
         - qp_diagnostics
 
+    The optional inputs are checked for a value (connected or fixed) when the simulation is
+    initialized.
+
     Inputs: ``plant_state`` ``[q; v]`` of the robot (its model instance's state);
     ``com_force_desired`` (3) desired external CoM force [N]; ``angular_momentum_reference``
     (3) [kg m²/s], zero when unconnected; ``contact_state`` (2) left/right in contact
@@ -74,6 +77,7 @@ class WholeBodyController(LeafSystem):
         super().__init__()
         self.period = check_positive("period", period)
         self.pipelined = bool(pipelined)
+        self._has = None
         if self.pipelined:
             from loco_drake.wbc.pipeline import RemoteWholeBodyControl
 
@@ -109,18 +113,25 @@ class WholeBodyController(LeafSystem):
     def _initialize(self, context, discrete_state) -> None:
         if self._remote is not None and self._remote.pending:
             self._remote.collect()  # a tick left from a previous simulation
+        self._has = None  # check the optional inputs again for this run
         self._update(context, discrete_state, initial=True)
+
+    def _optional_inputs(self, context) -> tuple:
+        """Which optional inputs have a value (connected or fixed), checked once per run."""
+        if self._has is None:
+            self._has = tuple(port.HasValue(context) for port in (
+                self._contact_port, self._feet_port, self._torso_port, self._momentum_port))
+        return self._has
 
     def _update(self, context, discrete_state, initial: bool = False) -> None:
         x = self._state_port.Eval(context)
         nq = self.kernel.model.num_positions
-        contact = (self._contact_port.Eval(context) > 0.5
-                   if self._contact_port.HasValue(context) else (True, True))
+        has_contact, has_feet, has_torso, has_momentum = self._optional_inputs(context)
+        contact = self._contact_port.Eval(context) > 0.5 if has_contact else (True, True)
         feet = (np.reshape(self._feet_port.Eval(context), (2, FOOT_REFERENCE_SIZE))
-                if self._feet_port.HasValue(context) else None)
-        torso = self._torso_port.Eval(context) if self._torso_port.HasValue(context) else None
-        momentum = (self._momentum_port.Eval(context)
-                    if self._momentum_port.HasValue(context) else None)
+                if has_feet else None)
+        torso = self._torso_port.Eval(context) if has_torso else None
+        momentum = self._momentum_port.Eval(context) if has_momentum else None
         inputs = (x[:nq], x[nq:], contact, self._force_port.Eval(context), feet, torso,
                   momentum)
         remote = self._remote

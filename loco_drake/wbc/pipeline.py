@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import multiprocessing as mp
 import os
+import time
 import traceback
 import weakref
 
@@ -156,8 +157,20 @@ class RemoteWholeBodyControl:
         self._finalizer = weakref.finalize(
             self, _stop, self._process, self._shared_in, self._request,
             lay.inputs["flags"].start + 3)
-        if not self._done.acquire(timeout=START_TIMEOUT_S) or not self._errors.empty():
-            message = self._errors.get() if not self._errors.empty() else "timed out"
+        started, deadline = False, time.monotonic() + START_TIMEOUT_S
+        while not started and self._process.is_alive() and time.monotonic() < deadline:
+            started = self._done.acquire(timeout=0.1)
+        if not started or not self._errors.empty():
+            if not self._errors.empty():
+                message = self._errors.get().strip().splitlines()[-1]
+            elif not self._process.is_alive():
+                message = (f"the worker process exited with code {self._process.exitcode} "
+                           "while starting; a script that builds a pipelined controller must "
+                           "keep its top level under `if __name__ == \"__main__\":` "
+                           "(the worker is started with multiprocessing's 'spawn', which "
+                           "imports the main script again)")
+            else:
+                message = f"no answer within {START_TIMEOUT_S:g} s"
             self.close()
             raise ConfigError(f"the whole-body controller worker did not start: {message}")
         self.pending = False
@@ -191,9 +204,13 @@ class RemoteWholeBodyControl:
         """Wait for the submitted tick and return its solution (counted in ``local``)."""
         if not self.pending:
             raise RuntimeError("collect() called without submit()")
-        if not self._done.acquire(timeout=TICK_TIMEOUT_S):
-            raise RuntimeError("the whole-body controller worker did not answer "
-                               f"(alive: {self._process.is_alive()})")
+        if not self._done.acquire(timeout=1.0):  # the common case returns at once
+            deadline = time.monotonic() + TICK_TIMEOUT_S
+            while not self._done.acquire(timeout=0.1):
+                if not self._process.is_alive() or time.monotonic() > deadline:
+                    raise RuntimeError(
+                        "the whole-body controller worker did not answer (exit code "
+                        f"{self._process.exitcode})")
         self.pending = False
         O, out = self._lay.outputs, self._out
         success, solve_time, tick_time, error = out[O["info"]].tolist()
