@@ -170,7 +170,7 @@ def run(quick: bool) -> list[dict]:
                        t["placo"],
                        note=("one full tick each (model/dynamics, assembly, QP solve); "
                              f"PlaCo {_placo_version()}, eiquadprog; ours: Drake model terms, "
-                             "numpy assembly, DAQP"))]
+                             "compiled assembly, DAQP"))]
     rows += [
         {"case": case, "metric": "CoM difference Drake vs pinocchio model, max (mapping check)",
          "unit": "m", "value": float(max(com_err))},
