@@ -347,15 +347,10 @@ def initial_state(plant, instance, robot, apex_height: float, speed: float) -> n
     return np.concatenate([q, v])
 
 
-def MakeRunningDiagram(scenario: RunScenario, meshcat=None) -> RunDiagram:
-    """Build the whole-body running diagram of ``scenario`` (recorded into ``meshcat``);
-    with ``walk_steps`` the walk → run → walk diagram
-    (:func:`~loco_drake.scenarios.walk_run_walk.MakeWalkRunWalkDiagram`)."""
-    scenario.validate()
-    if scenario.walk_steps:
-        from loco_drake.scenarios.walk_run_walk import MakeWalkRunWalkDiagram
-
-        return MakeWalkRunWalkDiagram(scenario, meshcat)
+def running_setup(scenario: RunScenario):
+    """The parts every running diagram starts from: ``(robot config, gait design, gait at
+    the scenario's speed, builder, plant, scene graph, robot instance, terrain)``, with the
+    robot on flat ground in a finalized discrete plant."""
     robot = _robot(scenario)
     design = scaled_gait_design(_straight_leg_length(robot), scenario.scaling)
     gait = running_gait_for_speed(design, scenario.gait_speed)
@@ -367,6 +362,19 @@ def MakeRunningDiagram(scenario: RunScenario, meshcat=None) -> RunDiagram:
     terrain = Terrain.flat()
     AddTerrain(plant, robot, terrain)
     plant.Finalize()
+    return robot, design, gait, builder, plant, scene_graph, instance, terrain
+
+
+def MakeRunningDiagram(scenario: RunScenario, meshcat=None) -> RunDiagram:
+    """Build the whole-body running diagram of ``scenario`` (recorded into ``meshcat``);
+    with ``walk_steps`` the walk → run → walk diagram
+    (:func:`~loco_drake.scenarios.walk_run_walk.MakeWalkRunWalkDiagram`)."""
+    scenario.validate()
+    if scenario.walk_steps:
+        from loco_drake.scenarios.walk_run_walk import MakeWalkRunWalkDiagram
+
+        return MakeWalkRunWalkDiagram(scenario, meshcat)
+    robot, design, gait, builder, plant, scene_graph, instance, terrain = running_setup(scenario)
     x0 = initial_state(plant, instance, robot, gait.apex_height, scenario.start_speed)
     nq = plant.num_positions(instance)
     plant.SetDefaultPositions(instance, x0[:nq])
@@ -427,16 +435,10 @@ def add_observer(builder, scenario: RunScenario, plant, instance, mass: float, c
     contact force, feeding the running planner's ``perturbation_estimate``."""
     if not scenario.observer:
         return None
-    from loco_drake.systems.contact_force import AddContactForceSum
-    from loco_drake.systems.disturbance_observer import AddDisturbanceObserver
-    from loco_drake.walking.observer import DisturbanceObserverParams
+    from loco_drake.systems.disturbance_observer import AddMeasuredForceObserver
 
-    observer = AddDisturbanceObserver(builder, DisturbanceObserverParams(
-        mass=mass, k_F=scenario.observer_gain, dt=scenario.controller_period,
-        force_limit=500.0), known_force_timing="last")  # measured: the last interval's force
-    contact_force = AddContactForceSum(builder, plant, instance)
-    builder.Connect(contact_force.get_output_port(), observer.GetInputPort("known_force"))
-    builder.Connect(com_state.get_output_port(), observer.GetInputPort("com_state"))
+    observer = AddMeasuredForceObserver(builder, plant, instance, mass, scenario.observer_gain,
+                                        scenario.controller_period, com_state.get_output_port())
     builder.Connect(observer.GetOutputPort("perturbation_estimate"),
                     planner.GetInputPort("perturbation_estimate"))
     return observer

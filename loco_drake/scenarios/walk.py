@@ -37,7 +37,7 @@ from loco_drake.scenarios.output import load_scenario_yaml
 from loco_drake.scenarios.terrain import Terrain
 from loco_drake.systems.com_state import AddCenterOfMassState
 from loco_drake.systems.command_source import TimeFunctionSource
-from loco_drake.systems.disturbance_observer import AddDisturbanceObserver
+from loco_drake.systems.disturbance_observer import AddMeasuredForceObserver
 from loco_drake.systems.footstep_source import AddFootstepSource
 from loco_drake.systems.gait_state_machine import AddGaitStateMachine
 from loco_drake.systems.perturbations import (
@@ -52,7 +52,6 @@ from loco_drake.systems.whole_body_controller import AddWholeBodyController
 from loco_drake.tools.validation import check_choice, check_nonnegative, check_positive
 from loco_drake.walking import footstep_generation as steps
 from loco_drake.walking.footsteps import FootstepPlan
-from loco_drake.walking.observer import DisturbanceObserverParams
 from loco_drake.walking.swing import SwingParams
 from loco_drake.walking.walking_plan import WalkingPlanParams
 from loco_drake.wbc.config import WbcConfig
@@ -373,20 +372,11 @@ def _add_footstep_source(builder, scenario, plan, step_width, limits, terrain):
 
 
 def _add_observer(builder, scenario, mass, plant, instance, com_state, planner):
-    """Observer on the measured contact force (known) and the CoM velocity (5.68–5.76).
-
-    The plant reports the contact force of the step it just took, so the observer adds it
-    to the momentum of that interval (``known_force_timing="last"``)."""
+    """Observer on the measured contact force (known) and the CoM velocity (5.68–5.76)."""
     if not scenario.observer:
         return None
-    from loco_drake.systems.contact_force import AddContactForceSum
-
-    observer = AddDisturbanceObserver(builder, DisturbanceObserverParams(
-        mass=mass, k_F=scenario.observer_gain, dt=scenario.controller_period,
-        force_limit=500.0), known_force_timing="last")
-    contact_force = AddContactForceSum(builder, plant, instance)
-    builder.Connect(contact_force.get_output_port(), observer.GetInputPort("known_force"))
-    builder.Connect(com_state.get_output_port(), observer.GetInputPort("com_state"))
+    observer = AddMeasuredForceObserver(builder, plant, instance, mass, scenario.observer_gain,
+                                        scenario.controller_period, com_state.get_output_port())
     builder.Connect(observer.GetOutputPort("perturbation_estimate"),
                     planner.GetInputPort("perturbation_estimate"))
     return observer

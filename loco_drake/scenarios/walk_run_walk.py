@@ -28,22 +28,16 @@ No ``from __future__ import annotations`` (consistency with the scenario modules
 """
 
 import numpy as np
-from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
-from pydrake.systems.framework import DiagramBuilder
 
-from loco_drake.robots.model import AddHumanoid, nominal_positions
-from loco_drake.running.wb_gait import running_gait_for_speed, scaled_gait_design
-from loco_drake.scenarios.ground import AddTerrain
+from loco_drake.robots.model import nominal_positions
 from loco_drake.scenarios.run import (
     RunDiagram,
     RunScenario,
-    _robot,
-    _straight_leg_length,
     add_logs,
     add_perturbation,
     add_running_chain,
+    running_setup,
 )
-from loco_drake.scenarios.terrain import Terrain
 from loco_drake.systems.com_state import AddCenterOfMassState
 from loco_drake.systems.footstep_source import AddFootstepSource
 from loco_drake.systems.gait_mode_switch import SIGNALS, AddGaitModeSwitch
@@ -110,17 +104,7 @@ def _add_walking_chain(builder, prefix, source_port, plan, params, mass, com_sta
 def MakeWalkRunWalkDiagram(scenario: RunScenario, meshcat=None) -> RunDiagram:
     """Build the walk → run → walk diagram of ``scenario`` (``meshcat``: replay only)."""
     scenario.validate()
-    robot = _robot(scenario)
-    design = scaled_gait_design(_straight_leg_length(robot), scenario.scaling)
-    gait = running_gait_for_speed(design, scenario.gait_speed)
-    builder = DiagramBuilder()
-    plant, scene_graph = AddMultibodyPlant(MultibodyPlantConfig(
-        time_step=scenario.time_step,
-        discrete_contact_approximation=scenario.contact_approximation), builder)
-    instance = AddHumanoid(plant, robot)
-    terrain = Terrain.flat()
-    AddTerrain(plant, robot, terrain)
-    plant.Finalize()
+    robot, design, gait, builder, plant, scene_graph, instance, terrain = running_setup(scenario)
     q0, width, dz_vrp, stance_offset, com0_p, soles0 = _nominal_stance(plant, robot, instance)
     plant.SetDefaultPositions(instance, q0)
     x0 = np.concatenate([q0, np.zeros(plant.num_velocities(instance))])

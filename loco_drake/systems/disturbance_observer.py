@@ -84,3 +84,26 @@ def AddDisturbanceObserver(builder, params, gravity=9.81,
     system = builder.AddSystem(DisturbanceObserverSystem(params, gravity, known_force_timing))
     system.set_name("disturbance_observer")
     return system
+
+
+def AddMeasuredForceObserver(builder, plant, model_instance, mass: float, k_F: float,
+                             dt: float, com_state_port, force_limit: float = 500.0
+                             ) -> DisturbanceObserverSystem:
+    """The observer of a simulated robot: its known force is the measured total contact
+    force on ``model_instance`` (a :class:`~loco_drake.systems.contact_force.ContactForceSum`
+    on the plant's contact output, the force of the step just taken, so
+    ``known_force_timing="last"``) and its CoM state comes from ``com_state_port``.
+
+    Args:
+        mass: [kg] the robot's mass; ``k_F`` [1/s] observer gain; ``dt`` [s] its period (the
+            plant's step for the exact momentum balance); ``force_limit`` [N] output bound.
+    """
+    from loco_drake.systems.contact_force import AddContactForceSum
+
+    observer = AddDisturbanceObserver(
+        builder, DisturbanceObserverParams(mass=mass, k_F=k_F, dt=dt, force_limit=force_limit),
+        known_force_timing="last")
+    contact_force = AddContactForceSum(builder, plant, model_instance)
+    builder.Connect(contact_force.get_output_port(), observer.GetInputPort("known_force"))
+    builder.Connect(com_state_port, observer.GetInputPort("com_state"))
+    return observer
