@@ -437,11 +437,9 @@ def add_observer(builder, scenario: RunScenario, plant, instance, mass: float, c
         return None
     from loco_drake.systems.disturbance_observer import AddMeasuredForceObserver
 
-    observer = AddMeasuredForceObserver(builder, plant, instance, mass, scenario.observer_gain,
-                                        scenario.controller_period, com_state.get_output_port())
-    builder.Connect(observer.GetOutputPort("perturbation_estimate"),
-                    planner.GetInputPort("perturbation_estimate"))
-    return observer
+    return AddMeasuredForceObserver(builder, plant, instance, mass, scenario.observer_gain,
+                                    scenario.controller_period, com_state.get_output_port(),
+                                    planner.GetInputPort("perturbation_estimate"))
 
 
 def add_perturbation(builder, scenario: RunScenario, plant, robot, instance):

@@ -375,11 +375,9 @@ def _add_observer(builder, scenario, mass, plant, instance, com_state, planner):
     """Observer on the measured contact force (known) and the CoM velocity (5.68–5.76)."""
     if not scenario.observer:
         return None
-    observer = AddMeasuredForceObserver(builder, plant, instance, mass, scenario.observer_gain,
-                                        scenario.controller_period, com_state.get_output_port())
-    builder.Connect(observer.GetOutputPort("perturbation_estimate"),
-                    planner.GetInputPort("perturbation_estimate"))
-    return observer
+    return AddMeasuredForceObserver(builder, plant, instance, mass, scenario.observer_gain,
+                                    scenario.controller_period, com_state.get_output_port(),
+                                    planner.GetInputPort("perturbation_estimate"))
 
 
 def _add_perturbation(builder, scenario, plant, robot, instance):

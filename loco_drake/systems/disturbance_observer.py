@@ -87,8 +87,8 @@ def AddDisturbanceObserver(builder, params, gravity=9.81,
 
 
 def AddMeasuredForceObserver(builder, plant, model_instance, mass: float, k_F: float,
-                             dt: float, com_state_port, force_limit: float = 500.0
-                             ) -> DisturbanceObserverSystem:
+                             dt: float, com_state_port, estimate_port=None,
+                             force_limit: float = 500.0) -> DisturbanceObserverSystem:
     """The observer of a simulated robot: its known force is the measured total contact
     force on ``model_instance`` (a :class:`~loco_drake.systems.contact_force.ContactForceSum`
     on the plant's contact output, the force of the step just taken, so
@@ -97,6 +97,8 @@ def AddMeasuredForceObserver(builder, plant, model_instance, mass: float, k_F: f
     Args:
         mass: [kg] the robot's mass; ``k_F`` [1/s] observer gain; ``dt`` [s] its period (the
             plant's step for the exact momentum balance); ``force_limit`` [N] output bound.
+        estimate_port: an input port (e.g. a planner's ``perturbation_estimate``) to feed
+            the estimate to, if given.
     """
     from loco_drake.systems.contact_force import AddContactForceSum
 
@@ -106,4 +108,6 @@ def AddMeasuredForceObserver(builder, plant, model_instance, mass: float, k_F: f
     contact_force = AddContactForceSum(builder, plant, model_instance)
     builder.Connect(contact_force.get_output_port(), observer.GetInputPort("known_force"))
     builder.Connect(com_state_port, observer.GetInputPort("com_state"))
+    if estimate_port is not None:
+        builder.Connect(observer.GetOutputPort("perturbation_estimate"), estimate_port)
     return observer
