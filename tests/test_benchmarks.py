@@ -168,22 +168,35 @@ def test_placo_row_maps_the_state_or_is_skipped_with_a_note(quick_results):
 def test_simulation_split_adds_up(quick_results):
     """For each scenario the plant, controller and planner parts are positive (exclusive
     timing: nested calls are not counted twice) and sum to the wall time per tick, the QP
-    kernel is part of the controller, and the RTF is 1 ms / that time."""
+    kernel is part of the controller (synchronous runs; pipelined, it runs in the worker),
+    and the RTF is 1 ms / that time.  Stand and walk also have a pipelined run and the
+    ratio of the two RTFs."""
     rows = quick_results[0]["benchmarks"]["simulation"]["rows"]
     cases = {r["case"].split(",")[0] for r in rows}
     assert {"stand", "walk", "run", "plant alone"} == cases
-    for kind in ("stand", "walk", "run"):
-        part = {r["metric"].strip(): r["value"] for r in rows if r["case"].startswith(kind)}
+    runs = [(kind, False) for kind in ("stand", "walk", "run")] + \
+        [(kind, True) for kind in ("stand", "walk")]
+    for kind, pipelined in runs:
+        def wanted(case, kind=kind, pipelined=pipelined):
+            head = case.split(",")
+            return head[0] == kind and (head[1].strip() == "pipelined QP") == pipelined
+        part = {r["metric"].strip(): r["value"] for r in rows
+                if wanted(r["case"]) and "vs synchronous" not in r["metric"]}
         total = part["wall time per tick (1 ms simulated)"]
         parts = (part["plant step and framework"] + part["controller system (WholeBodyController)"]
                  + part["planners and other project systems"])
         assert parts == pytest.approx(total, rel=1e-9)
         assert part["plant step and framework"] > 0.0  # nested time is not counted twice
         assert part["planners and other project systems"] > 0.0
-        assert 0.0 < part["of which QP kernel WholeBodyControl.compute"] <= \
-            part["controller system (WholeBodyController)"]
+        assert part["of which QP kernel WholeBodyControl.compute"] > 0.0
+        if not pipelined:
+            assert part["of which QP kernel WholeBodyControl.compute"] <= \
+                part["controller system (WholeBodyController)"]
         rtf = part["real-time factor (simulated / wall time)"]
         assert rtf == pytest.approx(1e3 / total, rel=1e-9)
+    ratios = {r["case"].split(",")[0]: r["value"] for r in rows
+              if "pipelined QP vs synchronous" in r["metric"]}
+    assert set(ratios) == {"stand", "walk"} and all(v > 0.0 for v in ratios.values())
 
 
 def test_eight_contact_points_give_the_same_torques(quick_results):
