@@ -1,31 +1,15 @@
 """replay.html of a standing run renders the robot in headless Chromium."""
 
-import shutil
-import subprocess
-from pathlib import Path
 
 import numpy as np
 import pytest
+from headless import CHROMIUM, screenshot
 
 from loco_drake.scenarios.stand import StandScenario
 from loco_drake.scenarios.stand_run import run_stand
 
-CHROMIUM = shutil.which("chromium") or ("/usr/bin/chromium" if Path("/usr/bin/chromium").exists()
-                                        else None)
 #: Link colours of the bundled humanoid's legs (left blue, right orange), RGB 0-255.
 LEG_COLOURS = ((51, 102, 191), (230, 128, 38))
-
-
-def _screenshot(html: Path, png: Path, tmp: Path) -> np.ndarray:
-    from PIL import Image
-
-    profile = tmp / f"profile_{png.stem}"
-    cmd = [CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic",
-           "--no-first-run", "--disable-background-networking", "--disable-component-update",
-           "--disable-sync", f"--user-data-dir={profile}", f"--screenshot={png}",
-           "--window-size=800,600", "--virtual-time-budget=10000", html.resolve().as_uri()]
-    subprocess.run(cmd, check=True, capture_output=True, timeout=120)
-    return np.asarray(Image.open(png).convert("RGB"), dtype=float)
 
 
 def _colour_pixels(image: np.ndarray, rgb, tol: float = 45.0) -> int:
@@ -45,8 +29,8 @@ def test_replay_html_draws_the_robot(tmp_path):
     assert html.exists() and html.stat().st_size > 10_000
     empty = tmp_path / "empty.html"
     empty.write_text(Meshcat().StaticHtml())
-    shot = _screenshot(html, tmp_path / "replay.png", tmp_path)
-    blank = _screenshot(empty, tmp_path / "empty.png", tmp_path)
+    shot = screenshot(html, tmp_path / "replay.png", tmp_path)
+    blank = screenshot(empty, tmp_path / "empty.png", tmp_path)
     assert shot.shape == blank.shape == (600, 800, 3)
     assert np.mean(np.abs(shot - blank)) > 5.0
     for rgb in LEG_COLOURS:

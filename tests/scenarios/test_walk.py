@@ -3,11 +3,10 @@
 import base64
 import json
 import re
-import shutil
-import subprocess
 
 import numpy as np
 import pytest
+from headless import CHROMIUM, screenshot
 
 from loco_drake.errors import ConfigError
 from loco_drake.scenarios.walk import MakeWalkingDiagram, make_scenario
@@ -66,23 +65,10 @@ def test_bad_walks_are_rejected(overrides, match):
         MakeWalkingDiagram(make_scenario("flat", **overrides))
 
 
-CHROMIUM = shutil.which("chromium")
 #: Marker colours (RGB 0-255): planned footholds (black), adjusted footholds (red).
 MARKER_COLOURS = {"planned": (26, 26, 26), "adjusted": (230, 26, 26)}
 #: Leg colours of the bundled humanoid (left blue, right orange).
 LEG_COLOURS = ((51, 102, 191), (230, 128, 38))
-
-
-def _screenshot(html, png, tmp):
-    from PIL import Image
-
-    cmd = [CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic",
-           "--no-first-run", "--disable-background-networking", "--disable-component-update",
-           "--disable-sync", f"--user-data-dir={tmp / ('profile_' + png.stem)}",
-           f"--screenshot={png}", "--window-size=800,600", "--virtual-time-budget=10000",
-           html.resolve().as_uri()]
-    subprocess.run(cmd, check=True, capture_output=True, timeout=120)
-    return np.asarray(Image.open(png).convert("RGB"), dtype=float)
 
 
 def _pixels(image, rgb, tol=40.0):
@@ -105,8 +91,8 @@ def test_replay_draws_robot_and_markers(short_flat_walk, tmp_path):
     empty = tmp_path / "empty.html"
     empty.write_text(Meshcat().StaticHtml())
     # rows below Meshcat's "Open Controls" bar
-    shot = _screenshot(html, tmp_path / "walk.png", tmp_path)[30:]
-    blank = _screenshot(empty, tmp_path / "empty.png", tmp_path)[30:]
+    shot = screenshot(html, tmp_path / "walk.png", tmp_path)[30:]
+    blank = screenshot(empty, tmp_path / "empty.png", tmp_path)[30:]
     for rgb in (*LEG_COLOURS, MARKER_COLOURS["planned"]):
         assert _pixels(shot, rgb) > 150, rgb
         assert _pixels(blank, rgb) < 50, rgb
