@@ -33,14 +33,15 @@ class ForceInterval:
         if not (np.isfinite(self.start) and np.isfinite(self.end)) or self.end <= self.start:
             raise ConfigError(f"force interval end={self.end!r} must be > start={self.start!r}")
 
+    def factor(self, t: float) -> float:
+        """Share of ``force`` acting at time ``t`` [s]: 0 or 1, or the ramp's 0 → 1."""
+        if self.ramp:
+            return 0.0 if t < self.start else min(1.0, (t - self.start) / (self.end - self.start))
+        return 1.0 if self.start <= t < self.end else 0.0
+
     def value(self, t: float) -> np.ndarray:
         """Force at time ``t`` [N]."""
-        f = np.asarray(self.force, dtype=float)
-        if self.ramp:
-            if t < self.start:
-                return np.zeros(3)
-            return f * min(1.0, (t - self.start) / (self.end - self.start))
-        return f if self.start <= t < self.end else np.zeros(3)
+        return np.asarray(self.force, dtype=float) * self.factor(t)
 
 
 @dataclass
@@ -125,9 +126,7 @@ class BodyForceSchedule(LeafSystem):
         self._body_index = body.index()
         self._forces = list(forces)
         self._point = as_finite_array("point", point, (3,))
-        # (start, end, force tuple, ramp) as floats: the output is evaluated every tick.
-        self._intervals = [(float(f.start), float(f.end), tuple(float(x) for x in f.force),
-                            bool(f.ramp)) for f in self._forces]
+        self._force_floats = [tuple(float(x) for x in f.force) for f in self._forces]
         self._idle = []  # no force: an empty list for the plant
         self._last = (None, None)  # (force tuple, its one-element list), reused while equal
         self.DeclareAbstractOutputPort(
@@ -136,19 +135,14 @@ class BodyForceSchedule(LeafSystem):
         self.DeclareVectorOutputPort("force", BasicVector(3), self._calc_force)
 
     def _force_tuple(self, t: float) -> tuple:
+        """Total force at ``t`` [N] as three floats (evaluated every tick)."""
         fx = fy = fz = 0.0
-        for start, end, (x, y, z), ramp in self._intervals:
-            if ramp:
-                if t < start:
-                    continue
-                c = min(1.0, (t - start) / (end - start))
-            elif start <= t < end:
-                c = 1.0
-            else:
-                continue
-            fx += c * x
-            fy += c * y
-            fz += c * z
+        for interval, (x, y, z) in zip(self._forces, self._force_floats):
+            c = interval.factor(t)
+            if c:
+                fx += c * x
+                fy += c * y
+                fz += c * z
         return fx, fy, fz
 
     def force_at(self, t: float) -> np.ndarray:

@@ -26,6 +26,9 @@ import numpy as np
 from loco_drake.errors import ConfigError
 from loco_drake.tools.validation import as_finite_array, check_positive
 
+#: A zero known force (three floats).
+_NO_FORCE = (0.0, 0.0, 0.0)
+
 
 @dataclass(frozen=True)
 class DisturbanceObserverParams:
@@ -128,13 +131,7 @@ class DisturbanceObserver:
         of the estimate; :meth:`step` would add it one interval late.  Returns
         ``(next prediction, F̂_k clamped)`` as lists of floats.
         """
-        p = self.params
-        k_F, mass, dt = p.k_F, p.mass, p.dt
+        dt = self.params.dt
         p_hat = [prediction[i] + f_known_last[i] * dt for i in range(3)]
-        raw = [k_F * (mass * xd[i] - p_hat[i]) for i in range(3)]
-        p_next = [p_hat[i] + raw[i] * dt for i in range(3)]
-        norm = math.sqrt(raw[0] * raw[0] + raw[1] * raw[1] + raw[2] * raw[2])
-        if norm > p.force_limit:
-            scale = p.force_limit / norm
-            return p_next, [raw[i] * scale for i in range(3)]
-        return p_next, raw
+        # (5.75) and the next prediction: :meth:`step` with no known force still to come.
+        return self.step(p_hat, xd, _NO_FORCE)

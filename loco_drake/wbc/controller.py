@@ -178,7 +178,7 @@ class WholeBodyControl:
             torso_reference: (7,) ``[ζ; ω]`` (None: upright with the mean yaw of the feet).
             angular_momentum_reference: (3,) ``L_ref`` [kg m²/s] (None: 0).
         """
-        cfg, m, lay = self.config, self.model, self.layout
+        cfg, m = self.config, self.model
         com_force, foot_references, torso_reference, L_ref = check_references(
             com_force, foot_references, torso_reference, angular_momentum_reference)
         if not (np.isfinite(q).all() and np.isfinite(v).all()):
@@ -213,10 +213,9 @@ class WholeBodyControl:
             m.task_bias, a15, m.corner_positions.reshape(-1, 3), m.com, m.q[self._q_act],
             m.v[self._v_act], self._v_index, self.posture_reference, self._gains_posture[0],
             self._gains_posture[1], w, self.damping, self._aca_limits, self._aca_gains,
-            self._chol, self._X, self._DT, self._WDT, D, d, self.H, self.f, self.limit_rows, self.limit_lower,
-            self.limit_upper)
-        self.Q, self.vdot0 = self._X[:, :lay.size], self._X[:, lay.size]
-        if not ok:  # not positive definite (e.g. a non-finite state): the tick fails
+            self._chol, self._X, self._DT, self._WDT, D, d, self.H, self.f, self.limit_rows,
+            self.limit_lower, self.limit_upper)  # Q, v̇_0 are views of _X
+        if not ok:  # the mass matrix is not positive definite: the tick fails
             return False
         self.qp.update(self.H, self.f, self.lb, self.ub, self.limit_rows, self.limit_lower,
                        self.limit_upper)
