@@ -157,9 +157,7 @@ class RemoteWholeBodyControl:
         self._finalizer = weakref.finalize(
             self, _stop, self._process, self._shared_in, self._request,
             lay.inputs["flags"].start + 3)
-        started, deadline = False, time.monotonic() + START_TIMEOUT_S
-        while not started and self._process.is_alive() and time.monotonic() < deadline:
-            started = self._done.acquire(timeout=0.1)
+        started = self._wait_done(START_TIMEOUT_S)
         if not started or not self._errors.empty():
             if not self._errors.empty():
                 message = self._errors.get().strip().splitlines()[-1]
@@ -204,13 +202,9 @@ class RemoteWholeBodyControl:
         """Wait for the submitted tick and return its solution (counted in ``local``)."""
         if not self.pending:
             raise RuntimeError("collect() called without submit()")
-        if not self._done.acquire(timeout=1.0):  # the common case returns at once
-            deadline = time.monotonic() + TICK_TIMEOUT_S
-            while not self._done.acquire(timeout=0.1):
-                if not self._process.is_alive() or time.monotonic() > deadline:
-                    raise RuntimeError(
-                        "the whole-body controller worker did not answer (exit code "
-                        f"{self._process.exitcode})")
+        if not self._wait_done(TICK_TIMEOUT_S):
+            raise RuntimeError("the whole-body controller worker did not answer (exit code "
+                               f"{self._process.exitcode})")
         self.pending = False
         O, out = self._lay.outputs, self._out
         success, solve_time, tick_time, error = out[O["info"]].tolist()
@@ -225,6 +219,14 @@ class RemoteWholeBodyControl:
         return WbcSolution(out[O["torques"]].copy(), out[O["forces"]].copy(), bool(success),
                            int(success), solve_time, tick_time,
                            out[O["wrenches"]].reshape(2, 6).copy())
+
+    def _wait_done(self, timeout_s: float) -> bool:
+        """Wait for the worker's answer; False if it died or ``timeout_s`` [s] passed."""
+        deadline = time.monotonic() + timeout_s
+        while not self._done.acquire(timeout=0.1):  # an answer already there returns at once
+            if not self._process.is_alive() or time.monotonic() > deadline:
+                return False
+        return True
 
     def compute(self, *args, **kwargs) -> WbcSolution:
         """Synchronous tick: :meth:`submit` then :meth:`collect`."""
