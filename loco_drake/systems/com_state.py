@@ -5,6 +5,9 @@ from __future__ import annotations
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
+from loco_drake.errors import ConfigError
+from loco_drake.tools.com_kinematics import CenterOfMassKinematics
+
 
 class CenterOfMassState(LeafSystem):
     """CoM position and velocity ``[x; ẋ]`` (6) [m, m/s] in world from ``[q; v]``.
@@ -20,21 +23,37 @@ class CenterOfMassState(LeafSystem):
     ``plant_state`` is the state of ``robot_instance`` (its ``get_state_output_port``).
     The output depends on that input only (not on the time), so Drake computes it once per
     plant state however many systems read it and at whichever event phase.
-    Keeps a scratch plant Context on the system: supports one Context at a time.
+
+    The kinematics run compiled (:class:`~loco_drake.tools.com_kinematics.
+    CenterOfMassKinematics`, the plant's default masses) when the instance's joints allow
+    it; otherwise Drake computes them on a scratch plant Context kept on the system (one
+    Context at a time).  ``uses_compiled_kinematics`` says which.
     """
 
     def __init__(self, plant, robot_instance):
         super().__init__()
         self._plant = plant
         self._instance = robot_instance
-        self._scratch = plant.CreateDefaultContext()
+        try:
+            self._kinematics = CenterOfMassKinematics(plant, robot_instance)
+        except ConfigError:
+            self._kinematics = None
+        self._scratch = plant.CreateDefaultContext() if self._kinematics is None else None
         n = plant.num_positions(robot_instance) + plant.num_velocities(robot_instance)
         self._state_port = self.DeclareVectorInputPort("plant_state", n)
         self.DeclareVectorOutputPort(
             "com_state", BasicVector(6), self._calc,
             prerequisites_of_calc={self.input_port_ticket(self._state_port.get_index())})
 
+    @property
+    def uses_compiled_kinematics(self) -> bool:
+        """True if the CoM state comes from the compiled kinematics, False: from Drake."""
+        return self._kinematics is not None
+
     def _calc(self, context, output):
+        if self._kinematics is not None:
+            output.SetFromVector(self._kinematics.com_state(self._state_port.Eval(context)))
+            return
         plant, ctx = self._plant, self._scratch
         plant.SetPositionsAndVelocities(ctx, self._instance, self._state_port.Eval(context))
         com = plant.CalcCenterOfMassPositionInWorld(ctx, [self._instance])

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 from pydrake.common.value import AbstractValue
-from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
+from pydrake.systems.framework import LeafSystem
 
 from loco_drake.tools.validation import check_positive
 from loco_drake.walking.footsteps import FootstepPlan
@@ -19,20 +19,23 @@ from loco_drake.walking.swing import (
 
 
 class _SwingMemory:
-    """Abstract state: the current swing ``(trajectory, step)``, the footholds and plan used.
+    """Abstract state: the current swing ``(trajectory, step)``, the footholds and plan used,
+    and the contact flags ``(left, right)`` of the update's references.
 
     Immutable (a new one is stored every tick, trajectories are never changed in place and
     the footholds array is read-only), so a deep copy, which Drake makes of abstract state
     around each update, returns ``self``.
     """
 
-    __slots__ = ("footholds", "plan", "swing")
+    __slots__ = ("contact", "footholds", "plan", "swing")
 
-    def __init__(self, swing, footholds: np.ndarray, plan: FootstepPlan):
+    def __init__(self, swing, footholds: np.ndarray, plan: FootstepPlan,
+                 contact: tuple = (True, True)):
         footholds.flags.writeable = False
         self.swing = swing
         self.footholds = footholds
         self.plan = plan
+        self.contact = contact
 
     def __deepcopy__(self, memo):
         return self
@@ -56,9 +59,10 @@ class SwingFootPlanner(LeafSystem):
     adjusted footholds from the ``WalkingPlanner`` (the plan's footholds when unconnected).
     A periodic unrestricted update every ``period`` [s] starts each swing at lift-off and
     re-solves it from the current reference state when the target moves
-    (:class:`~loco_drake.walking.swing.FootTrajectoryPlanner`); the outputs sample the stored
-    trajectory at the context time (no direct feedthrough from the inputs), through one
-    cache entry of float rows per tick.
+    (:class:`~loco_drake.walking.swing.FootTrajectoryPlanner`) and samples the references at
+    the update's time into the discrete state, which the outputs publish until the next
+    update (a sample and hold: no direct feedthrough, and the two vector outputs are state
+    output ports).
 
     ``foot_references`` is an abstract :class:`~loco_drake.walking.swing.FootReferences`:
     per foot (``left``, ``right``) the sole frame's ``X_WF`` (``RigidTransform``), spatial
@@ -86,22 +90,19 @@ class SwingFootPlanner(LeafSystem):
             "footholds", AbstractValue.Make(np.array(plan.footholds)))
         memory = _SwingMemory(None, np.array(plan.footholds), plan)
         self._memory_index = self.DeclareAbstractState(AbstractValue.Make(memory))
+        model = self._sample_model(plan)
+        self._feet_index = self.DeclareDiscreteState(
+            np.concatenate([model.left.to_wbc_vector(), model.right.to_wbc_vector()]))
+        self._torso_index = self.DeclareDiscreteState(7)
         self.DeclareInitializationUnrestrictedUpdateEvent(self._update)
         self.DeclarePeriodicUnrestrictedUpdateEvent(period, 0.0, self._update)
-        prerequisites = {self.abstract_state_ticket(self._memory_index), self.time_ticket()}
-        # the rows of both feet and the torso, computed once per tick for all three outputs
-        self._rows_cache = self.DeclareCacheEntry(
-            "foot_reference_rows",
-            ValueProducer(allocate=lambda: AbstractValue.Make(None), calc=self._calc_rows),
-            prerequisites_of_calc=prerequisites)
-        cache = {self._rows_cache.ticket()}
+        tickets = {self.abstract_state_ticket(self._memory_index),
+                   self.discrete_state_ticket(self._feet_index)}
         self.DeclareAbstractOutputPort(
-            "foot_references", lambda: AbstractValue.Make(self._sample_model(plan)),
-            self._calc_references, prerequisites_of_calc=cache)
-        self.DeclareVectorOutputPort("foot_reference_vector", BasicVector(38),
-                                     self._calc_vector, prerequisites_of_calc=cache)
-        self.DeclareVectorOutputPort("torso_reference", BasicVector(7), self._calc_torso,
-                                     prerequisites_of_calc=cache)
+            "foot_references", lambda: AbstractValue.Make(model),
+            self._calc_references, prerequisites_of_calc=tickets)
+        self.DeclareStateOutputPort("foot_reference_vector", self._feet_index)
+        self.DeclareStateOutputPort("torso_reference", self._torso_index)
 
     def _sample_model(self, plan) -> FootReferences:
         return self._core.references(plan, plan.footholds, plan.start_time, None)
@@ -117,28 +118,21 @@ class SwingFootPlanner(LeafSystem):
         footholds = np.asarray(footholds, dtype=float)
         if footholds.shape != plan.footholds.shape:  # e.g. a planner still on an old plan
             footholds = plan.footholds
-        swing = self._core.update(plan, footholds, context.get_time(),
-                                  self._memory(context).swing)
-        state.get_mutable_abstract_state(self._memory_index).set_value(
-            _SwingMemory(swing, footholds, plan))
-
-    def _calc_rows(self, context, value):
-        """``(left + right rows (38 floats), torso (7), left_in_contact, right_in_contact)``."""
-        m = self._memory(context)
+        t = context.get_time()
+        swing = self._core.update(plan, footholds, t, self._memory(context).swing)
         left, right, left_contact, right_contact = self._core.reference_rows(
-            m.plan, m.footholds, context.get_time(), m.swing)
-        value.set_value((left + right, torso_row(left, right), left_contact, right_contact))
+            plan, footholds, t, swing)
+        state.get_mutable_abstract_state(self._memory_index).set_value(
+            _SwingMemory(swing, footholds, plan, (left_contact, right_contact)))
+        discrete = state.get_mutable_discrete_state()
+        discrete.set_value(self._feet_index, left + right)
+        discrete.set_value(self._torso_index, torso_row(left, right))
 
     def _calc_references(self, context, output):
-        rows, _, left_contact, right_contact = self._rows_cache.Eval(context)
+        rows = context.get_discrete_state(self._feet_index).get_value().tolist()
+        left_contact, right_contact = self._memory(context).contact
         output.set_value(FootReferences(FootReference.from_row(rows[:19], left_contact),
                                         FootReference.from_row(rows[19:], right_contact)))
-
-    def _calc_vector(self, context, output):
-        output.SetFromVector(self._rows_cache.Eval(context)[0])
-
-    def _calc_torso(self, context, output):
-        output.SetFromVector(self._rows_cache.Eval(context)[1])
 
 
 def AddSwingFootPlanner(builder, plan, params=None, period=1e-3) -> SwingFootPlanner:

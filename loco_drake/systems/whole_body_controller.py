@@ -16,6 +16,9 @@ from loco_drake.tools.validation import check_positive
 from loco_drake.wbc.config import WbcConfig
 from loco_drake.wbc.controller import FOOT_REFERENCE_SIZE, TORSO_REFERENCE_SIZE, WholeBodyControl
 
+#: Contact flags of an unconnected ``contact_state`` input: both feet in contact.
+_BOTH_IN_CONTACT = (1.0, 1.0)
+
 #: Layout of the ``qp_diagnostics`` output / state group.
 DIAGNOSTICS = ("success", "solve_time_s", "tick_time_s", "solves", "failures")
 
@@ -125,8 +128,13 @@ class WholeBodyController(LeafSystem):
 
     def _update(self, context, discrete_state, initial: bool = False) -> None:
         x = self._state_port.Eval(context)
-        nq = self.kernel.model.num_positions
         has_contact, has_feet, has_torso, has_momentum = self._optional_inputs(context)
+        remote = self._remote
+        if remote is not None and not initial:
+            self._update_pipelined(context, discrete_state, x, has_contact, has_feet,
+                                   has_torso, has_momentum)
+            return
+        nq = self.kernel.model.num_positions
         contact = self._contact_port.Eval(context) > 0.5 if has_contact else (True, True)
         feet = (np.reshape(self._feet_port.Eval(context), (2, FOOT_REFERENCE_SIZE))
                 if has_feet else None)
@@ -134,18 +142,35 @@ class WholeBodyController(LeafSystem):
         momentum = self._momentum_port.Eval(context) if has_momentum else None
         inputs = (x[:nq], x[nq:], contact, self._force_port.Eval(context), feet, torso,
                   momentum)
-        remote = self._remote
         if remote is None:
             sol = self.kernel.compute(*inputs)
         else:
-            sol = remote.compute(*inputs) if initial else remote.collect()
+            sol = remote.compute(*inputs)
             remote.submit(*inputs)
+        self._store(context, discrete_state, sol.torques, sol.foot_wrenches.ravel(),
+                    sol.success, sol.solve_time_s, sol.tick_time_s)
+
+    def _update_pipelined(self, context, discrete_state, x, has_contact, has_feet, has_torso,
+                          has_momentum) -> None:
+        """Store the worker's answer to the last tick, hand it this tick's port vectors."""
+        remote = self._remote
+        torques, wrenches, success, solve_time, tick_time = remote.collect_views()
+        self._store(context, discrete_state, torques, wrenches, success, solve_time, tick_time)
+        remote.submit_vectors(
+            x, self._contact_port.Eval(context) if has_contact else _BOTH_IN_CONTACT,
+            self._force_port.Eval(context),
+            self._feet_port.Eval(context) if has_feet else None,
+            self._torso_port.Eval(context) if has_torso else None,
+            self._momentum_port.Eval(context) if has_momentum else None)
+
+    def _store(self, context, discrete_state, torques, wrenches, success, solve_time,
+               tick_time) -> None:
         old = context.get_discrete_state(self._diag).get_value()
-        discrete_state.set_value(self._tau, sol.torques)
-        discrete_state.set_value(self._wrench, sol.foot_wrenches.ravel())
-        discrete_state.set_value(self._diag, np.array([
-            1.0 if sol.success else 0.0, sol.solve_time_s, sol.tick_time_s,
-            old[3] + 1.0, old[4] + (0.0 if sol.success else 1.0)]))
+        discrete_state.set_value(self._tau, torques)
+        discrete_state.set_value(self._wrench, wrenches)
+        discrete_state.set_value(self._diag, [
+            1.0 if success else 0.0, solve_time, tick_time,
+            old[3] + 1.0, old[4] + (0.0 if success else 1.0)])
 
     def _calc_status(self, context, output) -> None:
         output.SetAtIndex(0, context.get_discrete_state(self._diag).get_value()[0])

@@ -147,6 +147,11 @@ class RemoteWholeBodyControl:
         self._shared_out = ctx.RawArray("d", lay.num_out)
         self._in = np.frombuffer(self._shared_in, dtype=np.float64)
         self._out = np.frombuffer(self._shared_out, dtype=np.float64)
+        self._slices = tuple(lay.inputs[name] for name in (
+            "state", "contact", "com_force", "momentum", "feet", "torso", "flags"))
+        self._info = lay.outputs["info"]
+        self._torques = self._out[lay.outputs["torques"]]
+        self._wrenches = self._out[lay.outputs["wrenches"]]
         self._request, self._done = ctx.Semaphore(0), ctx.Semaphore(0)
         self._errors = ctx.SimpleQueue()
         self._process = ctx.Process(
@@ -176,49 +181,66 @@ class RemoteWholeBodyControl:
     def submit(self, q, v, contact, com_force, foot_references=None, torso_reference=None,
                angular_momentum_reference=None) -> None:
         """Hand one tick's inputs (as for :meth:`WholeBodyControl.compute`) to the worker."""
+        self.submit_vectors(
+            np.concatenate([np.asarray(q, dtype=float), np.asarray(v, dtype=float)]),
+            [1.0 if c else 0.0 for c in contact], com_force,
+            None if foot_references is None else np.ravel(foot_references),
+            torso_reference, angular_momentum_reference)
+
+    def submit_vectors(self, state, contact, com_force, foot_references=None,
+                       torso_reference=None, angular_momentum_reference=None) -> None:
+        """:meth:`submit` from flat vectors, as a controller's input ports give them:
+        ``state = [q; v]``, ``contact`` two flags (> 0.5: in contact), ``foot_references``
+        the two rows of 19 one after the other (None: not given), the rest as for
+        :meth:`submit`.  Each vector is written into the shared array once."""
         if self.pending:
             raise RuntimeError("submit() called twice without collect()")
-        I, buf = self._lay.inputs, self._in
-        nq = self._nq
-        buf[I["state"].start:I["state"].start + nq] = q
-        buf[I["state"].start + nq:I["state"].stop] = v
-        buf[I["contact"]] = [1.0 if c else 0.0 for c in contact]
-        buf[I["com_force"]] = com_force
+        buf, s = self._in, self._slices
+        buf[s[0]] = state
+        buf[s[1]] = contact
+        buf[s[2]] = com_force
         flags = [0.0, 0.0, 0.0, 0.0]
         if angular_momentum_reference is not None:
-            buf[I["momentum"]] = angular_momentum_reference
+            buf[s[3]] = angular_momentum_reference
             flags[0] = 1.0
         if foot_references is not None:
-            buf[I["feet"]] = np.ravel(foot_references)
+            buf[s[4]] = foot_references
             flags[1] = 1.0
         if torso_reference is not None:
-            buf[I["torso"]] = torso_reference
+            buf[s[5]] = torso_reference
             flags[2] = 1.0
-        buf[I["flags"]] = flags
+        buf[s[6]] = flags
         self._request.release()
         self.pending = True
 
     def collect(self) -> WbcSolution:
         """Wait for the submitted tick and return its solution (counted in ``local``)."""
+        torques, wrenches, success, solve_time, tick_time = self.collect_views()
+        O = self._lay.outputs
+        return WbcSolution(torques.copy(), self._out[O["forces"]].copy(), success,
+                           int(success), solve_time, tick_time, wrenches.reshape(2, 6).copy())
+
+    def collect_views(self) -> tuple:
+        """:meth:`collect` without building the solution: ``(torques, foot_wrenches (12),
+        success, solve_time_s, tick_time_s)``, the two arrays views of the shared array
+        that the next tick overwrites (copy them before the next :meth:`submit`)."""
         if not self.pending:
             raise RuntimeError("collect() called without submit()")
         if not self._wait_done(TICK_TIMEOUT_S):
             raise RuntimeError("the whole-body controller worker did not answer (exit code "
                                f"{self._process.exitcode})")
         self.pending = False
-        O, out = self._lay.outputs, self._out
-        success, solve_time, tick_time, error = out[O["info"]].tolist()
+        success, solve_time, tick_time, error = self._out[self._info].tolist()
         if error > 0.0:
             raise ConfigError(self._errors.get().strip().splitlines()[-1])
         local = self.local
         local.solves += 1
+        success = success > 0.0
         if not success:
             local.failures += 1
         local.solve_times.append(solve_time)
         local.tick_times.append(tick_time)
-        return WbcSolution(out[O["torques"]].copy(), out[O["forces"]].copy(), bool(success),
-                           int(success), solve_time, tick_time,
-                           out[O["wrenches"]].reshape(2, 6).copy())
+        return self._torques, self._wrenches, success, solve_time, tick_time
 
     def _wait_done(self, timeout_s: float) -> bool:
         """Wait for the worker's answer; False if it died or ``timeout_s`` [s] passed."""

@@ -71,18 +71,21 @@ def test_pipelined_stand_holds_the_robot_one_tick_behind():
     controller = built.controller
     remote = controller._remote
     submitted, collected = [], []
-    submit, collect = remote.submit, remote.collect
+    submit, collect = remote.submit_vectors, remote.collect_views
+    nq = controller.kernel.model.num_positions
 
-    def recording_submit(q, v, contact, force, *rest):
-        submitted.append((np.array(q), np.array(v), tuple(contact), np.array(force)))
-        submit(q, v, contact, force, *rest)
+    def recording_submit(state, contact, force, *rest):
+        submitted.append((np.array(state[:nq]), np.array(state[nq:]),
+                          tuple(np.asarray(contact) > 0.5), np.array(force)))
+        submit(state, contact, force, *rest)
 
     def recording_collect():
-        sol = collect()
-        collected.append(sol.torques)
-        return sol
+        answer = collect()
+        collected.append(answer[0].copy())
+        return answer
 
-    remote.submit, remote.collect = recording_submit, recording_collect
+    # submit() and collect() go through these two
+    remote.submit_vectors, remote.collect_views = recording_submit, recording_collect
     simulator = Simulator(built.diagram)
     simulator.Initialize()
     simulator.AdvanceTo(1.0)
