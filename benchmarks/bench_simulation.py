@@ -17,12 +17,15 @@ counted for the planner.  ``controller`` is the ``WholeBodyController`` system
 is every other project system (planners, gait, observer, CoM state, regulator, sources);
 ``plant and framework`` is the rest of the wall time: Drake's plant step (contact solve),
 its scene graph, loggers and the event dispatch.  The timers add ~1 µs per wrapped call;
-the RTF is measured in the same run.
+the split's RTF is measured in the same run.
 
 **pipelined** (stand and walk, measured right after the synchronous run): the same run
 with ``pipelined_controller=True``, the QP in a worker process that overlaps the plant
 step (one control period more latency); its ``controller`` row is the in-process part
 (handing the tick over and back), the QP kernel's own time is spent in the worker.
+
+Each run is made twice: without the timers for the headline RTF (what a user sees) and
+with them for the split (whose own RTF is reported too).
 
 ``plant alone``: the same plant and ground with the controller replaced by a constant
 torque source (the nominal standing torques), for the cost of the simulation itself.
@@ -35,7 +38,7 @@ import inspect
 import pkgutil
 import time
 from collections import defaultdict
-from contextlib import contextmanager
+from contextlib import contextmanager, nullcontext
 
 import numpy as np
 from pydrake.systems.analysis import Simulator
@@ -138,43 +141,50 @@ def _build(kind: str, duration: float, robot: str, pipelined: bool = False):
 
 
 def simulate(kind: str, duration: float, robot: str = "loco_humanoid",
-             pipelined: bool = False) -> dict:
-    """Simulate ``kind`` for ``duration`` [s] with the system timers; the wall time [s],
-    RTF and the per-tick split [µs per simulated ms].  ``pipelined``: the QP runs in a
-    worker process (the controller row is then the in-process part: handing the tick over
-    and back)."""
-    with timed_systems() as timers:
+             pipelined: bool = False, timed: bool = True) -> dict:
+    """Simulate ``kind`` for ``duration`` [s]; the wall time [s], RTF and, if ``timed``, the
+    per-tick split [µs per simulated ms] from the system timers.  ``pipelined``: the QP runs
+    in a worker process (the controller row is then the in-process part: handing the tick
+    over and back).  ``timed=False`` runs without the timers: the RTF a user sees."""
+    with timed_systems() if timed else nullcontext() as timers:
         diagram, controller = _build(kind, duration, robot, pipelined)
         simulator = Simulator(diagram)
         simulator.Initialize()
         kernel = controller.kernel
         kernel.reset_statistics()
-        timers.reset()
+        if timers is not None:
+            timers.reset()
         start = time.perf_counter()
         simulator.AdvanceTo(duration)
         wall = time.perf_counter() - start
     ticks = duration / controller.period
+    result = {"kind": kind, "robot": robot, "duration": duration, "wall": wall,
+              "pipelined": pipelined, "rtf": duration / wall, "ticks": ticks,
+              "failures": kernel.failures, "timed": timed}
+    if timers is None:
+        return result
     total = dict(timers.seconds)
     ctrl = total.pop(CONTROLLER, 0.0)
     planners = sum(total.values())
     per_tick = 1e6 / ticks
-    return {
-        "kind": kind, "robot": robot, "duration": duration, "wall": wall,
-        "pipelined": pipelined,
-        "rtf": duration / wall, "ticks": ticks,
+    result.update({
         "controller_us": ctrl * per_tick,
         "kernel_us": float(np.sum(kernel.tick_times)) * per_tick,
         "planners_us": planners * per_tick,
         "plant_us": (wall - ctrl - planners) * per_tick,
         "total_us": wall * per_tick,
         "largest": sorted(total.items(), key=lambda kv: -kv[1])[:3],
-        "failures": kernel.failures,
-    }
+    })
+    return result
 
 
 def plant_alone(duration: float, robot: str = "loco_humanoid") -> dict:
-    """RTF of the standing plant with constant (nominal QP) torques instead of the loop."""
+    """RTF of the standing plant without the project's systems: the nominal QP torques as a
+    constant feed-forward and the plant's own joint PD (Drake's implicit PD actuators, in
+    the contact solve) holding the nominal posture, so the robot stands on both feet as in
+    the closed loop; ``pelvis_height`` [m] at the end shows it did."""
     from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
+    from pydrake.multibody.tree import PdControllerGains
     from pydrake.systems.framework import DiagramBuilder
     from pydrake.systems.primitives import ConstantVectorSource
 
@@ -192,28 +202,53 @@ def plant_alone(duration: float, robot: str = "loco_humanoid") -> dict:
         time_step=1e-3, discrete_contact_approximation="lagged"), builder)
     instance = AddHumanoid(plant, config)
     AddGround(plant, config)
+    for index in plant.GetJointActuatorIndices(instance):
+        plant.get_joint_actuator(index).set_controller_gains(PdControllerGains(p=1000.0, d=40.0))
     plant.Finalize()
-    plant.SetDefaultPositions(instance, nominal_positions(plant, config, instance))
+    q0 = nominal_positions(plant, config, instance)
+    plant.SetDefaultPositions(instance, q0)
+    q_actuated = plant.get_actuation_input_port(instance).size()
+    desired = np.concatenate([_actuated_positions(plant, instance, q0), np.zeros(q_actuated)])
     source = builder.AddSystem(ConstantVectorSource(tau))
     builder.Connect(source.get_output_port(), plant.get_actuation_input_port(instance))
+    target = builder.AddSystem(ConstantVectorSource(desired))
+    builder.Connect(target.get_output_port(), plant.get_desired_state_input_port(instance))
     simulator = Simulator(builder.Build())
     simulator.Initialize()
     start = time.perf_counter()
     simulator.AdvanceTo(duration)
     wall = time.perf_counter() - start
+    q_end = plant.GetPositions(plant.GetMyContextFromRoot(simulator.get_context()), instance)
     return {"duration": duration, "wall": wall, "rtf": duration / wall,
-            "step_us": wall / duration * 1e-3 * 1e6}
+            "step_us": wall / duration * 1e-3 * 1e6, "pelvis_height": float(q_end[6])}
 
 
-def simulation_rows(res: dict, case: str | None = None) -> list[dict]:
-    """Rows of one :func:`simulate` result."""
+def _actuated_positions(plant, instance, q):
+    """The positions of ``instance``'s actuated joints in actuator order from its ``q``."""
+    full = plant.CreateDefaultContext()
+    plant.SetPositions(full, instance, q)
+    values = []
+    for index in plant.GetJointActuatorIndices(instance):
+        joint = plant.get_joint_actuator(index).joint()
+        values.append(joint.GetOnePosition(full))
+    return np.array(values)
+
+
+def simulation_rows(res: dict, case: str | None = None, untimed: dict | None = None) -> list[dict]:
+    """Rows of one timed :func:`simulate` result; ``untimed``: the same run without the
+    timers, whose RTF is the headline (then the timed RTF follows as its own row)."""
     mode = ", pipelined QP" if res.get("pipelined") else ""
     case = case or f"{res['kind']}{mode}, {res['robot']}, {res['duration']:g} s"
+    headline = untimed if untimed is not None else res
     rows = [{"case": case, "metric": "real-time factor (simulated / wall time)", "unit": "×",
-             "value": res["rtf"]}]
+             "value": headline["rtf"]}]
     target = {"stand": TARGET_STAND_RTF, "walk": TARGET_WALK_RTF}.get(res["kind"])
     if target is not None:
-        rows[0].update(target=f"≥ {target}", target_met=res["rtf"] >= target)
+        rows[0].update(target=f"≥ {target}", target_met=headline["rtf"] >= target)
+    if untimed is not None:
+        rows[0]["note"] = f"without the split timers; QP failures {untimed['failures']}"
+        rows.append({"case": case, "metric": "real-time factor with the split timers",
+                     "unit": "×", "value": res["rtf"]})
     parts = [("wall time per tick (1 ms simulated)", "total_us"),
              ("  plant step and framework", "plant_us"),
              ("  controller system (WholeBodyController)", "controller_us"),
@@ -232,21 +267,25 @@ def run(quick: bool) -> list[dict]:
         {"stand": 4.0, "walk": 4.0, "run": 3.0}
     rows = []
     for kind, duration in durations.items():
-        sync = simulate(kind, duration)
-        rows += simulation_rows(sync)
+        # each run twice, without the timers (the RTF) and with them (the split)
+        sync = simulate(kind, duration, timed=False)
+        rows += simulation_rows(simulate(kind, duration), untimed=sync)
         if kind in ("stand", "walk"):
-            # The same run with the QP in a second process, right after (one ratio).
-            piped = simulate(kind, duration, pipelined=True)
-            rows += simulation_rows(piped)
+            # The same runs with the QP in a second process, right after (one ratio).
+            piped = simulate(kind, duration, pipelined=True, timed=False)
+            rows += simulation_rows(simulate(kind, duration, pipelined=True), untimed=piped)
             rows.append({"case": f"{kind}, loco_humanoid, {duration:g} s",
                          "metric": "real-time factor, pipelined QP vs synchronous",
                          "unit": "×", "value": piped["rtf"] / sync["rtf"],
                          "note": "pipelined: the QP in a worker process overlapping the plant "
-                                 "step, one control period more latency"})
-    alone = plant_alone(0.05 if quick else 2.0)
+                                 "step, one control period more latency; both without the "
+                                 "split timers"})
+    alone = plant_alone(0.05 if quick else 0.5)
     rows.append({"case": f"plant alone, loco_humanoid, {alone['duration']:g} s",
                  "metric": "real-time factor, constant torques (no controller)", "unit": "×",
-                 "value": alone["rtf"]})
+                 "value": alone["rtf"],
+                 "note": f"joint PD in the plant; pelvis at {alone['pelvis_height']:.3f} m at "
+                         "the end (standing)"})
     rows.append({"case": f"plant alone, loco_humanoid, {alone['duration']:g} s",
                  "metric": "wall time per plant step (1 ms)", "unit": "µs/tick",
                  "value": alone["step_us"]})

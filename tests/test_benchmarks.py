@@ -169,8 +169,8 @@ def test_simulation_split_adds_up(quick_results):
     """For each scenario the plant, controller and planner parts are positive (exclusive
     timing: nested calls are not counted twice) and sum to the wall time per tick, the QP
     kernel is part of the controller (synchronous runs; pipelined, it runs in the worker),
-    and the RTF is 1 ms / that time.  Stand and walk also have a pipelined run and the
-    ratio of the two RTFs."""
+    and the timed run's RTF is 1 ms / that time; the headline RTF comes from a run without
+    the timers.  Stand and walk also have a pipelined run and the ratio of the two RTFs."""
     rows = quick_results[0]["benchmarks"]["simulation"]["rows"]
     cases = {r["case"].split(",")[0] for r in rows}
     assert {"stand", "walk", "run", "plant alone"} == cases
@@ -192,8 +192,9 @@ def test_simulation_split_adds_up(quick_results):
         if not pipelined:
             assert part["of which QP kernel WholeBodyControl.compute"] <= \
                 part["controller system (WholeBodyController)"]
-        rtf = part["real-time factor (simulated / wall time)"]
-        assert rtf == pytest.approx(1e3 / total, rel=1e-9)
+        assert part["real-time factor with the split timers"] == pytest.approx(1e3 / total,
+                                                                              rel=1e-9)
+        assert part["real-time factor (simulated / wall time)"] > 0.0  # untimed run
     ratios = {r["case"].split(",")[0]: r["value"] for r in rows
               if "pipelined QP vs synchronous" in r["metric"]}
     assert set(ratios) == {"stand", "walk"} and all(v > 0.0 for v in ratios.values())

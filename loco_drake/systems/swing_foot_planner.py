@@ -94,7 +94,8 @@ class SwingFootPlanner(LeafSystem):
         self._feet_index = self.DeclareDiscreteState(
             np.concatenate([model.left.to_wbc_vector(), model.right.to_wbc_vector()]))
         self._torso_index = self.DeclareDiscreteState(7)
-        self.DeclareInitializationUnrestrictedUpdateEvent(self._update)
+        self._has_footholds = None  # whether footholds has a value, checked once per run
+        self.DeclareInitializationUnrestrictedUpdateEvent(self._initialize)
         self.DeclarePeriodicUnrestrictedUpdateEvent(period, 0.0, self._update)
         tickets = {self.abstract_state_ticket(self._memory_index),
                    self.discrete_state_ticket(self._feet_index)}
@@ -110,10 +111,15 @@ class SwingFootPlanner(LeafSystem):
     def _memory(self, context) -> _SwingMemory:
         return context.get_abstract_state(self._memory_index).get_value()
 
+    def _initialize(self, context, state):
+        self._has_footholds = self._footholds_port.HasValue(context)
+        self._update(context, state)
+
     def _update(self, context, state):
         plan = self._plan_port.Eval(context)
-        footholds = (self._footholds_port.Eval(context)
-                     if self._footholds_port.HasValue(context) else plan.footholds)
+        if self._has_footholds is None:  # an update without the initialization event
+            self._has_footholds = self._footholds_port.HasValue(context)
+        footholds = self._footholds_port.Eval(context) if self._has_footholds else plan.footholds
         # the planner publishes a new array every tick and the plan's is read-only: no copy
         footholds = np.asarray(footholds, dtype=float)
         if footholds.shape != plan.footholds.shape:  # e.g. a planner still on an old plan

@@ -68,8 +68,8 @@ class WalkingPlanner(LeafSystem):
     and stores the results in the abstract state, which the outputs publish (no direct
     feedthrough).  ``com_force_desired`` (3) [N] is ``F_ext,des``; ``dcm``,
     ``dcm_reference``, ``vrp_reference``, ``ecmp_reference`` (3 each) [m];
-    ``footholds`` an abstract (K, 3) array [m] (executed, the adjusted next one, planned
-    ones after it); ``step_index`` (1).
+    ``footholds`` an abstract, read-only (K, 3) array [m] (executed, the adjusted next one,
+    planned ones after it); ``step_index`` (1).
 
     Args:
         params: planner parameters (``k_xi`` is the tracking gain).
@@ -94,7 +94,8 @@ class WalkingPlanner(LeafSystem):
         zeros = {name: [0.0] * size for name, size in _VECTOR_OUTPUTS}
         memory = _PlannerMemory(np.array(plan.footholds), zeros, updated=False)
         self._memory_index = self.DeclareAbstractState(AbstractValue.Make(memory))
-        self.DeclareInitializationUnrestrictedUpdateEvent(self._update)
+        self._has_fhat = None  # whether perturbation_estimate has a value, once per run
+        self.DeclareInitializationUnrestrictedUpdateEvent(self._initialize)
         self.DeclarePeriodicUnrestrictedUpdateEvent(period, 0.0, self._update)
         ticket = {self.abstract_state_ticket(self._memory_index)}
         for name, size in _VECTOR_OUTPUTS:
@@ -112,11 +113,16 @@ class WalkingPlanner(LeafSystem):
     def _memory(self, context) -> _PlannerMemory:
         return context.get_abstract_state(self._memory_index).get_value()
 
+    def _initialize(self, context, state):
+        self._has_fhat = self._fhat_port.HasValue(context)
+        self._update(context, state)
+
     def _update(self, context, state):
         plan = self._plan_port.Eval(context)
         com = self._com_port.Eval(context).tolist()
-        f_hat = (self._fhat_port.Eval(context).tolist() if self._fhat_port.HasValue(context)
-                 else None)
+        if self._has_fhat is None:  # an update without the initialization event
+            self._has_fhat = self._fhat_port.HasValue(context)
+        f_hat = self._fhat_port.Eval(context).tolist() if self._has_fhat else None
         b, m, p = self._core.b, self._mass, self._params
         x = com[:3]
         xi = [com[i] + b * com[i + 3] for i in range(3)]  # (5.20)
@@ -139,7 +145,7 @@ class WalkingPlanner(LeafSystem):
         return calc
 
     def _calc_footholds(self, context, output):
-        output.set_value(self._memory(context).footholds.copy())
+        output.set_value(self._memory(context).footholds)  # read-only: shared, not copied
 
     def footholds(self, context) -> np.ndarray:
         """Footholds of the last update (K, 3) [m]."""
