@@ -8,6 +8,7 @@ from math import isfinite
 import numpy as np
 
 from loco_drake.errors import ConfigError
+from loco_drake.running.flight import GRAVITY
 from loco_drake.tools.validation import (
     as_finite_array,
     check_choice,
@@ -38,6 +39,7 @@ class BidInputs:
     min_apex_above_touchdown: float
     max_leg_length: float | None
     propagate_velocity_error: bool
+    perturbation: tuple = (0.0, 0.0, 0.0)  # e = F_p/m [m/s²]
 
 
 def _array(name: str, value, shape: tuple | None = None) -> np.ndarray:
@@ -92,6 +94,7 @@ def validate_inputs(
     min_apex_above_touchdown,
     max_leg_length,
     propagate_velocity_error=False,
+    perturbation_acceleration=None,
 ) -> BidInputs:
     """Check shapes, finiteness and the physical consistency of the planner inputs.
 
@@ -136,6 +139,16 @@ def validate_inputs(
                 f"current_stance_coefficients is required in stance at time_in_phase="
                 f"{time_in_phase!r} > 0 (pass plan.coefficients[0] of the touch-down plan)"
             )
+    perturbation = (0.0, 0.0, 0.0)
+    if perturbation_acceleration is not None:
+        perturbation = tuple(
+            _array("perturbation_acceleration", perturbation_acceleration, (3,)).tolist()
+        )
+        if not perturbation[2] < GRAVITY:
+            raise ConfigError(
+                f"perturbation_acceleration={list(perturbation)!r} [m/s²]: the vertical "
+                f"component must be < g = {GRAVITY} (the CoM must fall in flight)"
+            )
     return BidInputs(
         position,
         velocity,
@@ -152,4 +165,5 @@ def validate_inputs(
         margin,
         leg,
         bool(propagate_velocity_error),
+        perturbation,
     )

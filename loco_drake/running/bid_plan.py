@@ -16,6 +16,13 @@ velocity after the last previewed stance (affine in the free foothold through th
 
 In flight the first foothold is free; in stance the current profile is frozen (feed-forward)
 and the second foothold is free, with the take-off predicted by the stance feedback (6.43).
+
+A known perturbation force ``F_p`` on the CoM (e.g. a disturbance observer's estimate),
+passed as ``perturbation_acceleration = F_p/m``, is assumed constant over the preview: the
+flights are ballistic in ``g_vec + F_p/m``, the stance profiles meet "no leg force" at both
+ends, focus the *leg* force and target the feet in these perturbed dynamics (the extension
+of (6.3)–(6.42) in :mod:`loco_drake.running.preview`). The leg then supplies
+``m (ẍ_plan - g_vec) - F_p`` (:meth:`BidPlan.desired_external_force`).
 """
 
 from __future__ import annotations
@@ -55,6 +62,8 @@ class BidPlan:
         safeguard_active: where the touch-down safeguard (6.8) lowered them, (N,) bool.
         terminal_velocity: horizontal take-off velocity imposed after the last stance [m/s], (2,).
         leg_length_iterations: iterations of the leg-length adjustment (6.53) that produced it.
+        perturbation_acceleration: the known perturbation ``F_p/m`` the plan was made for
+            [m/s²], (3,).
     """
 
     phase: str
@@ -71,6 +80,7 @@ class BidPlan:
     safeguard_active: np.ndarray
     terminal_velocity: np.ndarray
     leg_length_iterations: int = field(default=0)
+    perturbation_acceleration: np.ndarray = field(default_factory=lambda: np.zeros(3))
 
     @property
     def aim_points(self) -> np.ndarray:
@@ -104,10 +114,11 @@ class BidPlan:
         return mass * self.acceleration(t_stance, 0)
 
     def desired_external_force(self, t_stance: float | np.ndarray, mass: float) -> np.ndarray:
-        """Desired external (leg) force ``F_CoM,des - m g_vec`` [N] in the current stance, (6.45)."""
+        """Desired external (leg) force ``F_CoM,des - m g_vec - F_p`` [N] in the current
+        stance, (6.45) (``F_p`` the perturbation the plan was made for)."""
         acc = self.acceleration(t_stance, 0)
-        g = _G_VEC if acc.ndim == 1 else _G_VEC[:, None]
-        return mass * (acc - g)
+        g = _G_VEC + self.perturbation_acceleration
+        return mass * (acc - (g if acc.ndim == 1 else g[:, None]))
 
 
 def plan_bid(
@@ -127,6 +138,7 @@ def plan_bid(
     min_apex_above_touchdown: float = 0.02,
     max_leg_length: float | None = None,
     propagate_velocity_error: bool = False,
+    perturbation_acceleration=None,
 ) -> BidPlan:
     """Plan the BID running preview from the measured CoM state, (6.3)–(6.45).
 
@@ -156,6 +168,9 @@ def plan_bid(
             touch-down [m] raises :class:`InfeasibleError`.
         propagate_velocity_error: stance feedback variant, see
             :func:`~loco_drake.running.stance_profiles.stance_feedback_takeoff`.
+        perturbation_acceleration: known perturbation force over the mass, ``F_p/m``
+            [m/s²], (3,), constant over the preview (module docstring); None: zero. Its
+            vertical component must be below g.
 
     Raises:
         ConfigError: for malformed inputs (shape, NaN, T_s ≤ 0, apex not above touch-down).
@@ -177,6 +192,7 @@ def plan_bid(
         min_apex_above_touchdown,
         max_leg_length,
         propagate_velocity_error,
+        perturbation_acceleration,
     )
     n = inp.floor_heights.shape[0]
     t_s = inp.stance_times.tolist()
@@ -192,8 +208,9 @@ def plan_bid(
     feet = inp.desired_footholds.tolist()
     v_term = _terminal_velocity(inp, td_times, feet)
     state0 = head.touchdown[0][:2], head.touchdown[1][:2]
-    feet[k] = _solve_free_foothold(stances, state0, feet, k, v_term)
-    coefficients, td_states, to_states = _forward_pass(stances, state0, feet, k, t_s)
+    e = inp.perturbation
+    feet[k] = _solve_free_foothold(stances, state0, feet, k, v_term, e)
+    coefficients, td_states, to_states = _forward_pass(stances, state0, feet, k, t_s, e)
     footholds = np.empty((n, 3))
     footholds[:, :2] = head.footholds + feet[k:]
     footholds[:, 2] = inp.floor_heights
@@ -211,6 +228,7 @@ def plan_bid(
         np.array(dz_used),
         np.array(guard),
         np.array(v_term),
+        perturbation_acceleration=np.array(e),
     )
     if inp.max_leg_length is not None:
         _check_reach(plan, inp.max_leg_length)
@@ -241,6 +259,7 @@ def _flight_head(inp: BidInputs) -> _Head:
         float(inp.floor_heights[0]),
         float(inp.touchdown_heights[0]),
         inp.min_apex_above_touchdown,
+        inp.perturbation,
     )
     return _Head(0, (pos, vel), dt, [], [dz_td], [active], [], [], [], [])
 
@@ -261,6 +280,7 @@ def _stance_head(inp: BidInputs) -> _Head:
         float(inp.floor_heights[1]),
         float(inp.touchdown_heights[1]),
         inp.min_apex_above_touchdown,
+        inp.perturbation,
     )
     foot = frozen_foothold(frozen, t0, floor0)
     return _Head(
@@ -277,37 +297,46 @@ def _stance_head(inp: BidInputs) -> _Head:
     )
 
 
-def _forward_pass(stances, state0, feet, k, t_s) -> tuple[list, list, list]:
-    """Stance polynomials and states with the solved footholds, (6.38)–(6.39), as lists."""
+def _forward_pass(stances, state0, feet, k, t_s, e) -> tuple[list, list, list]:
+    """Stance polynomials and states with the solved footholds, (6.38)–(6.39), as lists;
+    ``e`` the perturbation acceleration [m/s²] (module docstring)."""
     (x0, y0), (vx, vy) = state0
+    ex, ey, ez = e
     coefficients, td_states, to_states = [], [], []
     for j, st in enumerate(stances):
         (fx, fy), T = feet[k + j], t_s[k + j]
-        (cp4, cp5), (cv4, cv5), (cf4, cf5) = (
+        (cp4, cp5), (cv4, cv5), (cf4, cf5), (ce4, ce5) = (
             st.maps.coef_position,
             st.maps.coef_velocity,
             st.maps.coef_foot,
+            st.maps.coef_accel,
         )
         s00, s01, s10, s11 = st.maps.state_map
         m0, m1 = st.maps.foot_map
-        x4 = cp4 * x0 + cv4 * vx + cf4 * fx
-        x5 = cp5 * x0 + cv5 * vx + cf5 * fx
-        y4 = cp4 * y0 + cv4 * vy + cf4 * fy
-        y5 = cp5 * y0 + cv5 * vy + cf5 * fy
+        n0, n1 = st.maps.accel_map
+        x4 = cp4 * x0 + cv4 * vx + cf4 * fx + ce4 * ex
+        x5 = cp5 * x0 + cv5 * vx + cf5 * fx + ce5 * ex
+        y4 = cp4 * y0 + cv4 * vy + cf4 * fy + ce4 * ey
+        y5 = cp5 * y0 + cv5 * vy + cf5 * fy + ce5 * ey
         tt = _C3 * T * T
         a = st.a
         coefficients.append(
             [
-                [x0, vx, 0.0, -2.0 * T * x4 - tt * x5, x4, x5],
-                [y0, vy, 0.0, -2.0 * T * y4 - tt * y5, y4, y5],
-                [st.z_td, st.zd_td, -0.5 * GRAVITY, -2.0 * a * T, a, 0.0],
+                [x0, vx, 0.5 * ex, -2.0 * T * x4 - tt * x5, x4, x5],
+                [y0, vy, 0.5 * ey, -2.0 * T * y4 - tt * y5, y4, y5],
+                [st.z_td, st.zd_td, -0.5 * (GRAVITY - ez), -2.0 * a * T, a, 0.0],
             ]
         )
         td_states.append([[x0, y0, st.z_td], [vx, vy, st.zd_td]])
-        x_to, vx = s00 * x0 + s01 * vx + m0 * fx, s10 * x0 + s11 * vx + m1 * fx
-        y_to, vy = s00 * y0 + s01 * vy + m0 * fy, s10 * y0 + s11 * vy + m1 * fy
+        x_to = s00 * x0 + s01 * vx + m0 * fx + n0 * ex
+        vx = s10 * x0 + s11 * vx + m1 * fx + n1 * ex
+        y_to = s00 * y0 + s01 * vy + m0 * fy + n0 * ey
+        vy = s10 * y0 + s11 * vy + m1 * fy + n1 * ey
         to_states.append([[x_to, y_to, st.z_to], [vx, vy, st.zd_to]])
-        x0, y0 = x_to + st.flight_time * vx, y_to + st.flight_time * vy
+        tf = st.flight_time
+        h = 0.5 * tf * tf
+        x0, y0 = x_to + tf * vx + h * ex, y_to + tf * vy + h * ey
+        vx, vy = vx + tf * ex, vy + tf * ey
     return coefficients, td_states, to_states
 
 
@@ -322,6 +351,7 @@ def _preview(inp: BidInputs, k: int, z_td: float, zd_td: float) -> list[StancePr
         inp.touchdown_heights.tolist(),
         inp.terminal == "stop",
         inp.min_apex_above_touchdown,
+        GRAVITY - inp.perturbation[2],
     )
 
 
@@ -331,40 +361,51 @@ def _touchdown_stance(inp: BidInputs) -> np.ndarray:
     T = float(inp.stance_times[0])
     out = np.zeros((3, 6))
     m = st.maps
+    e = inp.perturbation
     for axis in range(2):
         p, v, f = inp.position[axis], inp.velocity[axis], inp.desired_footholds[0, axis]
         p4 = m.coef_position[0] * p + m.coef_velocity[0] * v + m.coef_foot[0] * f
         p5 = m.coef_position[1] * p + m.coef_velocity[1] * v + m.coef_foot[1] * f
-        out[axis] = p, v, 0.0, -2.0 * T * p4 - _C3 * T * T * p5, p4, p5
-    out[2, :5] = st.z_td, st.zd_td, -0.5 * GRAVITY, -2.0 * st.a * T, st.a
+        p4 += m.coef_accel[0] * e[axis]
+        p5 += m.coef_accel[1] * e[axis]
+        out[axis] = p, v, 0.5 * e[axis], -2.0 * T * p4 - _C3 * T * T * p5, p4, p5
+    out[2, :5] = st.z_td, st.zd_td, -0.5 * (GRAVITY - e[2]), -2.0 * st.a * T, st.a
     return out
 
 
-def _solve_free_foothold(stances, state0, feet, k, v_term) -> tuple[float, float]:
+def _solve_free_foothold(stances, state0, feet, k, v_term, e) -> tuple[float, float]:
     """Free foothold from the terminal take-off velocity, (6.40)-(6.42).
 
     Touch-down states are propagated as ``affine + slope * f`` in the free foothold ``f``
-    (the slope is the same for x and y); the final take-off velocity must equal ``v_term``.
+    (the slope is the same for x and y; the perturbation acceleration ``e`` only enters the
+    affine part); the final take-off velocity must equal ``v_term``.
     """
     result = []
     for axis in range(2):
         p, v = state0[0][axis], state0[1][axis]
+        ea = e[axis]
         dp = dv = 0.0
         for j, st in enumerate(stances):
-            s, fm = st.maps.state_map, st.maps.foot_map
+            s, fm, am = st.maps.state_map, st.maps.foot_map, st.maps.accel_map
             if j == 0:
-                p, v, dp, dv = s[0] * p + s[1] * v, s[2] * p + s[3] * v, fm[0], fm[1]
+                p, v, dp, dv = (
+                    s[0] * p + s[1] * v + am[0] * ea,
+                    s[2] * p + s[3] * v + am[1] * ea,
+                    fm[0],
+                    fm[1],
+                )
             else:
                 f = feet[k + j][axis]
                 p, v, dp, dv = (
-                    s[0] * p + s[1] * v + fm[0] * f,
-                    s[2] * p + s[3] * v + fm[1] * f,
+                    s[0] * p + s[1] * v + fm[0] * f + am[0] * ea,
+                    s[2] * p + s[3] * v + fm[1] * f + am[1] * ea,
                     s[0] * dp + s[1] * dv,
                     s[2] * dp + s[3] * dv,
                 )
             if j + 1 < len(stances):
                 tf = st.flight_time
-                p, dp = p + tf * v, dp + tf * dv
+                p, dp = p + tf * v + 0.5 * tf * tf * ea, dp + tf * dv
+                v = v + tf * ea
         if abs(dv) < 1e-12:
             raise InfeasibleError(
                 f"the terminal take-off velocity does not depend on foothold {k}; "

@@ -133,19 +133,33 @@ def predict_touchdown(
 
 
 def touchdown_floats(
-    position: list, velocity: list, floor_height: float, touchdown_height: float, margin: float
+    position: list,
+    velocity: list,
+    floor_height: float,
+    touchdown_height: float,
+    margin: float,
+    perturbation_acceleration: tuple = (0.0, 0.0, 0.0),
 ) -> tuple[list, list, float, float, bool]:
     """Scalar form of :func:`predict_touchdown` on Python floats (for the per-tick planner).
+
+    With a known constant perturbation acceleration ``e = F_p/m`` [m/s²] the flight is
+    ballistic in the tilted field ``g_vec + e``: (6.6)–(6.8) hold with ``g' = g - e_z`` in
+    place of g, and the horizontal motion gains ``e_xy Δt²/2`` (the extension of
+    (6.3)–(6.4) used by :func:`~loco_drake.running.preview.preview_stances`).
 
     Returns:
         (position, velocity, time_to_touchdown, touchdown_height, safeguard_active).
     """
     x, y, z = position
     vx, vy, vz = velocity
-    limit = z + vz * vz / (2.0 * GRAVITY) - floor_height - margin  # (6.8)
+    ex, ey, ez = perturbation_acceleration
+    g = GRAVITY - ez
+    limit = z + vz * vz / (2.0 * g) - floor_height - margin  # (6.8)
     dz_td = min(touchdown_height, limit)
-    rate = vz / GRAVITY
-    radicand = 2.0 * (z - floor_height - dz_td) / GRAVITY + rate * rate
+    rate = vz / g
+    radicand = 2.0 * (z - floor_height - dz_td) / g + rate * rate
     dt = max(rate + sqrt(max(radicand, 0.0)), 0.0)  # (6.6)
-    pos = [x + vx * dt, y + vy * dt, z + vz * dt - 0.5 * GRAVITY * dt * dt]  # (6.7)
-    return pos, [vx, vy, vz - GRAVITY * dt], dt, dz_td, limit < touchdown_height
+    h = 0.5 * dt * dt
+    pos = [x + vx * dt + ex * h, y + vy * dt + ey * h, z + vz * dt - 0.5 * g * dt * dt]  # (6.7)
+    vel = [vx + ex * dt, vy + ey * dt, vz - g * dt]
+    return pos, vel, dt, dz_td, limit < touchdown_height
