@@ -39,7 +39,8 @@ class BidInputs:
     min_apex_above_touchdown: float
     max_leg_length: float | None
     propagate_velocity_error: bool
-    perturbation: tuple = (0.0, 0.0, 0.0)  # e = F_p/m [m/s²]
+    perturbation: tuple = (0.0, 0.0, 0.0)  # e = F_p/m [m/s²] (flights)
+    stance_perturbation: tuple = (0.0, 0.0, 0.0)  # share * e [m/s²] (stance profiles)
 
 
 def _array(name: str, value, shape: tuple | None = None) -> np.ndarray:
@@ -95,6 +96,7 @@ def validate_inputs(
     max_leg_length,
     propagate_velocity_error=False,
     perturbation_acceleration=None,
+    stance_perturbation_share=1.0,
 ) -> BidInputs:
     """Check shapes, finiteness and the physical consistency of the planner inputs.
 
@@ -149,6 +151,10 @@ def validate_inputs(
                 f"perturbation_acceleration={list(perturbation)!r} [m/s²]: the vertical "
                 f"component must be < g = {GRAVITY} (the CoM must fall in flight)"
             )
+    share = stance_perturbation_share
+    if not (isinstance(share, (int, float)) and 0.0 <= share <= 1.0):
+        raise ConfigError(f"stance_perturbation_share={share!r} must be a number in [0, 1]")
+    stance_perturbation = tuple(share * v for v in perturbation)
     return BidInputs(
         position,
         velocity,
@@ -166,4 +172,5 @@ def validate_inputs(
         leg,
         bool(propagate_velocity_error),
         perturbation,
+        stance_perturbation,
     )

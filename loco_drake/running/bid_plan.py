@@ -12,7 +12,8 @@ velocity after the last previewed stance (affine in the free foothold through th
 
 * ``"stop"``: ``ẋ_TO,N = 0`` (the thesis' full stop; the last stance ends with ``ż_TO = 0``);
 * ``"velocity"``: ``ẋ_TO,N = v_terminal``, the commanded velocity, or by default the mean
-  velocity implied by the spacing and timing of the last targets.
+  velocity implied by the spacing and timing of the last targets (under a known
+  perturbation: as the mean velocity of the flight after the last stance).
 
 In flight the first foothold is free; in stance the current profile is frozen (feed-forward)
 and the second foothold is free, with the take-off predicted by the stance feedback (6.43).
@@ -23,6 +24,15 @@ flights are ballistic in ``g_vec + F_p/m``, the stance profiles meet "no leg for
 ends, focus the *leg* force and target the feet in these perturbed dynamics (the extension
 of (6.3)–(6.42) in :mod:`loco_drake.running.preview`). The leg then supplies
 ``m (ẍ_plan - g_vec) - F_p`` (:meth:`BidPlan.desired_external_force`).
+
+A point foot has to lean the whole CoM motion into a push. A flat foot can carry part of it
+with its centre of pressure: with ``stance_perturbation_share`` s < 1 the stance profiles
+are planned for ``s F_p`` (boundary conditions and focusing) while the flights keep the full
+``F_p``. The leg force is still ``m (ẍ_plan - g_vec) - F_p``; its line then passes the
+focused point with the offset of the force ``(1 - s) F_p`` (it jumps by ``-(1 - s) F_p`` at
+touch-down and take-off), which the sole's centre of pressure and the angular-momentum task
+absorb. ``s = 0`` focuses the total CoM force of the thesis' profiles and only predicts the
+flights.
 """
 
 from __future__ import annotations
@@ -64,6 +74,7 @@ class BidPlan:
         leg_length_iterations: iterations of the leg-length adjustment (6.53) that produced it.
         perturbation_acceleration: the known perturbation ``F_p/m`` the plan was made for
             [m/s²], (3,).
+        stance_perturbation_share: the share of it the stance profiles were planned for.
     """
 
     phase: str
@@ -81,6 +92,7 @@ class BidPlan:
     terminal_velocity: np.ndarray
     leg_length_iterations: int = field(default=0)
     perturbation_acceleration: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    stance_perturbation_share: float = 1.0
 
     @property
     def aim_points(self) -> np.ndarray:
@@ -139,6 +151,7 @@ def plan_bid(
     max_leg_length: float | None = None,
     propagate_velocity_error: bool = False,
     perturbation_acceleration=None,
+    stance_perturbation_share: float = 1.0,
 ) -> BidPlan:
     """Plan the BID running preview from the measured CoM state, (6.3)–(6.45).
 
@@ -171,6 +184,8 @@ def plan_bid(
         perturbation_acceleration: known perturbation force over the mass, ``F_p/m``
             [m/s²], (3,), constant over the preview (module docstring); None: zero. Its
             vertical component must be below g.
+        stance_perturbation_share: share in [0, 1] of the perturbation the stance profiles
+            are planned for (module docstring); the flights always use all of it.
 
     Raises:
         ConfigError: for malformed inputs (shape, NaN, T_s ≤ 0, apex not above touch-down).
@@ -193,6 +208,7 @@ def plan_bid(
         max_leg_length,
         propagate_velocity_error,
         perturbation_acceleration,
+        stance_perturbation_share,
     )
     n = inp.floor_heights.shape[0]
     t_s = inp.stance_times.tolist()
@@ -206,11 +222,11 @@ def plan_bid(
     for i in range(1, n):
         td_times.append(td_times[-1] + t_s[i - 1] + flights[i - 1])
     feet = inp.desired_footholds.tolist()
-    v_term = _terminal_velocity(inp, td_times, feet)
+    v_term = _terminal_velocity(inp, td_times, feet, flights[-1])
     state0 = head.touchdown[0][:2], head.touchdown[1][:2]
-    e = inp.perturbation
-    feet[k] = _solve_free_foothold(stances, state0, feet, k, v_term, e)
-    coefficients, td_states, to_states = _forward_pass(stances, state0, feet, k, t_s, e)
+    e, e_s = inp.perturbation, inp.stance_perturbation
+    feet[k] = _solve_free_foothold(stances, state0, feet, k, v_term, e, e_s)
+    coefficients, td_states, to_states = _forward_pass(stances, state0, feet, k, t_s, e, e_s)
     footholds = np.empty((n, 3))
     footholds[:, :2] = head.footholds + feet[k:]
     footholds[:, 2] = inp.floor_heights
@@ -229,6 +245,7 @@ def plan_bid(
         np.array(guard),
         np.array(v_term),
         perturbation_acceleration=np.array(e),
+        stance_perturbation_share=float(stance_perturbation_share),
     )
     if inp.max_leg_length is not None:
         _check_reach(plan, inp.max_leg_length)
@@ -297,11 +314,13 @@ def _stance_head(inp: BidInputs) -> _Head:
     )
 
 
-def _forward_pass(stances, state0, feet, k, t_s, e) -> tuple[list, list, list]:
+def _forward_pass(stances, state0, feet, k, t_s, e, e_s) -> tuple[list, list, list]:
     """Stance polynomials and states with the solved footholds, (6.38)–(6.39), as lists;
-    ``e`` the perturbation acceleration [m/s²] (module docstring)."""
+    ``e`` the perturbation acceleration of the flights, ``e_s`` the one the stance profiles
+    are planned for [m/s²] (module docstring)."""
     (x0, y0), (vx, vy) = state0
-    ex, ey, ez = e
+    fx_e, fy_e = e[0], e[1]
+    ex, ey, ez = e_s
     coefficients, td_states, to_states = [], [], []
     for j, st in enumerate(stances):
         (fx, fy), T = feet[k + j], t_s[k + j]
@@ -335,8 +354,8 @@ def _forward_pass(stances, state0, feet, k, t_s, e) -> tuple[list, list, list]:
         to_states.append([[x_to, y_to, st.z_to], [vx, vy, st.zd_to]])
         tf = st.flight_time
         h = 0.5 * tf * tf
-        x0, y0 = x_to + tf * vx + h * ex, y_to + tf * vy + h * ey
-        vx, vy = vx + tf * ex, vy + tf * ey
+        x0, y0 = x_to + tf * vx + h * fx_e, y_to + tf * vy + h * fy_e
+        vx, vy = vx + tf * fx_e, vy + tf * fy_e
     return coefficients, td_states, to_states
 
 
@@ -352,6 +371,7 @@ def _preview(inp: BidInputs, k: int, z_td: float, zd_td: float) -> list[StancePr
         inp.terminal == "stop",
         inp.min_apex_above_touchdown,
         GRAVITY - inp.perturbation[2],
+        GRAVITY - inp.stance_perturbation[2],
     )
 
 
@@ -361,7 +381,7 @@ def _touchdown_stance(inp: BidInputs) -> np.ndarray:
     T = float(inp.stance_times[0])
     out = np.zeros((3, 6))
     m = st.maps
-    e = inp.perturbation
+    e = inp.stance_perturbation
     for axis in range(2):
         p, v, f = inp.position[axis], inp.velocity[axis], inp.desired_footholds[0, axis]
         p4 = m.coef_position[0] * p + m.coef_velocity[0] * v + m.coef_foot[0] * f
@@ -373,17 +393,18 @@ def _touchdown_stance(inp: BidInputs) -> np.ndarray:
     return out
 
 
-def _solve_free_foothold(stances, state0, feet, k, v_term, e) -> tuple[float, float]:
+def _solve_free_foothold(stances, state0, feet, k, v_term, e, e_s) -> tuple[float, float]:
     """Free foothold from the terminal take-off velocity, (6.40)-(6.42).
 
     Touch-down states are propagated as ``affine + slope * f`` in the free foothold ``f``
-    (the slope is the same for x and y; the perturbation acceleration ``e`` only enters the
-    affine part); the final take-off velocity must equal ``v_term``.
+    (the slope is the same for x and y; the perturbation accelerations ``e`` of the flights
+    and ``e_s`` of the stances only enter the affine part); the final take-off velocity must
+    equal ``v_term``.
     """
     result = []
     for axis in range(2):
         p, v = state0[0][axis], state0[1][axis]
-        ea = e[axis]
+        ea, fa = e_s[axis], e[axis]
         dp = dv = 0.0
         for j, st in enumerate(stances):
             s, fm, am = st.maps.state_map, st.maps.foot_map, st.maps.accel_map
@@ -404,8 +425,8 @@ def _solve_free_foothold(stances, state0, feet, k, v_term, e) -> tuple[float, fl
                 )
             if j + 1 < len(stances):
                 tf = st.flight_time
-                p, dp = p + tf * v + 0.5 * tf * tf * ea, dp + tf * dv
-                v = v + tf * ea
+                p, dp = p + tf * v + 0.5 * tf * tf * fa, dp + tf * dv
+                v = v + tf * fa
         if abs(dv) < 1e-12:
             raise InfeasibleError(
                 f"the terminal take-off velocity does not depend on foothold {k}; "
@@ -415,17 +436,21 @@ def _solve_free_foothold(stances, state0, feet, k, v_term, e) -> tuple[float, fl
     return tuple(result)
 
 
-def _terminal_velocity(inp: BidInputs, td_times: list, feet: list) -> tuple[float, float]:
+def _terminal_velocity(inp: BidInputs, td_times: list, feet: list, flight: float):
+    """Terminal take-off velocity (2,): zero, the given one, or the targets' mean velocity
+    ``v̄`` as the mean velocity of the flight after the last stance, ``v̄ - e T_f/2`` under
+    the perturbation acceleration ``e`` (``v̄`` without one)."""
     if inp.terminal == "stop":
         return (0.0, 0.0)
     if inp.terminal_velocity is not None:
         return tuple(inp.terminal_velocity.tolist())
+    ex, ey, _ = inp.perturbation
     n = inp.floor_heights.shape[0]
     lag = 2 if n >= 3 else 1  # two steps cancel the lateral left/right alternation
     t_s = inp.stance_times.tolist()
     dt = td_times[-1] + 0.5 * t_s[-1] - td_times[-1 - lag] - 0.5 * t_s[-1 - lag]
     (xa, ya), (xb, yb) = feet[-1 - lag], feet[-1]
-    return ((xb - xa) / dt, (yb - ya) / dt)
+    return ((xb - xa) / dt - 0.5 * ex * flight, (yb - ya) / dt - 0.5 * ey * flight)
 
 
 def _check_reach(plan: BidPlan, max_leg_length: float) -> None:

@@ -51,15 +51,18 @@ def vertical_stance(
     z_apex: float | None,
     index: int = 0,
     gravity: float = _G,
+    flight_gravity: float | None = None,
 ) -> tuple[float, float, float]:
     """Vertical free parameter ``a``, take-off velocity ``u`` and height z_TO, (6.9)–(6.17).
 
     ``z_apex=None`` is the terminal full stop ``ż_TO = 0``. See
     :func:`loco_drake.running.stance_profiles.vertical_takeoff_velocity`. ``gravity`` is the
     effective ``g' = g - e_z`` [m/s²] under a known vertical perturbation force (module
-    docstring); the profile is then ``z_TD + ż_TD t - g' t²/2 + a (t⁴ - 2 T_s t³)``.
+    docstring); the profile is then ``z_TD + ż_TD t - g' t²/2 + a (t⁴ - 2 T_s t³)``. The
+    apex is met in the field ``flight_gravity`` (None: the same g'); ``z_TO = z_TD + (ż_TD +
+    ż_TO) T_s/2`` holds for any g'.
     """
-    g = gravity
+    g = gravity if flight_gravity is None else flight_gravity
     T = stance_time
     if z_apex is None:
         u = 0.0
@@ -72,7 +75,7 @@ def vertical_stance(
             )
         gt = g * T
         u = 0.5 * (-gt + sqrt(gt * gt - 8.0 * g * offset))
-    a = (zd_td - g * T - u) / (2.0 * T * T * T)
+    a = (zd_td - gravity * T - u) / (2.0 * T * T * T)
     return a, u, z_td + 0.5 * (zd_td + u) * T
 
 
@@ -240,15 +243,19 @@ def preview_stances(
     stop_at_end: bool,
     margin: float,
     gravity: float = _G,
+    stance_gravity: float | None = None,
 ) -> list[StancePreview]:
     """Vertical chain and horizontal maps of stances ``first … N-1``, (6.8)–(6.39).
 
     The apex after stance i is ``floors[i+1] + apex_heights[i]`` (6.15), the floor of the NEXT
     stance (after the last stance: its own floor). The touch-down heights of later stances are
     safeguarded (6.8) against that apex; the first touch-down is the caller's. ``gravity``
-    is the effective g' [m/s²] of a known vertical perturbation force (module docstring).
+    is the effective g' [m/s²] of a known vertical perturbation force (module docstring) in
+    the flights, ``stance_gravity`` the one the stance profiles are planned for (None: the
+    same).
     """
     g = gravity
+    g_s = gravity if stance_gravity is None else stance_gravity
     n = len(floors)
     out = []
     dz_td, active = touchdown_heights[first], False
@@ -259,7 +266,7 @@ def preview_stances(
             z_apex = None
         else:
             z_apex = floors[min(i + 1, n - 1)] + apex_heights[i]
-        a, u, z_to = vertical_stance(z_td, zd_td, T, z_apex, i, g)
+        a, u, z_to = vertical_stance(z_td, zd_td, T, z_apex, i, g_s, g)
         if z_apex is None:
             flight, dz_next, active_next = 0.0, 0.0, False
         else:
@@ -268,7 +275,7 @@ def preview_stances(
             active_next = dz_next < dz_des
             fall = sqrt(2.0 * g * (apex_heights[i] - dz_next))
             flight = (u + fall) / g
-        maps = horizontal_stance_maps(z_td, zd_td, a, T, flight, floors[i], g)
+        maps = horizontal_stance_maps(z_td, zd_td, a, T, flight, floors[i], g_s)
         out.append(StancePreview(z_td, zd_td, a, u, z_to, flight, dz_td, active, maps))
         if not last:
             dz_td, active = dz_next, active_next

@@ -20,7 +20,8 @@ plan together); stance → flight when the stance time is over.
 
 Options: the joystick reference re-anchored to the measured CoM at each touch-down
 (``reference_leash``, used by ``push``); a disturbance observer whose estimate the stance
-force leaves to the perturbation (``observer``); swing references that land early and a
+force leaves to the perturbation (``observer``) and the BID preview may plan with as a known
+force (``observer_preview``); swing references that land early and a
 touch-down that waits for the landing sole (``swing_arrival_lead``,
 ``touchdown_sole_height``). With ``walk_steps`` the diagram is the walk → run → walk of
 :mod:`loco_drake.scenarios.walk_run_walk`.
@@ -105,6 +106,15 @@ class RunScenario:
         observer: estimate the unknown force on the CoM (5.68)–(5.76) from the measured
             contact force and leave it to the perturbation in stance (see
             :class:`~loco_drake.systems.running_controller.WholeBodyRunningPlanner`).
+        observer_preview: the BID preview also plans with the observer's estimate as a
+            known constant force (``preview_perturbation`` of the planner: flights, focusing
+            and foot targeting in the perturbed dynamics); False: only the stance force
+            leaves it to the perturbation. Off by default: in the whole-body runs of ``push``
+            at 2 m/s the previewed push makes the gait lean into it further than the legs
+            reach and the robot falls after the first push (see :data:`SCENARIOS`).
+        observer_stance_share: share in [0, 1] of the estimate the previewed stance
+            profiles lean into (the rest is left to the soles' centre of pressure; the
+            previewed flights use all of it).
         observer_gain: k_F of the observer [1/s].
         duration: simulated time [s].
         time_step: plant step [s] (discrete SAP).
@@ -147,6 +157,8 @@ class RunScenario:
     reference_leash: list[float] = field(default_factory=list)
     forces: list[list[float]] = field(default_factory=list)
     observer: bool = False
+    observer_preview: bool = False
+    observer_stance_share: float = 1.0
     observer_gain: float = 10.0
     duration: float = 10.0
     time_step: float = 1e-3
@@ -176,6 +188,9 @@ class RunScenario:
                      "swing_clearance", "observer_gain"):
             check_positive(name, getattr(self, name))
         check_choice("torque_limits", self.torque_limits, ("model", "off"))
+        share = self.observer_stance_share
+        if not (isinstance(share, (int, float)) and math.isfinite(share) and 0 <= share <= 1):
+            raise ConfigError(f"observer_stance_share={share!r} must be a number in [0, 1]")
         check_choice("terminal", self.terminal, ("velocity", "periodic", "stop"))
         for i, row in enumerate(self.forces):
             if len(row) != 5 or not all(math.isfinite(v) for v in row) or row[1] <= row[0]:
@@ -249,12 +264,18 @@ SCENARIOS = {
              ("speed ramp from rest to 3 m/s with f_flight = 0.6, then steady: the fastest "
               "run found that holds 10 s with the torque limits off (3.25 m/s falls)")),
     "hop": ({"speed": 0.0, "duration": 4.0}, "running in place (hopping from foot to foot)"),
-    "push": ({"speed": 1.5, "duration": 10.0, "ramp_time": 2.0, "reference_leash": [0.0, 0.0],
-                  "forces": [[3.0, 4.5, -150.0, 0.0, 0.0], [5.5, 6.5, 0.0, 80.0, 0.0]]},
-             ("Fig. 6.15 protocol at 1.5 m/s: -150 N backwards 3-4.5 s, 80 N sideways 5.5-6.5 s; "
-              "the joystick reference is re-anchored to the measured CoM at every touch-down "
-              "(at 2 m/s, 3 of 4 runs with the pushes shifted by 0-0.15 s recover; the "
-              "unshifted one falls at 6.9 s)")),
+    "push": ({"speed": 2.0, "flight_fraction": 0.6, "duration": 10.0, "ramp_time": 2.0,
+              "reference_leash": [0.0, 0.0], "observer": True,
+              "forces": [[3.0, 4.5, -150.0, 0.0, 0.0], [5.5, 6.5, 0.0, 80.0, 0.0]]},
+             ("Fig. 6.15 protocol at 2 m/s (f_flight 0.6): -150 N backwards 3-4.5 s, 80 N "
+              "sideways 5.5-6.5 s; the joystick reference is re-anchored to the measured CoM at "
+              "every touch-down; the disturbance observer's estimate is left to the push in "
+              "stance. With the pushes shifted by 0-0.25 s in 0.05 s steps all 6 runs recover "
+              "(CoM 0.25-0.3 m behind the re-anchored reference at most, steady 1.93-1.95 m/s); "
+              "without the observer 4 of 6, with f_flight 0.5 4 of 6, at 2.5 m/s 2 of 6, at "
+              "3 m/s the unshifted run falls at 3.2 s; with the estimate also in the BID "
+              "preview (observer_preview) the unshifted run falls at 4.9 s, after the first "
+              "push")),
     "walk-run-walk": ({"speed": 2.0, "duration": 10.5, "walk_steps": 3,
                        "reference_leash": [0.0, 0.0],
                        "speed_points": [[0.0, 0.375], [2.6, 0.375], [4.1, 2.0], [5.6, 2.0],
@@ -395,7 +416,7 @@ def MakeRunningDiagram(scenario: RunScenario, meshcat=None) -> RunDiagram:
     for name in ("com_force_desired", "contact_state", "foot_references", "torso_reference"):
         builder.Connect(planner.GetOutputPort(name), controller.GetInputPort(name))
     perturbation = add_perturbation(builder, scenario, plant, robot, instance)
-    add_observer(builder, scenario, plant, instance, mass, com_state, planner)
+    observer = add_observer(builder, scenario, plant, instance, mass, com_state, planner)
 
     visualizer = None
     if meshcat is not None:
@@ -413,6 +434,8 @@ def MakeRunningDiagram(scenario: RunScenario, meshcat=None) -> RunDiagram:
     for name in ("com_force_desired", "contact_state", "foot_references", "aim_points",
                  "targets", "phase", "diagnostics"):
         ports[name] = planner.GetOutputPort(name)
+    if observer is not None:
+        ports["perturbation_estimate"] = observer.GetOutputPort("perturbation_estimate")
     logs = add_logs(builder, ports)
     diagram = builder.Build()
     diagram.set_name("run")
@@ -469,6 +492,8 @@ def add_running_chain(builder, scenario: RunScenario, plant, instance, robot, de
         max_touchdown_leg_length=(design.max_touchdown_leg_length
                                   if scenario.leg_length_limit else None),
         period=scenario.controller_period,
+        preview_perturbation=scenario.observer_preview,
+        preview_stance_share=scenario.observer_stance_share,
         reference_leash=(tuple(scenario.reference_leash) if scenario.reference_leash
                          else None))
     kwargs = {} if initial_gait_state is None else {"initial_state": initial_gait_state}

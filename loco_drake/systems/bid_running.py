@@ -56,6 +56,13 @@ class BidPlannerParams:
         propagate_velocity_error: stance-feedback variant of (6.43).
         period: control period [s].
         swing_height: height of the swing-foot arc [m] (visual only).
+        preview_perturbation: plan with an estimate of the perturbation force passed to
+            :meth:`BidRunningController.step` as a known force, constant over the preview
+            (``perturbation_acceleration`` of :func:`~loco_drake.running.plan_bid`); False:
+            the estimate is ignored by the plan.
+        preview_stance_share: share in [0, 1] of that estimate the stance profiles lean
+            into (``stance_perturbation_share`` of :func:`~loco_drake.running.plan_bid`; the
+            rest is left to the sole's centre of pressure); the flights use all of it.
         reference_leash: if set, ``(along, across)`` [m]: at every touch-down the joystick
             reference is moved so that the measured CoM stays within these distances of
             where the nominal gait puts it (:func:`~loco_drake.running.leash_reference_offset`);
@@ -76,6 +83,8 @@ class BidPlannerParams:
     propagate_velocity_error: bool = False
     period: float = 1e-3  # [s]
     swing_height: float = 0.1  # [m]
+    preview_perturbation: bool = True
+    preview_stance_share: float = 1.0
     reference_leash: tuple | None = None  # [m] (along, across)
 
     def __post_init__(self) -> None:
@@ -89,6 +98,9 @@ class BidPlannerParams:
         ):
             check_positive(name, getattr(self, name))
         check_choice("terminal", self.terminal, TERMINALS)
+        share = self.preview_stance_share
+        if not (isinstance(share, (int, float)) and 0.0 <= share <= 1.0):
+            raise ConfigError(f"preview_stance_share={share!r} must be a number in [0, 1]")
         if int(self.num_stances) != self.num_stances or self.num_stances < 2:
             raise ConfigError(f"num_stances={self.num_stances!r} must be an integer >= 2")
         if not self.apex_height - self.touchdown_height > self.min_apex_above_touchdown:
@@ -144,6 +156,36 @@ def periodic_takeoff_gains(params: BidPlannerParams) -> tuple[float, float]:
     M = np.array([[1.0, flight], [0.0, 1.0]]) @ S
     A = np.linalg.inv(np.eye(2) - M @ M)
     return float(-(S[1] @ A @ M[:, 0])), float(-(S[1] @ A[:, 0]))
+
+
+def periodic_takeoff_perturbation_gain(params: BidPlannerParams) -> float:
+    """Gain ``c_e`` of the periodic take-off velocity on a constant perturbation acceleration
+    ``e`` [m/s²]: ``v_TO = c_a Δ_a + c_b Δ_b + c_e e`` (:func:`periodic_takeoff_gains`).
+
+    With ``e`` the stance adds ``n e`` to the take-off state (``accel_map`` of
+    :func:`~loco_drake.running.preview.horizontal_stance_maps`) and the flight
+    ``q e = [T_f²/2; T_f] e``, so ``e' = M e + b e - [Δ; 0]`` with ``M = F S``,
+    ``b = F n + q``; the two-step cycle gives ``(I - M²) e = (I + M) b e - M [Δ_a; 0] -
+    [Δ_b; 0]`` and ``v_TO = S[1] e + n[1] e``. The nominal stance and flight are those of
+    :func:`periodic_takeoff_gains` (the vertical effect of ``e`` is neglected here).
+    """
+    from loco_drake.running.preview import horizontal_stance_maps, vertical_stance
+
+    fall = sqrt(2.0 * GRAVITY * (params.apex_height - params.touchdown_height))
+    a, u, _ = vertical_stance(
+        params.touchdown_height, -fall, params.stance_time, params.apex_height
+    )
+    flight = (u + fall) / GRAVITY
+    maps = horizontal_stance_maps(
+        params.touchdown_height, -fall, a, params.stance_time, flight, 0.0
+    )
+    S = np.array(maps.state_map).reshape(2, 2)
+    F = np.array([[1.0, flight], [0.0, 1.0]])
+    M = F @ S
+    n = np.array(maps.accel_map)
+    b = F @ n + np.array([0.5 * flight * flight, flight])
+    e = np.linalg.solve(np.eye(2) - M @ M, (np.eye(2) + M) @ b)
+    return float(S[1] @ e + n[1])
 
 
 @dataclass(frozen=True)
@@ -211,12 +253,14 @@ class RunMemory:
         return new
 
 
-def stance_leg_force(memory: RunMemory, time: float, mass: float, project: bool) -> np.ndarray:
+def stance_leg_force(memory: RunMemory, time: float, mass: float, project: bool,
+                     perturbation=None) -> np.ndarray:
     """Commanded leg force [N] at ``time`` [s] of the current stance, (3,).
 
-    ``F_ext,des = m (ẍ_plan(τ) - g_vec)`` of the frozen profile at ``τ = time - t_TD``
-    (clamped to ``[0, T_s]``), (6.44)–(6.45); with ``project`` its component along the unit
-    vector from the planned CoM to the stance foot, ``u uᵀ F`` (6.46). Zero in flight.
+    ``F_ext,des = m (ẍ_plan(τ) - g_vec) - F_p`` of the frozen profile at ``τ = time - t_TD``
+    (clamped to ``[0, T_s]``), (6.44)–(6.45), ``F_p`` the estimated ``perturbation`` [N]
+    (None: zero); with ``project`` its component along the unit vector from the planned CoM
+    to the stance foot, ``u uᵀ F`` (6.46). Zero in flight.
     """
     c = memory.frozen
     if c is None or memory.phase != STANCE:
@@ -225,6 +269,8 @@ def stance_leg_force(memory: RunMemory, time: float, mass: float, project: bool)
     t2 = tau * tau
     acc_row = np.array([0.0, 0.0, 2.0, 6.0 * tau, 12.0 * t2, 20.0 * t2 * tau])
     force = mass * (c @ acc_row - _G_VEC)
+    if perturbation is not None:
+        force = force - np.asarray(perturbation, dtype=float)
     if not project:
         return force
     pos_row = np.array([1.0, tau, t2, t2 * tau, t2 * t2, t2 * t2 * tau])
@@ -258,6 +304,8 @@ class BidRunningController:
         self.params = params
         self.targets = targets
         self._gains = periodic_takeoff_gains(params) if params.terminal == "periodic" else None
+        self._gain_e = (periodic_takeoff_perturbation_gain(params)
+                        if params.terminal == "periodic" else 0.0)
         if params.reference_leash is not None and not hasattr(targets, "reference"):
             raise ConfigError(
                 "reference_leash needs a target source with a joystick reference, not "
@@ -312,10 +360,12 @@ class BidRunningController:
         return times
 
     def step(self, memory: RunMemory, time: float, com_state, gait: GaitState,
-             foothold=None) -> RunMemory:
+             foothold=None, perturbation=None) -> RunMemory:
         """One control tick at ``time`` [s] with CoM ``[x; ẋ]`` and the current gait phase;
         ``foothold`` [m] (≥ 2,): at a touch-down, the measured position of the landed foot
-        (None: the aim point it was sent to, or its target before any plan)."""
+        (None: the aim point it was sent to, or its target before any plan);
+        ``perturbation`` [N] (3,): an estimate of the unknown force on the CoM, planned with
+        as a known constant force if ``params.preview_perturbation`` (None: zero)."""
         p = self.params
         com = np.asarray(com_state, dtype=float)
         j, stance = gait.stance_index, gait.phase == STANCE
@@ -347,6 +397,8 @@ class BidRunningController:
             t_phase = 0.0 if fresh else min(max(time - m.touchdown_time, 0.0), p.stance_time)
         else:
             t_phase = max(time - gait.start_time, 0.0)
+        e_preview = (None if perturbation is None or not p.preview_perturbation
+                     else np.asarray(perturbation, dtype=float) / p.mass)
         arguments = {
             "com_position": com[:3],
             "com_velocity": com[3:],
@@ -358,10 +410,12 @@ class BidRunningController:
             "touchdown_heights": p.touchdown_height,
             "desired_footholds": feet_xy,
             "terminal": "stop" if p.terminal == "stop" else "velocity",
-            "terminal_velocity": self._terminal_velocity(feet_xy, beyond),
+            "terminal_velocity": self._terminal_velocity(feet_xy, beyond, e_preview),
             "current_stance_coefficients": None if fresh else m.frozen,
             "min_apex_above_touchdown": p.min_apex_above_touchdown,
             "propagate_velocity_error": p.propagate_velocity_error,
+            "perturbation_acceleration": e_preview,
+            "stance_perturbation_share": p.preview_stance_share,
         }
         try:
             if p.max_touchdown_leg_length is not None:
@@ -398,16 +452,22 @@ class BidRunningController:
             )
         return self._publish(m.replace(**changes), time, j, stance)
 
-    def _terminal_velocity(self, feet_xy: np.ndarray, beyond: np.ndarray) -> np.ndarray | None:
+    def _terminal_velocity(self, feet_xy: np.ndarray, beyond: np.ndarray,
+                           perturbation=None) -> np.ndarray | None:
         """Periodic-gait take-off velocity after the last previewed stance [m/s], (2,).
 
         ``Δ_b`` is the step onto the last previewed foot, ``Δ_a`` the step from it to the
-        target ``beyond`` the preview (:func:`periodic_takeoff_gains`).
+        target ``beyond`` the preview (:func:`periodic_takeoff_gains`); with the previewed
+        ``perturbation`` acceleration [m/s²] (3,), the periodic gait of the perturbed
+        dynamics (:func:`periodic_takeoff_perturbation_gain`).
         """
         if self._gains is None:
             return None
         c_a, c_b = self._gains
-        return c_a * (beyond - feet_xy[-1]) + c_b * (feet_xy[-1] - feet_xy[-2])
+        v = c_a * (beyond - feet_xy[-1]) + c_b * (feet_xy[-1] - feet_xy[-2])
+        if perturbation is not None:
+            v = v + self._gain_e * perturbation[:2]
+        return v
 
     def _on_touchdown(self, m: RunMemory, j: int, time: float, com, gait,
                       foothold=None) -> RunMemory:

@@ -106,7 +106,11 @@ class WholeBodyRunningPlanner(LeafSystem):
     ``perturbation_estimate`` (3) [N] an observer's estimate ``F̂`` of the unknown force on
     the CoM (unconnected: zero), which the stance force leaves to the perturbation: the leg
     pushes ``m (ẍ_plan - g_vec) - F̂``, so that the CoM follows the frozen stance profile
-    under a constant push (the running counterpart of the leaning force of (5.86)). A periodic
+    under a constant push (the running counterpart of the leaning force of (5.86)); with
+    ``params.preview_perturbation`` the BID preview also plans with ``F̂`` as a known constant
+    force (flights, focusing of the leg force and foot targeting in the perturbed dynamics,
+    :func:`~loco_drake.running.plan_bid`), so that the frozen profile already contains the
+    push and the leg force stays focused on the foot. A periodic
     unrestricted update every ``params.period`` [s] runs the BID controller and advances
     the swing references by one period; outputs are read from that state (and the time, for
     the force), so none has direct feedthrough. Keeps a scratch plant Context: supports one
@@ -228,7 +232,9 @@ class WholeBodyRunningPlanner(LeafSystem):
         soles = self._measured_soles(context)
         if stance and (bid.phase != STANCE or bid.index != j):
             foothold = soles[k]  # the executed foothold is measured
-        new = self.controller.step(bid, t, com, gait, foothold)
+        f_hat = (np.array(self._fhat_port.Eval(context), dtype=float)
+                 if self._fhat_port.HasValue(context) else None)
+        new = self.controller.step(bid, t, com, gait, foothold, f_hat)
         feet = list(memory.feet)
         if (not stance) and memory.bid.phase == STANCE:  # take-off of foot k' of the stance
             k_up = 0 if self.targets.side(memory.bid.index) > 0 else 1
@@ -249,8 +255,6 @@ class WholeBodyRunningPlanner(LeafSystem):
                 feet[k] = swing_step(feet[k], t, dt, new.aim[0], t_first, floors[0],
                                      self._swing)
             feet[o] = swing_step(feet[o], t, dt, new.aim[1], t_next, floors[1], self._swing)
-        f_hat = (np.array(self._fhat_port.Eval(context), dtype=float)
-                 if self._fhat_port.HasValue(context) else None)
         k_next = 0 if self.targets.side(gait.touchdowns) > 0 else 1  # foot of the next stance
         floor = 0.0 if new.targets is None else float(new.targets[1 if stance else 0, 2])
         state.get_mutable_abstract_state(self._index).set_value(
@@ -263,9 +267,8 @@ class WholeBodyRunningPlanner(LeafSystem):
         if not bid.contact.any():
             output.SetFromVector(np.zeros(3))
             return
-        force = stance_leg_force(bid, context.get_time(), self._params.mass, self._project)
-        if memory.perturbation is not None:
-            force = force - memory.perturbation
+        force = stance_leg_force(bid, context.get_time(), self._params.mass, self._project,
+                                 memory.perturbation)
         output.SetFromVector(force)
 
     def _foot_yaw(self, memory: WholeBodyRunMemory, k: int) -> float:

@@ -65,19 +65,26 @@ def _leg_intersection(horizontal, z_coefficients, e_h, e_z, T, floor):
     return mean, ((x_int - mean[:, None]) ** 2) @ WEIGHTS01
 
 
+@pytest.mark.parametrize("share", [1.0, 0.5, 0.0])
 @pytest.mark.parametrize("phase", ["flight", "stance"])
-def test_planned_trajectory_solves_the_perturbed_dynamics(bid, phase):
+def test_planned_trajectory_solves_the_perturbed_dynamics(bid, phase, share):
     """Integrating ``m ẍ = F_leg + m g_vec + F_p`` through the whole preview (flights with no
     leg force, stances with the planned leg force) from the measured state passes through
-    every planned touch-down and take-off state (1e-8); the leg force vanishes at both ends of
-    each stance; each apex is met in the perturbed field ``g' = g - e_z``."""
+    every planned touch-down and take-off state (1e-8); at both ends of each stance the leg
+    force is ``-(1 - s) F_p`` (zero when the stance is planned for all of the perturbation,
+    s = 1); each apex is met in the perturbed field ``g' = g - e_z``."""
     rng = np.random.default_rng(11)
     for _ in range(10):
         case = bid.make_case(rng, n=int(rng.integers(2, 5)), phase=phase)
         if phase == "stance":
             case["time_in_phase"] = 0.0
         e = _perturbation(rng)
-        plan = plan_bid(**case, terminal="velocity", perturbation_acceleration=e)
+        plan = plan_bid(
+            **case,
+            terminal="velocity",
+            perturbation_acceleration=e,
+            stance_perturbation_share=share,
+        )
         np.testing.assert_allclose(plan.perturbation_acceleration, e)
         n = len(case["floor_heights"])
         state = np.concatenate([case["com_position"], case["com_velocity"]])
@@ -90,7 +97,9 @@ def test_planned_trajectory_solves_the_perturbed_dynamics(bid, phase):
             )
             T = plan.stance_times[i]
             for t in (0.0, T):
-                np.testing.assert_allclose(_leg_force(plan, i, t), 0.0, atol=1e-8)
+                np.testing.assert_allclose(
+                    _leg_force(plan, i, t), -(1.0 - share) * MASS * e, atol=1e-8
+                )
             state = _rk4(
                 state, T, lambda t, i=i, p=plan, e=e: _leg_force(p, i, t) / MASS + G_VEC + e
             )
@@ -102,17 +111,24 @@ def test_planned_trajectory_solves_the_perturbed_dynamics(bid, phase):
                 state = _rk4(state, plan.flight_times[i], lambda t, e=e: G_VEC + e)
 
 
-def test_leg_force_is_focused_on_the_footholds_and_targets_are_met(bid):
-    """The leg-force line (not the total CoM force) meets the floor on average at each
-    planned foothold (quadrature); the targeted footholds are the desired ones and the last
-    take-off velocity is the commanded one ((6.40)–(6.42) in the perturbed dynamics)."""
+@pytest.mark.parametrize("share", [1.0, 0.5, 0.0])
+def test_leg_force_is_focused_on_the_footholds_and_targets_are_met(bid, share):
+    """The line of the leg force plus the share left to the sole, ``F_leg + (1 - s) F_p``
+    (s = 1: the leg force alone, not the total CoM force), meets the floor on average at
+    each planned foothold (quadrature); the targeted footholds are the desired ones and the
+    last take-off velocity is the commanded one ((6.40)–(6.42) in the perturbed dynamics)."""
     rng = np.random.default_rng(12)
     for _ in range(10):
         case = bid.make_case(rng, n=int(rng.integers(2, 5)))
-        e = _perturbation(rng)
+        e_full = _perturbation(rng)
+        e = share * e_full
         v_cmd = rng.normal(0.0, 1.0, 2)
         plan = plan_bid(
-            **case, terminal="velocity", terminal_velocity=v_cmd, perturbation_acceleration=e
+            stance_perturbation_share=share,
+            **case,
+            terminal="velocity",
+            terminal_velocity=v_cmd,
+            perturbation_acceleration=e_full,
         )
         for i in range(len(case["floor_heights"])):
             c = plan.coefficients[i]
@@ -139,15 +155,23 @@ def _null_direction(T, Tf):
     return np.linalg.svd(rows)[2][-1]
 
 
-def test_perturbed_focus_is_the_true_minimiser(bid):
+@pytest.mark.parametrize("share", [1.0, 0.5])
+def test_perturbed_focus_is_the_true_minimiser(bid, share):
     """Along the profiles that keep the perturbed boundary conditions and the next
-    touch-down, the planned one minimises the mean-square deviation of the leg-force line's
-    floor intersection (a dense scan by quadrature finds nothing lower)."""
+    touch-down, the planned one minimises the mean-square deviation of the floor
+    intersection of the line of ``F_leg + (1 - s) F_p`` (a dense scan by quadrature finds
+    nothing lower)."""
     rng = np.random.default_rng(13)
     for _ in range(6):
         case = bid.make_case(rng)
-        e = _perturbation(rng)
-        plan = plan_bid(**case, terminal="velocity", perturbation_acceleration=e)
+        e_full = _perturbation(rng)
+        e = share * e_full
+        plan = plan_bid(
+            **case,
+            terminal="velocity",
+            perturbation_acceleration=e_full,
+            stance_perturbation_share=share,
+        )
         for i in range(len(case["floor_heights"])):
             c, T, Tf = plan.coefficients[i], plan.stance_times[i], plan.flight_times[i]
             r = _null_direction(T, Tf)
@@ -181,16 +205,81 @@ def test_zero_perturbation_is_the_unperturbed_plan(bid):
 
 
 @pytest.mark.parametrize(
-    "value, text",
+    "value, share, text",
     [
-        ([0.0, 0.0, 9.81], r"perturbation_acceleration=\[0.0, 0.0, 9.81\]"),
-        ([np.nan, 0.0, 0.0], "perturbation_acceleration"),
-        ([1.0, 0.0], "perturbation_acceleration"),
+        ([0.0, 0.0, 9.81], 1.0, r"perturbation_acceleration=\[0.0, 0.0, 9.81\]"),
+        ([np.nan, 0.0, 0.0], 1.0, "perturbation_acceleration"),
+        ([1.0, 0.0], 1.0, "perturbation_acceleration"),
+        ([1.0, 0.0, 0.0], 1.5, "stance_perturbation_share=1.5"),
     ],
 )
-def test_bad_perturbation_is_named(bid, value, text):
-    """A perturbation that cancels gravity, is not finite or has the wrong shape is a
-    ConfigError naming the field and value."""
+def test_bad_perturbation_is_named(bid, value, share, text):
+    """A perturbation that cancels gravity, is not finite or has the wrong shape, or a
+    share outside [0, 1], is a ConfigError naming the field and value."""
     case = bid.make_case(np.random.default_rng(15))
     with pytest.raises(ConfigError, match=text):
-        plan_bid(**case, perturbation_acceleration=value)
+        plan_bid(**case, perturbation_acceleration=value, stance_perturbation_share=share)
+
+
+def test_default_terminal_is_the_mean_flight_velocity(bid):
+    """Without a commanded terminal velocity, the last take-off under a known perturbation
+    is the targets' mean velocity as the mean velocity of the flight after it,
+    ``ẋ_TO,N + e T_f,N / 2`` (the unperturbed terminal for e = 0)."""
+    rng = np.random.default_rng(16)
+    for _ in range(5):
+        case = bid.make_case(rng)
+        e = np.append(rng.uniform(-3.0, 3.0, 2), 0.0)  # e_z = 0: same touch-down times
+        plain = plan_bid(**case, terminal="velocity")
+        pushed = plan_bid(**case, terminal="velocity", perturbation_acceleration=e)
+        mean_flight = pushed.takeoff_states[-1, 1, :2] + 0.5 * e[:2] * pushed.flight_times[-1]
+        np.testing.assert_allclose(mean_flight, plain.takeoff_states[-1, 1, :2], atol=1e-9)
+
+
+def test_periodic_takeoff_velocity_repeats_under_a_constant_perturbation():
+    """The take-off velocity ``c_a Δ_a + c_b Δ_b + c_e e`` of
+    :func:`periodic_takeoff_perturbation_gain` belongs to a two-step cycle of the perturbed
+    stance maps and flights: propagating its touch-down state over steps Δ_a, Δ_b returns it
+    (1e-9) and reproduces the take-off velocity."""
+    from math import sqrt
+
+    from loco_drake.running.preview import horizontal_stance_maps, vertical_stance
+    from loco_drake.systems.bid_running import (
+        BidPlannerParams,
+        periodic_takeoff_gains,
+        periodic_takeoff_perturbation_gain,
+    )
+
+    params = BidPlannerParams(mass=70.0, stance_time=0.15, touchdown_height=0.9, apex_height=0.96)
+    fall = sqrt(2.0 * 9.81 * (params.apex_height - params.touchdown_height))
+    a, u, _ = vertical_stance(
+        params.touchdown_height, -fall, params.stance_time, params.apex_height
+    )
+    tf = (u + fall) / 9.81
+    maps = horizontal_stance_maps(params.touchdown_height, -fall, a, params.stance_time, tf, 0.0)
+    S, m, n = (
+        np.array(maps.state_map).reshape(2, 2),
+        np.array(maps.foot_map),
+        np.array(maps.accel_map),
+    )
+    c_a, c_b = periodic_takeoff_gains(params)
+    c_e = periodic_takeoff_perturbation_gain(params)
+    step_a, step_b, e = 0.5, 0.45, -2.1
+    v_to = c_a * step_a + c_b * step_b + c_e * e  # take-off from the foot before step a
+
+    # touch-down state (relative to its foot) that leaves with v_to: solve the cycle directly
+    # by shooting on the touch-down position and velocity
+    def cycle(td):
+        foot, state, out = 0.0, td.copy(), []
+        for step in (step_a, step_b):
+            to = S @ state + m * foot + n * e
+            out.append(to[1])
+            state = np.array([to[0] + tf * to[1] + 0.5 * e * tf * tf, to[1] + e * tf])
+            foot += step
+        return state - np.array([foot, 0.0]), out
+
+    base = np.zeros(2)
+    J = np.column_stack([cycle(base + d)[0] - cycle(base)[0] for d in np.eye(2)])
+    td = np.linalg.solve(np.eye(2) - J, cycle(base)[0] - J @ base)
+    end, takeoffs = cycle(td)
+    np.testing.assert_allclose(end, td, atol=1e-9)
+    assert takeoffs[0] == pytest.approx(v_to, abs=1e-9)

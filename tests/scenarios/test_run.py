@@ -21,6 +21,8 @@ def test_bad_speeds_name_the_limit():
         RunScenario(reference_leash=[0.1, -0.1])
     with pytest.raises(ConfigError, match="reference_leash"):
         RunScenario(reference_leash=[0.1])
+    with pytest.raises(ConfigError, match="observer_stance_share=1.5"):
+        RunScenario(observer_stance_share=1.5)
 
 
 def test_every_named_scenario_validates():
@@ -126,15 +128,16 @@ def test_stance_force_leaves_the_estimated_perturbation_to_it():
 
 @pytest.mark.slow
 def test_push_recovery_keeps_the_com_near_the_reanchored_reference():
-    """The Fig. 6.15 pushes (-150 N backwards for 1.5 s, 80 N sideways for 1 s) at 1.5 m/s:
-    no fall, no QP failure, the CoM within 0.7 m behind and 0.3 m beside the reference the
-    targets follow, which the pushes set back (the time-anchored joystick runs away)."""
+    """The Fig. 6.15 pushes (-150 N backwards for 1.5 s, 80 N sideways for 1 s) at 2 m/s with
+    the observer's estimate left to the push in stance: no fall, no QP failure, the CoM within
+    0.5 m behind and 0.2 m beside the reference the targets follow, which the pushes set back
+    (the time-anchored joystick runs away)."""
     from loco_drake.scenarios.run_run import run_run
 
     metrics = run_run(make_scenario("push"), None, html=False, progress=False)
     assert metrics["fell"] is False
     assert metrics["qp"]["failures"] == 0
     err = metrics["com_error"]
-    assert err["reference"]["x_min"] > -0.7
-    assert err["reference"]["y_abs_max"] < 0.3
+    assert err["reference"]["x_min"] > -0.5
+    assert err["reference"]["y_abs_max"] < 0.2
     assert err["joystick"]["x_min"] < err["reference"]["x_min"] - 0.2
