@@ -135,7 +135,7 @@ def avoid_leg_crossover(footholds, sides, clearance: float, sweeps: int = 3) -> 
 
 def leash_reference_offset(
     offset, com_xy, reference_xy, reference_velocity, heading: float, stance_time: float,
-    limits,
+    limits, lean=None,
 ) -> np.ndarray:
     """Re-anchor a joystick reference to the measured CoM at a touch-down.
 
@@ -149,6 +149,8 @@ def leash_reference_offset(
     inside ``[-limits, limits]`` (along, across) by moving the reference by the excess:
     ``o' = o + R(θ) (d_h - clip(d_h))``. ``limits = (0, 0)`` integrates the reference from
     the measured CoM at every stance; infinite limits keep the time-anchored reference.
+    Under a known push the gait leans into it: ``lean`` [m] (2,) is the expected shift of
+    the CoM relative to its foot at touch-down, added to the expected position.
 
     Args:
         offset: current offset ``o`` of the reference [m], (2,).
@@ -158,6 +160,7 @@ def leash_reference_offset(
         heading: reference yaw θ [rad].
         stance_time: T_s [s].
         limits: half-widths (along, across the heading) of the allowed deviation [m], (2,).
+        lean: expected CoM shift at touch-down under a push [m], (2,); None: zero.
 
     Returns:
         The new offset ``o'`` [m], (2,).
@@ -171,6 +174,8 @@ def leash_reference_offset(
         raise ConfigError(f"limits={limits!r} must be two numbers >= 0 (along, across) [m]")
     check_nonnegative("stance_time", stance_time)
     d = x - (r + o - 0.5 * stance_time * v)
+    if lean is not None:
+        d = d - as_finite_array("lean", lean, (2,))
     c, s = np.cos(heading), np.sin(heading)
     d_h = np.array([c * d[0] + s * d[1], -s * d[0] + c * d[1]])
     excess = d_h - np.clip(d_h, -lim, lim)

@@ -274,7 +274,7 @@ SCENARIOS = {
               "(CoM 0.25-0.3 m behind the re-anchored reference at most, steady 1.93-1.95 m/s); "
               "without the observer 4 of 6, with f_flight 0.5 4 of 6, at 2.5 m/s 2 of 6, at "
               "3 m/s the unshifted run falls at 3.2 s; with the estimate also in the BID "
-              "preview (observer_preview) the unshifted run falls at 4.9 s, after the first "
+              "preview (observer_preview) the unshifted run falls at 4.8 s, after the first "
               "push")),
     "walk-run-walk": ({"speed": 2.0, "duration": 10.5, "walk_steps": 3,
                        "reference_leash": [0.0, 0.0],

@@ -158,15 +158,17 @@ def periodic_takeoff_gains(params: BidPlannerParams) -> tuple[float, float]:
     return float(-(S[1] @ A @ M[:, 0])), float(-(S[1] @ A[:, 0]))
 
 
-def periodic_takeoff_perturbation_gain(params: BidPlannerParams) -> float:
-    """Gain ``c_e`` of the periodic take-off velocity on a constant perturbation acceleration
-    ``e`` [m/s²]: ``v_TO = c_a Δ_a + c_b Δ_b + c_e e`` (:func:`periodic_takeoff_gains`).
+def periodic_perturbation_response(params: BidPlannerParams) -> tuple[float, float]:
+    """Response ``(c_e, d_e)`` of the periodic gait of :func:`periodic_takeoff_gains` to a
+    constant perturbation acceleration ``e`` [m/s²]: its take-off velocity is
+    ``v_TO = c_a Δ_a + c_b Δ_b + c_e e`` and its touch-down CoM moves by ``d_e e`` relative
+    to the foot (the lean into the push), per horizontal axis.
 
     With ``e`` the stance adds ``n e`` to the take-off state (``accel_map`` of
     :func:`~loco_drake.running.preview.horizontal_stance_maps`) and the flight
     ``q e = [T_f²/2; T_f] e``, so ``e' = M e + b e - [Δ; 0]`` with ``M = F S``,
     ``b = F n + q``; the two-step cycle gives ``(I - M²) e = (I + M) b e - M [Δ_a; 0] -
-    [Δ_b; 0]`` and ``v_TO = S[1] e + n[1] e``. The nominal stance and flight are those of
+    [Δ_b; 0]``, ``v_TO = S[1] e + n[1] e``. The nominal stance and flight are those of
     :func:`periodic_takeoff_gains` (the vertical effect of ``e`` is neglected here).
     """
     from loco_drake.running.preview import horizontal_stance_maps, vertical_stance
@@ -185,7 +187,12 @@ def periodic_takeoff_perturbation_gain(params: BidPlannerParams) -> float:
     n = np.array(maps.accel_map)
     b = F @ n + np.array([0.5 * flight * flight, flight])
     e = np.linalg.solve(np.eye(2) - M @ M, (np.eye(2) + M) @ b)
-    return float(S[1] @ e + n[1])
+    return float(S[1] @ e + n[1]), float(e[0])
+
+
+def periodic_takeoff_perturbation_gain(params: BidPlannerParams) -> float:
+    """Gain ``c_e`` of :func:`periodic_perturbation_response`."""
+    return periodic_perturbation_response(params)[0]
 
 
 @dataclass(frozen=True)
@@ -304,8 +311,8 @@ class BidRunningController:
         self.params = params
         self.targets = targets
         self._gains = periodic_takeoff_gains(params) if params.terminal == "periodic" else None
-        self._gain_e = (periodic_takeoff_perturbation_gain(params)
-                        if params.terminal == "periodic" else 0.0)
+        self._gain_e, self._lean_e = (periodic_perturbation_response(params)
+                                      if params.preview_perturbation else (0.0, 0.0))
         if params.reference_leash is not None and not hasattr(targets, "reference"):
             raise ConfigError(
                 "reference_leash needs a target source with a joystick reference, not "
@@ -318,15 +325,18 @@ class BidRunningController:
             return self.targets.footholds(first_index, times, previous)
         return self.targets.footholds(first_index, times, previous, offset=m.reference_offset)
 
-    def _reanchor(self, m: RunMemory, time: float, com) -> RunMemory:
-        """At a touch-down: the reference offset that keeps the CoM on the leash."""
+    def _reanchor(self, m: RunMemory, time: float, com, perturbation=None) -> RunMemory:
+        """At a touch-down: the reference offset that keeps the CoM on the leash; with a
+        previewed ``perturbation`` acceleration [m/s²] the CoM is expected leaning into it
+        by ``d_e e`` (:func:`periodic_perturbation_response`)."""
         p = self.params
         if p.reference_leash is None:
             return m
         x, y, vx, vy, heading = self.targets.reference.pose_row(float(time))
+        lean = None if perturbation is None else self._lean_e * perturbation[:2]
         offset = leash_reference_offset(
             m.reference_offset, com[:2], [x, y], [vx, vy], heading, p.stance_time,
-            p.reference_leash,
+            p.reference_leash, lean,
         )
         return m.replace(reference_offset=offset)
 
@@ -372,9 +382,11 @@ class BidRunningController:
         touchdown = stance and (memory.phase != STANCE or memory.index != j)
         takeoff = (not stance) and memory.phase == STANCE
         m = memory
+        e_preview = (None if perturbation is None or not p.preview_perturbation
+                     else np.asarray(perturbation, dtype=float) / p.mass)
         if touchdown:
             m = self._on_touchdown(m, j, time, com, gait, foothold)
-            m = self._reanchor(m, time, com)
+            m = self._reanchor(m, time, com, e_preview)
         elif takeoff:
             m = self._on_takeoff(m, time, com)
         elif not stance:
@@ -397,8 +409,6 @@ class BidRunningController:
             t_phase = 0.0 if fresh else min(max(time - m.touchdown_time, 0.0), p.stance_time)
         else:
             t_phase = max(time - gait.start_time, 0.0)
-        e_preview = (None if perturbation is None or not p.preview_perturbation
-                     else np.asarray(perturbation, dtype=float) / p.mass)
         arguments = {
             "com_position": com[:3],
             "com_velocity": com[3:],

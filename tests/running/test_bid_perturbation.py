@@ -239,12 +239,14 @@ def test_periodic_takeoff_velocity_repeats_under_a_constant_perturbation():
     """The take-off velocity ``c_a Δ_a + c_b Δ_b + c_e e`` of
     :func:`periodic_takeoff_perturbation_gain` belongs to a two-step cycle of the perturbed
     stance maps and flights: propagating its touch-down state over steps Δ_a, Δ_b returns it
-    (1e-9) and reproduces the take-off velocity."""
+    (1e-9) and reproduces the take-off velocity; its touch-down is ``d_e e`` from the one of
+    the unperturbed cycle (the lean of :func:`periodic_perturbation_response`)."""
     from math import sqrt
 
     from loco_drake.running.preview import horizontal_stance_maps, vertical_stance
     from loco_drake.systems.bid_running import (
         BidPlannerParams,
+        periodic_perturbation_response,
         periodic_takeoff_gains,
         periodic_takeoff_perturbation_gain,
     )
@@ -283,3 +285,21 @@ def test_periodic_takeoff_velocity_repeats_under_a_constant_perturbation():
     end, takeoffs = cycle(td)
     np.testing.assert_allclose(end, td, atol=1e-9)
     assert takeoffs[0] == pytest.approx(v_to, abs=1e-9)
+    # the lean: the touch-down moves by d_e e relative to the foot against the cycle at e = 0
+    _, d_e = periodic_perturbation_response(params)
+    e_push = e
+    e = 0.0
+    J0 = np.column_stack([cycle(d)[0] - cycle(np.zeros(2))[0] for d in np.eye(2)])
+    td0 = np.linalg.solve(np.eye(2) - J0, cycle(np.zeros(2))[0])
+    assert td[0] - td0[0] == pytest.approx(d_e * e_push, abs=1e-9)
+
+
+def test_leash_expects_the_com_leaning_into_the_push():
+    """With a zero leash the reference is re-anchored so that the measured CoM sits where
+    the gait puts it; an expected lean moves that place, and so the new offset, by the lean."""
+    from loco_drake.running import leash_reference_offset
+
+    args = ([0.1, 0.0], [2.0, 0.1], [2.3, 0.0], [2.0, 0.0], 0.0, 0.2, (0.0, 0.0))
+    plain = leash_reference_offset(*args)
+    lean = np.array([0.07, -0.02])
+    np.testing.assert_allclose(leash_reference_offset(*args, lean), plain - lean, atol=1e-12)
