@@ -272,7 +272,8 @@ SCENARIOS = {
               "every touch-down; the disturbance observer's estimate is left to the push in "
               "stance. With the pushes shifted by 0-0.25 s in 0.05 s steps all 6 runs recover "
               "(CoM 0.25-0.3 m behind the re-anchored reference at most, steady 1.93-1.95 m/s); "
-              "without the observer 4 of 6, with f_flight 0.5 4 of 6, at 2.5 m/s 2 of 6, at "
+              "without the observer 4 of 6, with f_flight 0.5 4 of 6, at 2.25 m/s 3 of 6, at "
+              "2.5 m/s 2 of 6, at "
               "3 m/s the unshifted run falls at 3.2 s; with the estimate also in the BID "
               "preview (observer_preview) the unshifted run falls at 4.8 s, after the first "
               "push")),
