@@ -267,16 +267,11 @@ SCENARIOS = {
     "push": ({"speed": 2.0, "flight_fraction": 0.6, "duration": 10.0, "ramp_time": 2.0,
               "reference_leash": [0.0, 0.0], "observer": True,
               "forces": [[3.0, 4.5, -150.0, 0.0, 0.0], [5.5, 6.5, 0.0, 80.0, 0.0]]},
-             ("Fig. 6.15 protocol at 2 m/s (f_flight 0.6): -150 N backwards 3-4.5 s, 80 N "
+             ("Fig. 6.15 protocol at 2 m/s (f_flight 0.6; the thesis pushes TORO at 3/5 of its "
+              "top speed, this is 2/3 of the model's 3 m/s): -150 N backwards 3-4.5 s, 80 N "
               "sideways 5.5-6.5 s; the joystick reference is re-anchored to the measured CoM at "
-              "every touch-down; the disturbance observer's estimate is left to the push in "
-              "stance. With the pushes shifted by 0-0.25 s in 0.05 s steps all 6 runs recover "
-              "(CoM 0.25-0.3 m behind the re-anchored reference at most, steady 1.93-1.95 m/s); "
-              "without the observer 4 of 6, with f_flight 0.5 4 of 6, at 2.25 m/s 3 of 6, at "
-              "2.5 m/s 2 of 6, at "
-              "3 m/s the unshifted run falls at 3.2 s; with the estimate also in the BID "
-              "preview (observer_preview) the unshifted run falls at 4.8 s, after the first "
-              "push")),
+              "every touch-down and the observer's estimate is offset in the stance force "
+              "(6 of 6 runs with the pushes shifted by 0-0.25 s recover)")),
     "walk-run-walk": ({"speed": 2.0, "duration": 10.5, "walk_steps": 3,
                        "reference_leash": [0.0, 0.0],
                        "speed_points": [[0.0, 0.375], [2.6, 0.375], [4.1, 2.0], [5.6, 2.0],
