@@ -129,10 +129,13 @@ class BodyForceSchedule(LeafSystem):
         self._force_floats = [tuple(float(x) for x in f.force) for f in self._forces]
         self._idle = []  # no force: an empty list for the plant
         self._last = (None, None)  # (force tuple, its one-element list), reused while equal
+        # without forces both outputs are constants: computed once, not at every step
+        depends = {self.time_ticket()} if self._forces else {self.nothing_ticket()}
         self.DeclareAbstractOutputPort(
             "applied_spatial_force", lambda: Value([ExternallyAppliedSpatialForce()]),
-            self._calc_spatial)
-        self.DeclareVectorOutputPort("force", BasicVector(3), self._calc_force)
+            self._calc_spatial, prerequisites_of_calc=depends)
+        self.DeclareVectorOutputPort("force", BasicVector(3), self._calc_force,
+                                     prerequisites_of_calc=depends)
 
     def _force_tuple(self, t: float) -> tuple:
         """Total force at ``t`` [N] as three floats (evaluated every tick)."""
