@@ -6,7 +6,10 @@ end of the speed ramp + 1 s to the end), ``flight_fraction`` (mean over the stea
 of the time with both soles off the ground per stride, touch-down to touch-down),
 ``foothold_error_max_m`` (distance of each landed sole from the BID aim point it was sent
 to), ``target_deviation_max_m`` (landed sole from the joystick target), and
-``arm_swing_amplitude_rad`` (half the peak-to-peak shoulder pitch in the steady window).
+``arm_swing_amplitude_rad`` (half the peak-to-peak shoulder pitch in the steady window),
+and the figures of the torque-limited stance (:func:`stance_limit_metrics`): how often the
+leg joints sit at their torque limit in stance, how much of the desired vertical stance
+force the QP delivers, and how high the landing sole still is when the stance begins.
 """
 
 from __future__ import annotations
@@ -205,6 +208,8 @@ def compute_metrics(scenario: RunScenario, built: RunDiagram, log: RunLog, wall:
         "target_deviation_max_m": float(np.max(target_dev)) if target_dev.size else None,
         "arm_swing_amplitude_rad": arm_amp,
         **com_error_metrics(scenario, log, t_end),
+        "stance_limits": stance_limit_metrics(log, kernel.model.joint_names,
+                                              kernel.model.torque_limits, t_end),
         **transition_metrics(built, log, root_context),
         "gait": {"stance_time_s": built.gait.stance_time,
                  "flight_time_s": built.gait.flight_time,
@@ -218,6 +223,49 @@ def compute_metrics(scenario: RunScenario, built: RunDiagram, log: RunLog, wall:
         **controller_metrics(built.controller, root_context, scenario.wbc.solver),
         "torque_ratio_max": float(np.max(np.abs(log.actuation) / kernel.model.torque_limits)),
         **timing_metrics(float(log.t[-1]), wall),
+    }
+
+
+#: A joint at or above this share of its torque limit is saturated [-].
+SATURATION_SHARE = 0.99
+#: Leg joints whose saturation :func:`stance_limit_metrics` reports.
+LEG_JOINTS = ("hip_yaw", "hip_roll", "hip_pitch", "knee", "ankle_pitch", "ankle_roll")
+
+
+def stance_limit_metrics(log: RunLog, joint_names, torque_limits, t_end: float) -> dict:
+    """Figures of the stance under torque limits, up to ``t_end`` [s].
+
+    ``saturated_in_stance``: per leg joint (left and right pooled) the fraction of the
+    stance ticks (a foot in contact by the planner's contact state) with the commanded
+    torque at >= :data:`SATURATION_SHARE` of its limit; ``vertical_force_ratio``: the QP's
+    vertical foot force summed over the stance ticks over the desired vertical CoM force
+    summed the same way (1: the QP delivers the BID force); ``touchdown_sole_height_mm``:
+    median and maximum height of the landing sole at the first stance tick [mm].
+    """
+    keep = log.t <= t_end
+    stance = (np.sum(log.contact_state > 0.5, axis=1) > 0) & keep
+    limits = np.asarray(torque_limits, dtype=float)
+    names = list(joint_names)
+    saturated = np.abs(log.actuation) >= SATURATION_SHARE * limits
+    share = {}
+    for joint in LEG_JOINTS:
+        cols = [i for i, n in enumerate(names) if n.endswith(joint)]
+        if cols and np.any(stance):
+            share[joint] = float(np.mean(saturated[stance][:, cols]))
+    wrenches = log.foot_wrenches.reshape(len(log.t), 2, 6)
+    desired = float(np.sum(log.com_force_desired[stance, 2]))
+    delivered = float(np.sum(wrenches[stance][:, :, 5]))
+    heights = []
+    for k in range(2):
+        contact = (log.contact_state[:, k] > 0.5) & keep
+        starts = np.flatnonzero(contact[1:] & ~contact[:-1]) + 1
+        heights.extend(log.soles[starts, k, 2])
+    heights = 1000.0 * np.asarray(heights)
+    return {
+        "saturated_in_stance": share,
+        "vertical_force_ratio": delivered / desired if desired > 0 else None,
+        "touchdown_sole_height_mm": ({"median": float(np.median(heights)),
+                                      "max": float(np.max(heights))} if heights.size else None),
     }
 
 

@@ -141,3 +141,35 @@ def test_push_recovery_keeps_the_com_near_the_reanchored_reference():
     assert err["reference"]["x_min"] > -0.5
     assert err["reference"]["y_abs_max"] < 0.2
     assert err["joystick"]["x_min"] < err["reference"]["x_min"] - 0.2
+
+
+def test_stance_limit_metrics_count_saturation_force_ratio_and_landing_height():
+    """Saturation is counted over the stance ticks only, the vertical force ratio is the
+    QP's foot force over the desired one, and the landing sole height is read at the first
+    stance tick of each foot."""
+    from types import SimpleNamespace
+
+    import numpy as np
+
+    from loco_drake.scenarios.run_run import stance_limit_metrics
+
+    t = np.arange(6) * 0.002
+    contact = np.array([[0, 0], [1, 0], [1, 0], [0, 0], [0, 1], [0, 1]], dtype=float)
+    actuation = np.array([[200, 0], [200, 50], [100, 100], [200, 0], [0, 100], [0, 0]],
+                         dtype=float)
+    wrenches = np.zeros((6, 12))
+    wrenches[[1, 2], 5] = 500.0
+    wrenches[[4, 5], 11] = 250.0
+    desired = np.zeros((6, 3))
+    desired[[1, 2, 4, 5], 2] = 1000.0
+    soles = np.zeros((6, 2, 3))
+    soles[1, 0, 2] = 0.02
+    soles[4, 1, 2] = 0.01
+    log = SimpleNamespace(t=t, contact_state=contact, actuation=actuation,
+                          foot_wrenches=wrenches, com_force_desired=desired, soles=soles)
+    out = stance_limit_metrics(log, ["left_knee", "left_ankle_pitch"], [200.0, 100.0], 1.0)
+    assert out["saturated_in_stance"]["knee"] == pytest.approx(1 / 4)
+    assert out["saturated_in_stance"]["ankle_pitch"] == pytest.approx(2 / 4)
+    assert out["vertical_force_ratio"] == pytest.approx(0.375)
+    assert out["touchdown_sole_height_mm"]["max"] == pytest.approx(20.0)
+    assert out["touchdown_sole_height_mm"]["median"] == pytest.approx(15.0)
