@@ -131,6 +131,25 @@ class BidPlannerParams:
         return self.stance_time + self.flight_time
 
 
+def _nominal_stance_maps(params: BidPlannerParams) -> tuple[np.ndarray, np.ndarray, float]:
+    """``(S, n, T_f)`` of the nominal periodic stance: the horizontal take-off map ``S``
+    (2x2) and perturbation-acceleration map ``n`` (2) of
+    :func:`~loco_drake.running.preview.horizontal_stance_maps` for a touch-down after an
+    apex ``Δz_apex - Δz_TD`` above it and a take-off to the same apex, and the flight time
+    ``T_f`` [s] that follows."""
+    from loco_drake.running.preview import horizontal_stance_maps, vertical_stance
+
+    fall = sqrt(2.0 * GRAVITY * (params.apex_height - params.touchdown_height))
+    a, u, _ = vertical_stance(
+        params.touchdown_height, -fall, params.stance_time, params.apex_height
+    )
+    flight = (u + fall) / GRAVITY
+    maps = horizontal_stance_maps(
+        params.touchdown_height, -fall, a, params.stance_time, flight, 0.0
+    )
+    return np.array(maps.state_map).reshape(2, 2), np.array(maps.accel_map), flight
+
+
 def periodic_takeoff_gains(params: BidPlannerParams) -> tuple[float, float]:
     """Gains ``(c_a, c_b)`` of the periodic take-off velocity ``v_TO = c_a Δ_a + c_b Δ_b``.
 
@@ -142,17 +161,7 @@ def periodic_takeoff_gains(params: BidPlannerParams) -> tuple[float, float]:
     ``e = -(I - (F S)²)⁻¹ (F S [Δ_a; 0] + [Δ_b; 0])`` and leaves with ``v_TO = S[1] e``; per
     horizontal axis, identical for x and y.
     """
-    from loco_drake.running.preview import horizontal_stance_maps, vertical_stance
-
-    fall = sqrt(2.0 * GRAVITY * (params.apex_height - params.touchdown_height))
-    a, u, _ = vertical_stance(
-        params.touchdown_height, -fall, params.stance_time, params.apex_height
-    )
-    flight = (u + fall) / GRAVITY
-    maps = horizontal_stance_maps(
-        params.touchdown_height, -fall, a, params.stance_time, flight, 0.0
-    )
-    S = np.array(maps.state_map).reshape(2, 2)
+    S, _, flight = _nominal_stance_maps(params)
     M = np.array([[1.0, flight], [0.0, 1.0]]) @ S
     A = np.linalg.inv(np.eye(2) - M @ M)
     return float(-(S[1] @ A @ M[:, 0])), float(-(S[1] @ A[:, 0]))
@@ -171,20 +180,9 @@ def periodic_perturbation_response(params: BidPlannerParams) -> tuple[float, flo
     [Δ_b; 0]``, ``v_TO = S[1] e + n[1] e``. The nominal stance and flight are those of
     :func:`periodic_takeoff_gains` (the vertical effect of ``e`` is neglected here).
     """
-    from loco_drake.running.preview import horizontal_stance_maps, vertical_stance
-
-    fall = sqrt(2.0 * GRAVITY * (params.apex_height - params.touchdown_height))
-    a, u, _ = vertical_stance(
-        params.touchdown_height, -fall, params.stance_time, params.apex_height
-    )
-    flight = (u + fall) / GRAVITY
-    maps = horizontal_stance_maps(
-        params.touchdown_height, -fall, a, params.stance_time, flight, 0.0
-    )
-    S = np.array(maps.state_map).reshape(2, 2)
+    S, n, flight = _nominal_stance_maps(params)
     F = np.array([[1.0, flight], [0.0, 1.0]])
     M = F @ S
-    n = np.array(maps.accel_map)
     b = F @ n + np.array([0.5 * flight * flight, flight])
     e = np.linalg.solve(np.eye(2) - M @ M, (np.eye(2) + M) @ b)
     return float(S[1] @ e + n[1]), float(e[0])

@@ -73,7 +73,43 @@ def poly(coeffs, t, d=0):
     return out
 
 
+def rk4_point_mass(state, duration, acceleration, steps=300):
+    """Integrate ``ẍ = acceleration(t)`` over ``duration`` [s] from ``state = [x; ẋ]`` (6)
+    with ``steps`` classical Runge–Kutta steps."""
+    h = duration / steps
+
+    def f(t, s):
+        return np.concatenate([s[3:], acceleration(t)])
+
+    t = 0.0
+    for _ in range(steps):
+        k1 = f(t, state)
+        k2 = f(t + h / 2, state + h / 2 * k1)
+        k3 = f(t + h / 2, state + h / 2 * k2)
+        k4 = f(t + h, state + h * k3)
+        state = state + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+        t += h
+    return state
+
+
+def null_direction(T, Tf):
+    """Coefficient direction (6,) of a stance polynomial that keeps all five horizontal
+    boundary conditions (6.18) fixed (stance time ``T``, flight time ``Tf`` [s])."""
+    k = np.arange(6)
+    rows = np.array(
+        [
+            np.where(k == 0, 1.0, 0.0),
+            np.where(k == 1, 1.0, 0.0),
+            np.where(k == 2, 2.0, 0.0),
+            np.where(k >= 2, k * (k - 1) * T ** np.maximum(k - 2, 0), 0.0),
+            T**k + Tf * np.where(k >= 1, k * T ** np.maximum(k - 1, 0), 0.0),
+        ]
+    )
+    return np.linalg.svd(rows)[2][-1]
+
+
 @pytest.fixture
 def bid():
     """Helpers for the running tests."""
-    return SimpleNamespace(make_case=make_case, mean_intersection=mean_intersection, poly=poly, G=G)
+    return SimpleNamespace(make_case=make_case, mean_intersection=mean_intersection, poly=poly, G=G,
+                           null_direction=null_direction, rk4_point_mass=rk4_point_mass)

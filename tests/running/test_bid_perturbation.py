@@ -31,24 +31,6 @@ def _leg_force(plan, i, t):
     return MASS * (plan.coefficients[i] @ row2 - G_VEC - plan.perturbation_acceleration)
 
 
-def _rk4(state, duration, acceleration, steps=300):
-    """Integrate ``ẍ = acceleration(t)`` over ``duration`` [s] from ``state`` [x; ẋ]."""
-    h = duration / steps
-
-    def f(t, s):
-        return np.concatenate([s[3:], acceleration(t)])
-
-    t = 0.0
-    for _ in range(steps):
-        k1 = f(t, state)
-        k2 = f(t + h / 2, state + h / 2 * k1)
-        k3 = f(t + h / 2, state + h / 2 * k2)
-        k4 = f(t + h, state + h * k3)
-        state = state + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-        t += h
-    return state
-
-
 def _leg_intersection(horizontal, z_coefficients, e_h, e_z, T, floor):
     """Mean and mean-square deviation of where the leg-force line meets the floor, (6.21)
     with the leg force ``m (ẍ - e) - m g_vec``, by quadrature of the direct formula;
@@ -89,7 +71,7 @@ def test_planned_trajectory_solves_the_perturbed_dynamics(bid, phase, share):
         n = len(case["floor_heights"])
         state = np.concatenate([case["com_position"], case["com_velocity"]])
         if phase == "flight":
-            state = _rk4(state, plan.time_to_touchdown, lambda t, e=e: G_VEC + e)
+            state = bid.rk4_point_mass(state, plan.time_to_touchdown, lambda t, e=e: G_VEC + e)
         for i in range(n):
             np.testing.assert_allclose(state, plan.touchdown_states[i].ravel(), atol=1e-8)
             assert state[2] == pytest.approx(
@@ -100,7 +82,7 @@ def test_planned_trajectory_solves_the_perturbed_dynamics(bid, phase, share):
                 np.testing.assert_allclose(
                     _leg_force(plan, i, t), -(1.0 - share) * MASS * e, atol=1e-8
                 )
-            state = _rk4(
+            state = bid.rk4_point_mass(
                 state, T, lambda t, i=i, p=plan, e=e: _leg_force(p, i, t) / MASS + G_VEC + e
             )
             np.testing.assert_allclose(state, plan.takeoff_states[i].ravel(), atol=1e-8)
@@ -108,7 +90,7 @@ def test_planned_trajectory_solves_the_perturbed_dynamics(bid, phase, share):
                 apex = state[2] + state[5] ** 2 / (2.0 * (9.81 - e[2]))
                 floor = case["floor_heights"][i + 1]
                 assert apex == pytest.approx(floor + case["apex_heights"][i], abs=1e-9)
-                state = _rk4(state, plan.flight_times[i], lambda t, e=e: G_VEC + e)
+                state = bid.rk4_point_mass(state, plan.flight_times[i], lambda t, e=e: G_VEC + e)
 
 
 @pytest.mark.parametrize("share", [1.0, 0.5, 0.0])
@@ -140,21 +122,6 @@ def test_leg_force_is_focused_on_the_footholds_and_targets_are_met(bid, share):
         np.testing.assert_allclose(plan.takeoff_states[-1, 1, :2], v_cmd, atol=1e-9)
 
 
-def _null_direction(T, Tf):
-    """Coefficient direction (6,) keeping all five horizontal conditions (6.18) fixed."""
-    k = np.arange(6)
-    rows = np.array(
-        [
-            np.where(k == 0, 1.0, 0.0),
-            np.where(k == 1, 1.0, 0.0),
-            np.where(k == 2, 2.0, 0.0),
-            np.where(k >= 2, k * (k - 1) * T ** np.maximum(k - 2, 0), 0.0),
-            T**k + Tf * np.where(k >= 1, k * T ** np.maximum(k - 1, 0), 0.0),
-        ]
-    )
-    return np.linalg.svd(rows)[2][-1]
-
-
 @pytest.mark.parametrize("share", [1.0, 0.5])
 def test_perturbed_focus_is_the_true_minimiser(bid, share):
     """Along the profiles that keep the perturbed boundary conditions and the next
@@ -174,7 +141,7 @@ def test_perturbed_focus_is_the_true_minimiser(bid, share):
         )
         for i in range(len(case["floor_heights"])):
             c, T, Tf = plan.coefficients[i], plan.stance_times[i], plan.flight_times[i]
-            r = _null_direction(T, Tf)
+            r = bid.null_direction(T, Tf)
             betas = 2.0 * np.abs(c[:2, 3:]).max() * np.linspace(-1.0, 1.0, 2001)
             floor = case["floor_heights"][i]
             for axis in range(2):

@@ -71,20 +71,6 @@ def test_boundary_conditions_hold(bid, terminal, phase):
                 )
 
 
-def _null_direction(T, Tf):
-    k = np.arange(6)
-    rows = np.array(
-        [
-            np.where(k == 0, 1.0, 0.0),
-            np.where(k == 1, 1.0, 0.0),
-            np.where(k == 2, 2.0, 0.0),
-            np.where(k >= 2, k * (k - 1) * T ** np.maximum(k - 2, 0), 0.0),
-            T**k + Tf * np.where(k >= 1, k * T ** np.maximum(k - 1, 0), 0.0),
-        ]
-    )
-    return np.linalg.svd(rows)[2][-1]
-
-
 def test_focus_is_true_minimiser(bid):
     """Along the one-parameter family left by (6.18) the planned profile minimises the
     mean-square deviation of the force-line intersection: a dense scan of the free parameter
@@ -95,7 +81,7 @@ def test_focus_is_true_minimiser(bid):
         plan = plan_bid(**case, terminal="velocity")
         for i in range(len(case["floor_heights"])):
             c, T, Tf = plan.coefficients[i], plan.stance_times[i], plan.flight_times[i]
-            r = _null_direction(T, Tf)
+            r = bid.null_direction(T, Tf)
             span = 2.0 * np.abs(c[:2, 3:]).max()
             betas = span * np.linspace(-1.0, 1.0, 4001)
             floor = case["floor_heights"][i]
@@ -223,23 +209,10 @@ def test_stance_feedback_after_perturbation(bid, propagate):
     assert np.linalg.norm(plan.aim_points[1, :2] - plan0.aim_points[1, :2]) > 1e-3
 
 
-def _rk4(plan, mass, state, T, steps=400):
+def _rk4(bid, plan, mass, state, T, steps=400):
     """Point mass under gravity with the planned external force of the current stance."""
-    h = T / steps
-
-    def f(t, s):
-        acc = plan.desired_external_force(t, mass) / mass + np.array([0.0, 0.0, -9.81])
-        return np.concatenate([s[3:], acc])
-
-    t = 0.0
-    for _ in range(steps):
-        k1 = f(t, state)
-        k2 = f(t + h / 2, state + h / 2 * k1)
-        k3 = f(t + h / 2, state + h / 2 * k2)
-        k4 = f(t + h, state + h * k3)
-        state = state + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-        t += h
-    return state
+    return bid.rk4_point_mass(state, T, lambda t: plan.desired_external_force(t, mass) / mass
+                          + np.array([0.0, 0.0, -9.81]), steps)
 
 
 def test_integrated_force_reproduces_takeoff(bid):
@@ -251,7 +224,7 @@ def test_integrated_force_reproduces_takeoff(bid):
         case = bid.make_case(rng)
         plan = plan_bid(**case, terminal="velocity")
         T = plan.stance_times[0]
-        end = _rk4(plan, mass, plan.touchdown_states[0].ravel(), T)
+        end = _rk4(bid, plan, mass, plan.touchdown_states[0].ravel(), T)
         np.testing.assert_allclose(end, plan.takeoff_states[0].ravel(), atol=1e-9)
         fz = plan.desired_external_force(np.linspace(0.0, T, 50), mass)[2]
         assert np.all(fz >= -1e-9)

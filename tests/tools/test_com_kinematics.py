@@ -37,17 +37,24 @@ def _random_states(plant, instance, count, seed=0):
         yield x
 
 
+def _assert_matches_drake(plant, instance, seed):
+    """The compiled CoM state equals Drake's (1e-12) on 30 random states; the kinematics."""
+    kinematics = CenterOfMassKinematics(plant, instance)
+    context = plant.CreateDefaultContext()
+    for x in _random_states(plant, instance, 30, seed=seed):
+        np.testing.assert_allclose(kinematics.com_state(x),
+                                   _drake_com_state(plant, context, instance, x), atol=1e-12)
+    return kinematics
+
+
 @pytest.mark.parametrize("robot", ["loco_humanoid", "loco_humanoid_no_arms"])
 def test_humanoid_com_state_matches_drake(robot):
     plant = MultibodyPlant(0.0)
     instance = AddHumanoid(plant, load_robot_config(robot))
     plant.Finalize()
-    kinematics = CenterOfMassKinematics(plant, instance)
-    context = plant.CreateDefaultContext()
-    assert kinematics.mass == pytest.approx(plant.CalcTotalMass(context, [instance]))
-    for x in _random_states(plant, instance, 30):
-        np.testing.assert_allclose(kinematics.com_state(x),
-                                   _drake_com_state(plant, context, instance, x), atol=1e-12)
+    kinematics = _assert_matches_drake(plant, instance, seed=0)
+    assert kinematics.mass == pytest.approx(
+        plant.CalcTotalMass(plant.CreateDefaultContext(), [instance]))
 
 
 def _frame(plant, body, X, name):
@@ -87,11 +94,7 @@ def test_offset_frames_weld_and_prismatic_joints_match_drake():
     plant = MultibodyPlant(0.0)
     instance = _chain(plant, "chain", ["revolute", "weld", "prismatic", "revolute"])
     plant.Finalize()
-    kinematics = CenterOfMassKinematics(plant, instance)
-    context = plant.CreateDefaultContext()
-    for x in _random_states(plant, instance, 30, seed=1):
-        np.testing.assert_allclose(kinematics.com_state(x),
-                                   _drake_com_state(plant, context, instance, x), atol=1e-12)
+    _assert_matches_drake(plant, instance, seed=1)
 
 
 def test_floating_root_with_offset_children_matches_drake():
@@ -106,11 +109,7 @@ def test_floating_root_with_offset_children_matches_drake():
         _frame(plant, child, RigidTransform(RollPitchYaw(0.2, 0.0, 0.5), [0.0, 0.0, 0.3]), "M"),
         [0.0, 1.0, 0.0]))
     plant.Finalize()  # root gets the automatic quaternion floating joint
-    kinematics = CenterOfMassKinematics(plant, instance)
-    context = plant.CreateDefaultContext()
-    for x in _random_states(plant, instance, 30, seed=2):
-        np.testing.assert_allclose(kinematics.com_state(x),
-                                   _drake_com_state(plant, context, instance, x), atol=1e-12)
+    _assert_matches_drake(plant, instance, seed=2)
 
 
 def test_unsupported_joint_is_a_config_error():
