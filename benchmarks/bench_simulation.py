@@ -182,7 +182,8 @@ def plant_alone(duration: float, robot: str = "loco_humanoid") -> dict:
     """RTF of the standing plant without the project's systems: the nominal QP torques as a
     constant feed-forward and the plant's own joint PD (Drake's implicit PD actuators, in
     the contact solve) holding the nominal posture, so the robot stands on both feet as in
-    the closed loop; ``pelvis_height`` [m] at the end shows it did."""
+    the closed loop; ``pelvis_height_start`` and ``pelvis_height`` [m] (at the end) show it
+did."""
     from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
     from pydrake.multibody.tree import PdControllerGains
     from pydrake.systems.framework import DiagramBuilder
@@ -215,12 +216,16 @@ def plant_alone(duration: float, robot: str = "loco_humanoid") -> dict:
     builder.Connect(target.get_output_port(), plant.get_desired_state_input_port(instance))
     simulator = Simulator(builder.Build())
     simulator.Initialize()
+    pelvis = plant.GetBodyByName(config.pelvis_body, instance)
+    plant_context = plant.GetMyContextFromRoot(simulator.get_context())
+    height_start = float(plant.EvalBodyPoseInWorld(plant_context, pelvis).translation()[2])
     start = time.perf_counter()
     simulator.AdvanceTo(duration)
     wall = time.perf_counter() - start
-    q_end = plant.GetPositions(plant.GetMyContextFromRoot(simulator.get_context()), instance)
+    height_end = float(plant.EvalBodyPoseInWorld(plant_context, pelvis).translation()[2])
     return {"duration": duration, "wall": wall, "rtf": duration / wall,
-            "step_us": wall / duration * 1e-3 * 1e6, "pelvis_height": float(q_end[6])}
+            "step_us": wall / duration * 1e-3 * 1e6, "pelvis_height_start": height_start,
+            "pelvis_height": height_end}
 
 
 def _actuated_positions(plant, instance, q):
@@ -284,8 +289,8 @@ def run(quick: bool) -> list[dict]:
     rows.append({"case": f"plant alone, loco_humanoid, {alone['duration']:g} s",
                  "metric": "real-time factor, constant torques (no controller)", "unit": "×",
                  "value": alone["rtf"],
-                 "note": f"joint PD in the plant; pelvis at {alone['pelvis_height']:.3f} m at "
-                         "the end (standing)"})
+                 "note": f"joint PD in the plant; pelvis from {alone['pelvis_height_start']:.3f} "
+                         f"to {alone['pelvis_height']:.3f} m"})
     rows.append({"case": f"plant alone, loco_humanoid, {alone['duration']:g} s",
                  "metric": "wall time per plant step (1 ms)", "unit": "µs/tick",
                  "value": alone["step_us"]})

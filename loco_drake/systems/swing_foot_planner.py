@@ -19,22 +19,18 @@ from loco_drake.walking.swing import (
 
 
 class _SwingMemory:
-    """Abstract state: the current swing ``(trajectory, step)``, the footholds and plan used,
-    and the contact flags ``(left, right)`` of the update's references.
+    """Abstract state: the current swing ``(trajectory, step)`` and the contact flags
+    ``(left, right)`` of the last update's references.
 
-    Immutable (a new one is stored every tick, trajectories are never changed in place and
-    the footholds array is read-only), so a deep copy, which Drake makes of abstract state
-    around each update, returns ``self``.
+    Immutable (a new one is stored every tick and trajectories are never changed in place),
+    so a deep copy, which Drake makes of abstract state around each update, returns
+    ``self``.
     """
 
-    __slots__ = ("contact", "footholds", "plan", "swing")
+    __slots__ = ("contact", "swing")
 
-    def __init__(self, swing, footholds: np.ndarray, plan: FootstepPlan,
-                 contact: tuple = (True, True)):
-        footholds.flags.writeable = False
+    def __init__(self, swing, contact: tuple = (True, True)):
         self.swing = swing
-        self.footholds = footholds
-        self.plan = plan
         self.contact = contact
 
     def __deepcopy__(self, memo):
@@ -88,12 +84,11 @@ class SwingFootPlanner(LeafSystem):
             "footstep_plan", AbstractValue.Make(plan))
         self._footholds_port = self.DeclareAbstractInputPort(
             "footholds", AbstractValue.Make(np.array(plan.footholds)))
-        memory = _SwingMemory(None, np.array(plan.footholds), plan)
-        self._memory_index = self.DeclareAbstractState(AbstractValue.Make(memory))
+        self._memory_index = self.DeclareAbstractState(AbstractValue.Make(_SwingMemory(None)))
         model = self._sample_model(plan)
-        self._feet_index = self.DeclareDiscreteState(
-            np.concatenate([model.left.to_wbc_vector(), model.right.to_wbc_vector()]))
-        self._torso_index = self.DeclareDiscreteState(7)
+        left, right = model.left.to_wbc_vector(), model.right.to_wbc_vector()
+        self._feet_index = self.DeclareDiscreteState(np.concatenate([left, right]))
+        self._torso_index = self.DeclareDiscreteState(np.array(torso_row(left, right)))
         self._has_footholds = None  # whether footholds has a value, checked once per run
         self.DeclareInitializationUnrestrictedUpdateEvent(self._initialize)
         self.DeclarePeriodicUnrestrictedUpdateEvent(period, 0.0, self._update)
@@ -129,7 +124,7 @@ class SwingFootPlanner(LeafSystem):
         left, right, left_contact, right_contact = self._core.reference_rows(
             plan, footholds, t, swing)
         state.get_mutable_abstract_state(self._memory_index).set_value(
-            _SwingMemory(swing, footholds, plan, (left_contact, right_contact)))
+            _SwingMemory(swing, (left_contact, right_contact)))
         discrete = state.get_mutable_discrete_state()
         discrete.set_value(self._feet_index, left + right)
         discrete.set_value(self._torso_index, torso_row(left, right))

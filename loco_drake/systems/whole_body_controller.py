@@ -128,12 +128,12 @@ class WholeBodyController(LeafSystem):
 
     def _update(self, context, discrete_state, initial: bool = False) -> None:
         x = self._state_port.Eval(context)
-        has_contact, has_feet, has_torso, has_momentum = self._optional_inputs(context)
+        has = self._optional_inputs(context)
         remote = self._remote
         if remote is not None and not initial:
-            self._update_pipelined(context, discrete_state, x, has_contact, has_feet,
-                                   has_torso, has_momentum)
+            self._update_pipelined(context, discrete_state, x, has)
             return
+        has_contact, has_feet, has_torso, has_momentum = has
         nq = self.kernel.model.num_positions
         contact = self._contact_port.Eval(context) > 0.5 if has_contact else (True, True)
         feet = (np.reshape(self._feet_port.Eval(context), (2, FOOT_REFERENCE_SIZE))
@@ -150,9 +150,10 @@ class WholeBodyController(LeafSystem):
         self._store(context, discrete_state, sol.torques, sol.foot_wrenches.ravel(),
                     sol.success, sol.solve_time_s, sol.tick_time_s)
 
-    def _update_pipelined(self, context, discrete_state, x, has_contact, has_feet, has_torso,
-                          has_momentum) -> None:
-        """Store the worker's answer to the last tick, hand it this tick's port vectors."""
+    def _update_pipelined(self, context, discrete_state, x, has) -> None:
+        """Store the worker's answer to the last tick, hand it this tick's port vectors
+        (``has``: :meth:`_optional_inputs`)."""
+        has_contact, has_feet, has_torso, has_momentum = has
         remote = self._remote
         torques, wrenches, success, solve_time, tick_time = remote.collect_views()
         self._store(context, discrete_state, torques, wrenches, success, solve_time, tick_time)

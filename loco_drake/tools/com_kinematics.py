@@ -264,14 +264,22 @@ class CenterOfMassKinematics:
         self.mass = float(self._mass.sum())
         self._work = (np.empty((n, 3, 3)), np.empty((n, 3)), np.empty((n, 3)), np.empty((n, 3)))
         self._out = np.empty(6)
+        self._state_shape = (self.num_positions + self.num_velocities,)
 
     def com_state(self, state, out=None) -> np.ndarray:
         """``[x; ẋ]`` (6) [m, m/s] of the CoM in the world for ``state = [q; v]``.
 
         Writes into ``out`` (6) if given, else into an internal buffer that the next call
-        overwrites."""
+        overwrites.  A ``state`` or ``out`` of the wrong size raises :class:`ConfigError`
+        (the compiled kernel does not check its indices)."""
         out = self._out if out is None else out
-        com_state_kernel(np.asarray(state, dtype=np.float64), self.num_positions,
+        state = np.asarray(state, dtype=np.float64)
+        if state.shape != self._state_shape:
+            raise ConfigError(f"state has shape {state.shape}, expected {self._state_shape} "
+                              "([q; v] of the model instance)")
+        if out.shape != (6,):
+            raise ConfigError(f"out has shape {out.shape}, expected (6,)")
+        com_state_kernel(state, self.num_positions,
                          self._parent, self._kind, self._R_PF, self._p_PF, self._R_MB,
                          self._p_MB, self._axis, self._q_index, self._v_index, self._mass,
                          self._com, *self._work, out)

@@ -139,7 +139,6 @@ class RemoteWholeBodyControl:
         config = config if config is not None else WbcConfig()
         self.local = local = WholeBodyControl(robot, config)
         m = local.model
-        self._nq = m.num_positions
         self._lay = lay = _Layout(m.num_positions + m.num_velocities, m.num_actuators,
                                   local.layout.num_forces)
         ctx = mp.get_context("spawn")

@@ -120,6 +120,18 @@ def test_unsupported_joint_is_a_config_error():
         CenterOfMassKinematics(plant, instance)
 
 
+def test_wrong_state_size_is_a_config_error():
+    plant = MultibodyPlant(0.0)
+    instance = AddHumanoid(plant, load_robot_config("loco_humanoid"))
+    plant.Finalize()
+    kinematics = CenterOfMassKinematics(plant, instance)
+    n = plant.num_positions(instance) + plant.num_velocities(instance)
+    with pytest.raises(ConfigError, match=rf"state has shape \({n - 1},\), expected \({n},\)"):
+        kinematics.com_state(np.zeros(n - 1))
+    with pytest.raises(ConfigError, match="out has shape"):
+        kinematics.com_state(np.zeros(n), out=np.zeros(3))
+
+
 def test_unfinalized_plant_is_a_config_error():
     plant = MultibodyPlant(0.0)
     instance = plant.AddModelInstance("empty")
