@@ -12,6 +12,7 @@ from loco_drake.running.flight import GRAVITY
 from loco_drake.tools.validation import (
     as_finite_array,
     check_choice,
+    check_fraction,
     check_nonnegative,
     check_positive,
 )
@@ -151,9 +152,7 @@ def validate_inputs(
                 f"perturbation_acceleration={list(perturbation)!r} [m/s²]: the vertical "
                 f"component must be < g = {GRAVITY} (the CoM must fall in flight)"
             )
-    share = stance_perturbation_share
-    if not (isinstance(share, (int, float)) and 0.0 <= share <= 1.0):
-        raise ConfigError(f"stance_perturbation_share={share!r} must be a number in [0, 1]")
+    share = check_fraction("stance_perturbation_share", stance_perturbation_share)
     stance_perturbation = tuple(share * v for v in perturbation)
     return BidInputs(
         position,

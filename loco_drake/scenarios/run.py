@@ -52,7 +52,7 @@ from loco_drake.systems.perturbations import BodyForceSchedule, ForceInterval
 from loco_drake.systems.running_controller import AddWholeBodyRunningPlanner
 from loco_drake.systems.running_gait import AddRunningGaitStateMachine
 from loco_drake.systems.whole_body_controller import AddWholeBodyController
-from loco_drake.tools.validation import check_choice, check_positive
+from loco_drake.tools.validation import check_choice, check_fraction, check_positive
 from loco_drake.wbc.config import WbcConfig
 
 #: Torque limit used for every joint when ``torque_limits="off"`` [N m].
@@ -188,9 +188,7 @@ class RunScenario:
                      "swing_clearance", "observer_gain"):
             check_positive(name, getattr(self, name))
         check_choice("torque_limits", self.torque_limits, ("model", "off"))
-        share = self.observer_stance_share
-        if not (isinstance(share, (int, float)) and math.isfinite(share) and 0 <= share <= 1):
-            raise ConfigError(f"observer_stance_share={share!r} must be a number in [0, 1]")
+        check_fraction("observer_stance_share", self.observer_stance_share)
         check_choice("terminal", self.terminal, ("velocity", "periodic", "stop"))
         for i, row in enumerate(self.forces):
             if len(row) != 5 or not all(math.isfinite(v) for v in row) or row[1] <= row[0]:

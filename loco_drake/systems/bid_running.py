@@ -30,7 +30,7 @@ from loco_drake.running import (
     plan_bid_with_leg_length_limit,
 )
 from loco_drake.systems.running_gait import STANCE, GaitState
-from loco_drake.tools.validation import check_choice, check_positive
+from loco_drake.tools.validation import check_choice, check_fraction, check_positive
 
 _G_VEC = np.array([0.0, 0.0, -GRAVITY])
 TERMINALS = ("stop", "velocity", "periodic")
@@ -98,9 +98,7 @@ class BidPlannerParams:
         ):
             check_positive(name, getattr(self, name))
         check_choice("terminal", self.terminal, TERMINALS)
-        share = self.preview_stance_share
-        if not (isinstance(share, (int, float)) and 0.0 <= share <= 1.0):
-            raise ConfigError(f"preview_stance_share={share!r} must be a number in [0, 1]")
+        check_fraction("preview_stance_share", self.preview_stance_share)
         if int(self.num_stances) != self.num_stances or self.num_stances < 2:
             raise ConfigError(f"num_stances={self.num_stances!r} must be an integer >= 2")
         if not self.apex_height - self.touchdown_height > self.min_apex_above_touchdown:

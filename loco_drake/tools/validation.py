@@ -50,6 +50,13 @@ def check_choice(name: str, value, choices) -> None:
         raise ConfigError(f"{name}={value!r} is not one of {sorted(choices)}")
 
 
+def check_fraction(name: str, value) -> float:
+    """Raise :class:`ConfigError` unless ``value`` is a number (int or float) in [0, 1]."""
+    if not (isinstance(value, (int, float)) and 0.0 <= value <= 1.0):  # NaN fails too
+        raise ConfigError(f"{name}={value!r} must be a number in [0, 1]")
+    return float(value)
+
+
 def _finite_scalar(name: str, value) -> float:
     try:
         v = float(value)
