@@ -16,3 +16,8 @@ class ConfigError(LocoDrakeError, ValueError):
 
 class InfeasibleError(ConfigError):
     """A parameter set admits no feasible plan (e.g. a target out of reach)."""
+
+
+class SimulationError(LocoDrakeError):
+    """A simulation stopped before its end: it diverged (a non-finite state, a Drake or
+    solver error) or a system failed while stepping (e.g. a dead controller worker)."""

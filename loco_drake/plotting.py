@@ -186,3 +186,26 @@ def save_figure(fig: Figure, path) -> Path:
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=DPI)
     return path
+
+
+def plot_torque_ratios(path, t, actuation, torque_limits, joint_names, shaded_intervals=(),
+                       title: str = "joint torques against their limits") -> Path:
+    """Each joint's torque over its limit [-] against time, the limits ±1 dashed."""
+    fig = Figure(figsize=(10, 5), layout="constrained")
+    ax = fig.subplots()
+    for start, end, *_ in shaded_intervals:
+        ax.axvspan(start, end, color="tab:orange", alpha=0.15, linewidth=0)
+    ratio = np.asarray(actuation) / np.asarray(torque_limits)
+    for j, name in enumerate(joint_names):
+        ax.plot(t, ratio[:, j], linewidth=1.0, label=name)
+    for bound in (-1.0, 1.0):
+        ax.axhline(bound, color="black", linestyle="--", linewidth=1.2)
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("torque / limit [-]")
+    ax.set_title(title)
+    ax.legend(loc="upper right", fontsize=6, ncol=3)
+    ax.grid(True, alpha=0.3)
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=120)
+    return path

@@ -1,0 +1,227 @@
+"""Experiment configuration: the shared simulation part and typed YAML loading.
+
+Every experiment's config is a dataclass composed of smaller typed configs; the simulation
+part reuses Drake's ``MultibodyPlantConfig`` (time step, contact model and approximation).
+Configs load from YAML with Drake's ``yaml_load_typed`` onto the defaults, so a file names
+only what it changes; every error, a YAML syntax error, an unknown key, a value of the
+wrong type or an invalid value, is a :class:`~loco_drake.errors.ConfigError` naming the
+file, the field and the value.
+
+No ``from __future__ import annotations``: ``yaml_load_typed`` reads the field types.
+"""
+
+import dataclasses
+import math
+import typing
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from pydrake.multibody.plant import MultibodyPlantConfig
+
+from loco_drake.errors import ConfigError
+from loco_drake.tools.validation import check_choice, check_positive
+
+#: Discrete contact approximations of Drake's SAP/TAMSI solvers.
+CONTACT_APPROXIMATIONS = ("lagged", "similar", "sap", "tamsi")
+#: Longest simulated time a run accepts [s] (logs are kept in memory).
+MAX_DURATION_S = 3600.0
+
+
+def _plant_config() -> MultibodyPlantConfig:
+    return MultibodyPlantConfig(time_step=1e-3, discrete_contact_approximation="lagged")
+
+
+@dataclass
+class SimulationConfig:
+    """How a whole-body experiment is simulated.
+
+    Attributes:
+        plant: Drake's plant config; ``time_step`` [s] > 0 (a discrete plant) and
+            ``discrete_contact_approximation`` are the fields the experiments set.
+        controller_period: [s] whole-body QP period (1e-3 = 1 kHz).
+    """
+
+    plant: MultibodyPlantConfig = field(default_factory=_plant_config)
+    controller_period: float = 1e-3
+
+    def validate(self) -> None:
+        """Raise :class:`ConfigError` naming the first invalid field."""
+        check_positive("simulation.plant.time_step", self.plant.time_step)
+        check_choice("simulation.plant.discrete_contact_approximation",
+                     self.plant.discrete_contact_approximation, CONTACT_APPROXIMATIONS)
+        check_positive("simulation.controller_period", self.controller_period)
+
+
+def check_duration(name: str, value, allow_zero: bool = False) -> float:
+    """``value`` [s] as a float in (0, :data:`MAX_DURATION_S`] (or 0 with ``allow_zero``)."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ConfigError(f"{name}={value!r} is not a number")
+    if allow_zero and value == 0:
+        return 0.0
+    check_positive(name, value)
+    if value > MAX_DURATION_S:
+        raise ConfigError(f"{name}={value!r} exceeds the maximum of {MAX_DURATION_S:g} s")
+    return float(value)
+
+
+def check_finite_number(name: str, value) -> float:
+    """``value`` as a float if it is a finite number (not a bool)."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise ConfigError(f"{name}={value!r} must be a finite number")
+    return float(value)
+
+
+def check_types(config, prefix: str = "") -> None:
+    """Raise :class:`ConfigError` unless every field of the dataclass ``config`` holds a
+    value of its annotated type (numbers for ``float``, ``list`` for ``list[...]``,
+    recursively for nested dataclasses); ``bool`` is not accepted as a number."""
+    hints = typing.get_type_hints(type(config))
+    for f in dataclasses.fields(config):
+        value = getattr(config, f.name)
+        name = f"{prefix}{f.name}"
+        kind = hints.get(f.name, f.type)
+        if dataclasses.is_dataclass(kind):
+            if not isinstance(value, kind):
+                raise ConfigError(f"{name}={value!r} must be a {kind.__name__}")
+            check_types(value, f"{name}.")
+        elif not _has_type(value, kind):
+            raise ConfigError(f"{name}={value!r} must be of type {_type_name(kind)}")
+
+
+def _has_type(value, kind) -> bool:
+    origin = typing.get_origin(kind)
+    if kind is float:
+        return isinstance(value, (int, float)) and not isinstance(value, bool)
+    if kind is int:
+        return isinstance(value, int) and not isinstance(value, bool)
+    if kind in (bool, str):
+        return isinstance(value, kind)
+    if origin is list:
+        (item,) = typing.get_args(kind) or (typing.Any,)
+        return isinstance(value, list) and all(_has_type(v, item) for v in value)
+    if origin is typing.Union:
+        return any(_has_type(value, k) for k in typing.get_args(kind))
+    if kind is type(None):
+        return value is None
+    return True  # Drake config types and anything else: checked by their own validate
+
+
+def _type_name(kind) -> str:
+    return getattr(kind, "__name__", None) or str(kind).replace("typing.", "")
+
+
+def load_config(schema, path, defaults=None):
+    """Load a ``schema`` dataclass from the YAML file ``path`` onto ``defaults`` (default:
+    ``schema()``) with Drake's ``yaml_load_typed``, then check types and validate.
+
+    Raises:
+        ConfigError: the file is missing or unreadable, is not valid YAML, has an unknown
+            key or a value of the wrong type, or a value its ``validate()`` rejects; the
+            message names the file, the field and the value.
+    """
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except OSError as exc:
+        raise ConfigError(f"{schema.__name__} file {str(path)!r}: "
+                          f"{exc.strerror or type(exc).__name__}") from exc
+    return load_config_text(schema, text, str(path), defaults)
+
+
+def load_config_text(schema, text: str, source: str = "<yaml>", defaults=None):
+    """:func:`load_config` of YAML ``text``; ``source`` names it in messages."""
+    import yaml
+    from pydrake.common.yaml import yaml_load_typed
+
+    defaults = schema() if defaults is None else defaults
+    where = f"{schema.__name__} {source!r}"
+    try:
+        document = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        raise ConfigError(f"{where}: invalid YAML: {_one_line(exc)}") from exc
+    if document is None:
+        document = {}
+    if not isinstance(document, dict):
+        raise ConfigError(f"{where}: expected a mapping of fields, got {document!r}")
+    try:
+        config = yaml_load_typed(schema=schema, data=text, defaults=defaults)
+    except ConfigError as exc:
+        raise ConfigError(f"{where}: {exc}") from exc
+    except Exception as exc:  # noqa: BLE001 (Drake raises several types; located below)
+        raise ConfigError(f"{where}: {_locate(schema, defaults, document, exc)}") from exc
+    try:
+        check_types(config)
+        config.validate()
+    except ConfigError as exc:
+        raise ConfigError(f"{where}: {exc}") from exc
+    return config
+
+
+def _locate(schema, defaults, document: dict, error: Exception, prefix: str = "") -> str:
+    """Which field of ``document`` makes ``yaml_load_typed`` fail: each key is loaded alone
+    (recursively into nested configs) until the failing one is found."""
+    import yaml
+    from pydrake.common.yaml import yaml_load_typed
+
+    names = {f.name for f in dataclasses.fields(schema)}
+    hints = typing.get_type_hints(schema)
+    for key, value in document.items():
+        if key not in names:
+            return f"{prefix}{key}={value!r} is not a field (fields: {sorted(names)})"
+        try:
+            yaml_load_typed(schema=schema, data=yaml.safe_dump({key: value}), defaults=defaults)
+        except Exception as exc:  # noqa: BLE001
+            kind = hints.get(key)
+            if dataclasses.is_dataclass(kind) and isinstance(value, dict):
+                return _locate(kind, getattr(defaults, key), value, exc, f"{prefix}{key}.")
+            return f"{prefix}{key}={value!r}: {_one_line(exc)}"
+    return _one_line(error)
+
+
+def _one_line(exc: Exception) -> str:
+    text = " ".join(str(exc).split())
+    return text if len(text) <= 300 else text[:297] + "..."
+
+
+@dataclass
+class PushConfig:
+    """A constant push on a body of the robot for a while (world frame).
+
+    Attributes:
+        force: [N] magnitude (0: no push).
+        direction: ``"x"``, ``"y"``, ``"-x"`` or ``"-y"``.
+        start: [s] push start.
+        duration: [s] push length.
+        height: [m] point of the push above the body frame's origin.
+    """
+
+    force: float = 0.0
+    direction: str = "x"
+    start: float = 1.0
+    duration: float = 0.1
+    height: float = 0.0
+
+    def validate(self) -> None:
+        """Raise :class:`ConfigError` naming the first invalid field."""
+        from loco_drake.systems.perturbations import PUSH_DIRECTIONS
+        from loco_drake.tools.validation import check_nonnegative
+
+        check_nonnegative("push.force", self.force)
+        check_nonnegative("push.start", self.start)
+        check_positive("push.duration", self.duration)
+        check_finite_number("push.height", self.height)
+        check_choice("push.direction", self.direction, PUSH_DIRECTIONS)
+
+    @property
+    def vector(self):
+        """[N] the push force in world (3,)."""
+        import numpy as np
+
+        from loco_drake.systems.perturbations import PUSH_DIRECTIONS
+
+        return self.force * np.asarray(PUSH_DIRECTIONS[self.direction], dtype=float)
+
+    @property
+    def end(self) -> float:
+        """[s] push end."""
+        return self.start + self.duration

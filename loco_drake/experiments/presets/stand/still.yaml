@@ -1,0 +1,1 @@
+description: standing balance for 10 s, no push

@@ -1,0 +1,1 @@
+"""Standing balance of the humanoid under the whole-body QP, with an optional torso push."""

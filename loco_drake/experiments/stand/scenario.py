@@ -1,0 +1,67 @@
+"""The standing-balance experiment's config.
+
+No ``from __future__ import annotations``: ``yaml_load_typed`` reads the field types.
+"""
+
+from dataclasses import dataclass, field
+
+from loco_drake.experiments.config import (
+    PushConfig,
+    SimulationConfig,
+    check_duration,
+    check_types,
+)
+from loco_drake.tools.validation import check_positive
+from loco_drake.wbc.config import WbcConfig
+
+
+def _torso_push() -> PushConfig:
+    return PushConfig(force=0.0, direction="x", start=1.0, duration=0.1, height=0.25)
+
+
+@dataclass
+class StandScenario:
+    """A standing-balance run.
+
+    Attributes:
+        name: Scenario name (metrics, output folder).
+        description: One line for ``loco-drake scenarios``.
+        robot: Bundled robot name or robot YAML path.
+        duration: [s] simulated time.
+        simulation: Plant (discrete SAP) and controller period.
+        pipelined_controller: Compute the QP in a second process, overlapping the plant
+            step (one period more actuation latency; see ``WholeBodyController``).
+        k_xi: [1/s] DCM tracking gain of (5.61)-(5.63).
+        push: The torso push (``push.height`` [m] above the torso frame origin).
+        fall_height: [m] CoM height under which the robot counts as fallen.
+        sim_joint_limits: The simulated plant enforces the URDF joint position limits
+            (False only to verify the controller's own limit handling).
+        log_period: [s] sampling period of the signal log.
+        wbc: Whole-body QP parameters.
+    """
+
+    name: str = "still"
+    description: str = ""
+    robot: str = "loco_humanoid"
+    duration: float = 10.0
+    simulation: SimulationConfig = field(default_factory=SimulationConfig)
+    pipelined_controller: bool = False
+    k_xi: float = 3.0
+    push: PushConfig = field(default_factory=_torso_push)
+    fall_height: float = 0.55
+    sim_joint_limits: bool = True
+    log_period: float = 0.005
+    wbc: WbcConfig = field(default_factory=WbcConfig)
+
+    def __post_init__(self) -> None:
+        self.validate()
+
+    def validate(self) -> None:
+        """Raise :class:`ConfigError` naming the first invalid field."""
+        check_types(self)
+        check_duration("duration", self.duration)
+        for name in ("k_xi", "fall_height", "log_period"):
+            check_positive(name, getattr(self, name))
+        self.simulation.validate()
+        self.push.validate()
+        self.wbc.validate()

@@ -1,0 +1,76 @@
+"""DCM regulation of a standing robot: the walking tracker (5.61)-(5.63) with constant
+references, as a LeafSystem."""
+
+import math
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import LeafSystem, ValueProducer
+
+from loco_drake.tools.validation import check_positive
+from loco_drake.walking.tracking import desired_external_force_xyz
+
+
+class DcmStandingRegulator(LeafSystem):
+    """Desired external CoM force keeping the DCM at a fixed reference (5.61)-(5.63).
+
+    With constant references ``ξ_ref = r_vrp,ref = x_ref`` the tracker
+    :func:`loco_drake.walking.tracking.desired_external_force` gives
+    ``F = (m/b²)(x - x_ref - (1 + b k_ξ)(ξ - x_ref)) + m g ẑ``, ``b = sqrt(Δz/g)`` with
+    ``Δz`` the reference CoM height above the ground.
+
+    .. pydrake_system::
+
+        name: DcmStandingRegulator
+        input_ports:
+        - plant_state
+        output_ports:
+        - com_force_desired
+        - com_dcm
+
+    ``com_dcm`` is ``[x; ẋ; ξ]`` (9).  Both outputs come from one cache entry that depends
+    on ``plant_state`` only, so the CoM kinematics run once per plant state.  Keeps a
+    scratch plant Context: one Context only.
+    """
+
+    def __init__(self, plant, robot_instance, com_reference, k_xi: float) -> None:
+        super().__init__()
+        self._plant = plant
+        self._instance = robot_instance
+        self._instances = [robot_instance]
+        self._scratch = plant.CreateDefaultContext()
+        self.com_reference = np.array(com_reference, dtype=float)
+        self.gravity = float(-plant.gravity_field().gravity_vector()[2])
+        self.b = math.sqrt(self.com_reference[2] / self.gravity)
+        self.k_xi = check_positive("k_xi", k_xi)
+        self.mass = plant.CalcTotalMass(self._scratch, [robot_instance])
+        self._reference = self.com_reference.tolist()
+        n = plant.num_positions(robot_instance) + plant.num_velocities(robot_instance)
+        self._state_port = self.DeclareVectorInputPort("plant_state", n)
+        self._com_dcm_cache = self.DeclareCacheEntry(
+            "com_dcm", ValueProducer(allocate=lambda: AbstractValue.Make([0.0] * 9),
+                                     calc=self._calc_com_dcm_cache),
+            prerequisites_of_calc={self.input_port_ticket(self._state_port.get_index())})
+        cache = {self._com_dcm_cache.ticket()}
+        self.DeclareVectorOutputPort("com_force_desired", 3, self._calc_force,
+                                     prerequisites_of_calc=cache)
+        self.DeclareVectorOutputPort("com_dcm", 9, self._calc_com_dcm,
+                                     prerequisites_of_calc=cache)
+
+    def _calc_com_dcm_cache(self, context, value) -> None:
+        """``[x; ẋ; ξ]`` as 9 floats, ``ξ = x + b ẋ`` (5.20)."""
+        plant, ctx = self._plant, self._scratch
+        plant.SetPositionsAndVelocities(ctx, self._instance, self._state_port.Eval(context))
+        com = plant.CalcCenterOfMassPositionInWorld(ctx, self._instances).tolist()
+        vel = plant.CalcCenterOfMassTranslationalVelocityInWorld(ctx, self._instances).tolist()
+        b = self.b
+        value.set_value(com + vel + [com[i] + b * vel[i] for i in range(3)])
+
+    def _calc_force(self, context, output) -> None:
+        x = self._com_dcm_cache.Eval(context)
+        ref = self._reference
+        output.SetFromVector(desired_external_force_xyz(
+            x[:3], x[6:], ref, ref, self.b, self.k_xi, self.mass, self.gravity))
+
+    def _calc_com_dcm(self, context, output) -> None:
+        output.SetFromVector(self._com_dcm_cache.Eval(context))
