@@ -1,17 +1,24 @@
 """The ``loco-drake`` command line.
 
-Each subcommand parses its arguments and calls a ``run_scenario``-style function; bad input
-prints one line ``loco-drake: error: ...`` and exits 2.
+Each simulating subcommand picks a registered experiment (:mod:`loco_drake.experiments`),
+makes its config from a preset (``--scenario``) or a user's YAML file (``--config``), applies
+the options and calls :func:`~loco_drake.experiments.run_experiment`. Exit codes: 0 the
+simulation ran to its end (a fall is in the metrics), 1 it failed (one line; ``metrics.json``
+records ``completed: false``), 2 bad input (one line ``loco-drake: error: ...``), 130 SIGINT.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
+import signal
 import sys
 from pathlib import Path
 
 from loco_drake.errors import LocoDrakeError
-from loco_drake.robots.config import load_robot_config
+
+#: Set to 1 to see the traceback of an unexpected error.
+DEBUG_VARIABLE = "LOCO_DRAKE_DEBUG"
 
 
 class _Parser(argparse.ArgumentParser):
@@ -24,13 +31,71 @@ class _Parser(argparse.ArgumentParser):
 PIPELINED_HELP = ("compute the whole-body QP in a second process (uses a second"
                   " CPU core; one control period more latency)")
 
+#: Per simulating command: its experiment, output folder and options. An option is
+#: ``(flags, argparse keywords, config field path, value)``; ``value`` None takes the
+#: parsed value, anything else is the value a flag sets.
+COMMANDS = {
+    "walk": ("walk", "walk", [
+        (("--robot",), {"help": "robot YAML or bundled robot name"}, "robot", None),
+        (("--push-force",), {"type": float, "help": "pelvis push [N]"}, "push.force", None),
+        (("--push-direction",), {"help": "x, y, -x or -y"}, "push.direction", None),
+        (("--no-observer",), {"action": "store_true", "help": "switch the observer off"},
+         "observer", False),
+        (("--pipelined",), {"action": "store_true", "help": PIPELINED_HELP},
+         "pipelined_controller", True),
+    ]),
+    "run": ("run", "run", [
+        (("--speed",), {"type": float, "help": "target speed [m/s]"}, "speed", None),
+        (("--torque-limits",), {"choices": ("off", "model"),
+                                "help": "off (as in the thesis, the default) or the model's"},
+         "torque_limits", None),
+        (("--robot",), {"help": "robot YAML or bundled robot name"}, "robot", None),
+    ]),
+    "stand": ("stand", "stand", [
+        (("--push-force",), {"type": float, "help": "torso push [N]"}, "push.force", None),
+        (("--push-direction",), {"help": "x, y, -x or -y"}, "push.direction", None),
+        (("--push-duration",), {"type": float, "help": "push length [s]"}, "push.duration",
+         None),
+        (("--push-time",), {"type": float, "help": "push start [s]"}, "push.start", None),
+        (("--robot",), {"help": "robot YAML or bundled robot name"}, "robot", None),
+        (("--pipelined",), {"action": "store_true", "help": PIPELINED_HELP},
+         "pipelined_controller", True),
+    ]),
+    "pointmass walk": ("pointmass-walk", "pointmass-walk", [
+        (("--no-observer",), {"action": "store_true",
+                              "help": "switch the disturbance observer (and leaning) off"},
+         "observer", False),
+    ]),
+    "pointmass run": ("pointmass-run", "pointmass-run", [
+        (("--lateral-force",), {"type": float,
+                                "help": "lateral perturbation [N] of the stepping stones"},
+         "lateral_force", None),
+    ]),
+}
 
-def _add_common(p, command):
-    p.add_argument("--scenario", default="flat", help="scenario name (see `loco-drake scenarios`)")
+
+def _add_simulation(p, command: str, out_dir: str, options, live: bool, bisect: bool) -> None:
+    p.add_argument("--scenario", default=None,
+                   help="preset name (see `loco-drake scenarios`)")
+    p.add_argument("--config", type=Path, default=None,
+                   help="a scenario YAML file of your own (fields onto the defaults)")
     p.add_argument("--duration", type=float, default=None, help="simulated time [s]")
     p.add_argument("--out", type=Path, default=None,
-                   help=f"output directory (default out/{command}/<scenario>/)")
+                   help=f"output directory (default out/{out_dir}/<scenario>/)")
     p.add_argument("--no-html", action="store_true", help="do not write replay.html")
+    if live:
+        p.add_argument("--meshcat", action="store_true",
+                       help="show the run live in Meshcat (its address is printed)")
+    if bisect:
+        p.add_argument("--bisect-push", action="store_true",
+                       help="find the largest survived push forward and sideways")
+    for flags, kwargs, field, value in options:
+        p.add_argument(*flags, dest=_dest(field), default=None, **kwargs)
+    p.set_defaults(command_key=command)
+
+
+def _dest(field: str) -> str:
+    return "set_" + field.replace(".", "__")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -38,132 +103,85 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     pm = sub.add_parser("pointmass", help="reduced-model (point-mass biped) simulations")
     pm_sub = pm.add_subparsers(dest="gait", required=True, parser_class=_Parser)
-    walk = pm_sub.add_parser("walk", help="DCM walking of a point mass on point feet (§5.4.1)")
-    _add_common(walk, "pointmass-walk")
-    walk.add_argument("--no-observer", action="store_true",
-                      help="switch the disturbance observer (and leaning) off")
-    run = pm_sub.add_parser("run", help="BID running of a point mass on point feet (§6.8.1)")
-    _add_common(run, "pointmass-run")
-    run.add_argument("--lateral-force", type=float, default=None,
-                     help="lateral perturbation [N] of the stepping-stones scenarios")
-    walk = sub.add_parser("walk", help="whole-body DCM walking of the humanoid")
-    _add_common(walk, "walk")
-    walk.add_argument("--robot", default=None, help="robot YAML or bundled robot name")
-    walk.add_argument("--push-force", type=float, default=None, help="torso push [N]")
-    walk.add_argument("--push-direction", default=None, help="x, y, -x or -y")
-    walk.add_argument("--no-observer", action="store_true", help="switch the observer off")
-    walk.add_argument("--bisect-push", action="store_true",
-                      help="find the largest survived 0.1 s push forward and sideways")
-    walk.add_argument("--pipelined", action="store_true", help=PIPELINED_HELP)
-    run = sub.add_parser("run", help="whole-body BID running of the humanoid")
-    _add_common(run, "run")
-    run.add_argument("--speed", type=float, default=None, help="target speed [m/s]")
-    run.add_argument("--torque-limits", choices=("off", "model"), default=None,
-                     help="off (as in the thesis, the default) or the model's limits")
-    run.add_argument("--robot", default=None, help="robot YAML or bundled robot name")
-    stand = sub.add_parser("stand", help="standing balance under the whole-body QP")
-    stand.add_argument("--duration", type=float, default=10.0, help="simulated time [s]")
-    stand.add_argument("--push-force", type=float, default=0.0, help="torso push [N]")
-    stand.add_argument("--push-direction", default="x", help="x, y, -x or -y")
-    stand.add_argument("--push-duration", type=float, default=0.1, help="push length [s]")
-    stand.add_argument("--push-time", type=float, default=1.0, help="push start [s]")
-    stand.add_argument("--robot", default="loco_humanoid", help="robot YAML or bundled name")
-    stand.add_argument("--out", type=Path, default=None, help="output directory")
-    stand.add_argument("--no-html", action="store_true", help="do not write replay.html")
-    stand.add_argument("--pipelined", action="store_true", help=PIPELINED_HELP)
+    helps = {"walk": "whole-body DCM walking of the humanoid",
+             "run": "whole-body BID running of the humanoid",
+             "stand": "standing balance under the whole-body QP",
+             "pointmass walk": "DCM walking of a point mass on point feet (§5.4.1)",
+             "pointmass run": "BID running of a point mass on point feet (§6.8.1)"}
+    for command, (_, out_dir, options) in COMMANDS.items():
+        parent, name = (pm_sub, command.split()[1]) if command.startswith("pointmass") \
+            else (sub, command)
+        p = parent.add_parser(name, help=helps[command])
+        _add_simulation(p, command, out_dir, options, live=not command.startswith("pointmass"),
+                        bisect=command in ("walk", "stand"))
     diagram = sub.add_parser("diagram", help="render a system diagram to SVG")
-    diagram.add_argument("name", help="walk, stand, pointmass-walk, ...")
+    diagram.add_argument("name", help="walk, run, stand, pointmass-walk, pointmass-run")
     diagram.add_argument("--out", type=Path, default=None, help="SVG file (default diagrams/)")
     sub.add_parser("scenarios", help="list every scenario with a one-line description")
     return parser
 
 
-def _pointmass_walk(args) -> int:
-    from loco_drake.scenarios.output import default_out_dir
-    from loco_drake.scenarios.pointmass_walk import make_scenario
-    from loco_drake.scenarios.pointmass_walk_run import run_scenario
-
-    overrides = {}
-    if args.no_observer:
-        overrides["observer"] = False
+def _settings(args, options) -> dict:
+    settings = {}
+    for _, _, field, value in options:
+        parsed = getattr(args, _dest(field))
+        if parsed is None or parsed is False:
+            continue
+        settings[field] = parsed if value is None else value
     if args.duration is not None:
-        overrides["duration"] = args.duration
-    scenario = make_scenario(args.scenario, **overrides)
-    out = args.out or default_out_dir("pointmass-walk", args.scenario)
-    metrics = run_scenario(scenario, out, html=not args.no_html)
-    _summary(metrics, out)
+        settings["duration"] = args.duration
+    return settings
+
+
+def _config(experiment, args, settings: dict):
+    from loco_drake.experiments.config import apply_settings
+
+    if args.config is not None:
+        if args.scenario is not None:
+            raise LocoDrakeError("--config and --scenario exclude each other")
+        config = experiment.load_config(args.config)
+    else:
+        preset = args.scenario
+        if preset is None and experiment.name == "stand" and settings.get("push.force"):
+            preset = "push"
+        config = experiment.make_config(preset)
+    return apply_settings(config, settings)
+
+
+def _simulate(args) -> int:
+    from loco_drake.experiments import get_experiment, run_experiment
+    from loco_drake.experiments.output import check_output_dir, default_out_dir
+
+    name, out_dir, options = COMMANDS[args.command_key]
+    experiment = get_experiment(name)
+    config = _config(experiment, args, _settings(args, options))
+    if getattr(args, "bisect_push", False):
+        return _bisect(experiment, config)
+    out = check_output_dir(args.out or default_out_dir(out_dir, config.name))
+    meshcat = None
+    if getattr(args, "meshcat", False):
+        from pydrake.geometry import Meshcat
+
+        meshcat = Meshcat()
+        print(f"Meshcat: {meshcat.web_url()}", file=sys.stderr)
+    result = run_experiment(experiment, config, out, html=not args.no_html, meshcat=meshcat)
+    _summary(result.metrics, out)
+    if not result.completed:
+        print(f"loco-drake: simulation failed at t={result.failure_time_s:.4g} s: "
+              f"{result.failure.split('. ')[0]}", file=sys.stderr)
+        return 1
     return 0
 
 
-def _walk(args) -> int:
-    from loco_drake.scenarios.output import default_out_dir
-    from loco_drake.scenarios.walk import make_scenario
-    from loco_drake.scenarios.walk_run import largest_survived_push, run_walk
+def _bisect(experiment, config) -> int:
+    import dataclasses
 
-    overrides = {}
-    for name in ("duration", "push_force", "push_direction", "robot"):
-        if getattr(args, name) is not None:
-            overrides[name] = getattr(args, name)
-    if args.no_observer:
-        overrides["observer"] = False
-    if args.pipelined:
-        overrides["pipelined_controller"] = True
-    scenario = make_scenario(args.scenario, **overrides)
-    load_robot_config(scenario.robot)  # a bad robot fails before anything starts
-    if args.bisect_push:
-        for direction in ("x", "y"):
-            force = largest_survived_push(scenario, direction)
-            print(f"largest survived {scenario.push_duration:g} s push along {direction}: "
-                  f"{force:.0f} N")
-        return 0
-    out = args.out or default_out_dir("walk", args.scenario)
-    _summary(run_walk(scenario, out, html=not args.no_html), out)
-    return 0
-
-
-def _run(args) -> int:
-    from loco_drake.scenarios.output import default_out_dir
-    from loco_drake.scenarios.run import make_scenario
-    from loco_drake.scenarios.run_run import run_run
-
-    overrides = {}
-    for name in ("duration", "speed", "torque_limits", "robot"):
-        if getattr(args, name) is not None:
-            overrides[name] = getattr(args, name)
-    scenario = make_scenario(args.scenario, **overrides)
-    out = args.out or default_out_dir("run", args.scenario)
-    _summary(run_run(scenario, out, html=not args.no_html), out)
-    return 0
-
-
-def _stand(args) -> int:
-    from loco_drake.scenarios.output import default_out_dir
-    from loco_drake.scenarios.stand import StandScenario
-    from loco_drake.scenarios.stand_run import run_stand
-
-    scenario = StandScenario(duration=args.duration, push_force=args.push_force,
-                             push_direction=args.push_direction,
-                             push_duration=args.push_duration, push_time=args.push_time,
-                             robot=args.robot, pipelined_controller=args.pipelined)
-    load_robot_config(scenario.robot)  # a bad robot fails before anything starts
-    out = args.out or default_out_dir("stand", "push" if args.push_force > 0 else "still")
-    _summary(run_stand(scenario, out, html=not args.no_html), out)
-    return 0
-
-
-def _pointmass_run(args) -> int:
-    from loco_drake.scenarios.output import default_out_dir
-    from loco_drake.scenarios.pointmass_run import make_scenario
-    from loco_drake.scenarios.pointmass_run_run import run_scenario
-
-    overrides = {}
-    if args.duration is not None:
-        overrides["duration"] = args.duration
-    if args.lateral_force is not None:
-        overrides["lateral_force"] = args.lateral_force
-    scenario = make_scenario(args.scenario, **overrides)
-    out = args.out or default_out_dir("pointmass-run", args.scenario)
-    _summary(run_scenario(scenario, out, html=not args.no_html), out)
+    for direction in ("x", "y"):
+        pushed = dataclasses.replace(config, push=dataclasses.replace(config.push,
+                                                                      direction=direction))
+        found = experiment.largest_survived_push(pushed)
+        print(f"largest survived {config.push.duration:g} s push along {direction}: "
+              f"{found.survived or 0.0:.0f} N ({len(found.trials)} runs)")
     return 0
 
 
@@ -184,40 +202,46 @@ def _fmt(value) -> str:
 
 
 def _diagram(args) -> int:
-    from loco_drake.scenarios.diagrams import write_diagram_svg
+    from loco_drake.experiments.diagrams import write_diagram_svg
 
-    path = write_diagram_svg(args.name, args.out)
-    print(f"wrote {path}")
+    print(f"wrote {write_diagram_svg(args.name, args.out)}")
     return 0
 
 
 def _scenarios(args) -> int:
-    from loco_drake.scenarios import pointmass_run, pointmass_walk, run, walk
+    from loco_drake.experiments import experiment_names, get_experiment
 
-    for name, (_, description) in walk.SCENARIOS.items():
-        print(f"walk --scenario {name:<16} {description}")
-    for name, (_, description) in run.SCENARIOS.items():
-        print(f"run --scenario {name:<17} {description}")
-    print("stand [--push-force N ...]          standing balance, optional torso push")
-    for name, (_, description) in pointmass_walk.SCENARIOS.items():
-        print(f"pointmass walk --scenario {name:<6} {description}")
-    for name, (_, description) in pointmass_run.SCENARIOS.items():
-        print(f"pointmass run --scenario {name:<16} {description}")
+    for name in experiment_names():
+        experiment = get_experiment(name)
+        command = experiment.name.replace("-", " ")
+        for preset, description in experiment.descriptions().items():
+            print(f"{command} --scenario {preset:<16} {description}")
     return 0
 
 
 def main(argv=None) -> int:
     """Entry point of ``loco-drake``; returns the exit code."""
-    args = build_parser().parse_args(argv)
-    handlers = {"diagram": _diagram, "scenarios": _scenarios, "walk": _walk, "stand": _stand,
-                "run": _run}
+    signal.signal(signal.SIGINT, signal.default_int_handler)  # also when started ignoring it
     try:
-        if args.command == "pointmass":
-            return _pointmass_walk(args) if args.gait == "walk" else _pointmass_run(args)
-        return handlers[args.command](args)
+        args = build_parser().parse_args(argv)
+        if args.command == "diagram":
+            return _diagram(args)
+        if args.command == "scenarios":
+            return _scenarios(args)
+        return _simulate(args)
     except LocoDrakeError as exc:
         print(f"loco-drake: error: {exc}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return 130
+    except Exception as exc:  # noqa: BLE001 (one line; the traceback on request)
+        if os.environ.get(DEBUG_VARIABLE):
+            raise
+        text = " ".join(str(exc).split())
+        print(f"loco-drake: internal error: {type(exc).__name__}: {text} "
+              f"(set {DEBUG_VARIABLE}=1 for the traceback)", file=sys.stderr)
+        return 1
 
 
 if __name__ == "__main__":

@@ -55,6 +55,7 @@ class Experiment:
         summary: one line for ``loco-drake scenarios``.
         check_interval: [s] simulated time between stop checks (None: 1/100 of the
             duration, at most :data:`MAX_CHUNK_S`).
+        diagram_preset: the preset ``loco-drake diagram`` renders (None: the default).
     """
 
     name: str = ""
@@ -62,6 +63,7 @@ class Experiment:
     config_type: type = None
     summary: str = ""
     check_interval: float | None = None
+    diagram_preset: str | None = None
 
     # ---------------------------------------------------------------- configs
     def presets(self) -> dict[str, Path]:
@@ -119,8 +121,8 @@ class Experiment:
         raise NotImplementedError
 
     def diagram(self):
-        """The Diagram of the default preset (for ``loco-drake diagram``)."""
-        return self.build(self.make_config()).diagram
+        """The Diagram of :attr:`diagram_preset` (for ``loco-drake diagram``)."""
+        return self.build(self.make_config(self.diagram_preset)).diagram
 
     def end_time(self, config, built) -> float:
         """[s] simulated end time."""
@@ -230,7 +232,7 @@ def run_experiment(experiment: Experiment, config, out=None, *, html: bool = Tru
         metrics = _metrics(experiment, config, built, log, root, wall, failure, t_fail)
         if written is not None:
             _write(written.path, experiment, config, built, log, metrics,
-                   meshcat if html else None)
+                   meshcat if html else None, html)
             written.commit()
     return RunResult(experiment, config, built, log, metrics, wall, failure is None, failure,
                      t_fail, Path(out) if out is not None else None)
@@ -311,14 +313,15 @@ def _robot_name(experiment, config, built) -> str:
         return str(getattr(config, "robot", ""))
 
 
-def _write(path: Path, experiment, config, built, log, metrics: dict, meshcat) -> None:
+def _write(path: Path, experiment, config, built, log, metrics: dict, meshcat,
+           html: bool = True) -> None:
     plots = experiment.plots(path, config, built, log, metrics) if len(log.t) > 1 else []
     artifacts = {"plots": [Path(p).name for p in plots],
                  "log": save_signal_log(path / "log.npz",
                                         **experiment.log_arrays(config, built, log)).name,
                  "html": None}
     replay = experiment.write_replay(path / "replay.html", config, built, log, meshcat) \
-        if len(log.t) > 1 else None
+        if html and len(log.t) > 1 else None
     if replay is not None:
         artifacts["html"] = Path(replay).name
     metrics["artifacts"] = artifacts

@@ -138,7 +138,7 @@ def load_config_text(schema, text: str, source: str = "<yaml>", defaults=None):
     try:
         document = yaml.safe_load(text)
     except yaml.YAMLError as exc:
-        raise ConfigError(f"{where}: invalid YAML: {_one_line(exc)}") from exc
+        raise ConfigError(f"{where}: invalid YAML: {_yaml_problem(exc)}") from exc
     if document is None:
         document = {}
     if not isinstance(document, dict):
@@ -176,6 +176,14 @@ def _locate(schema, defaults, document: dict, error: Exception, prefix: str = ""
                 return _locate(kind, getattr(defaults, key), value, exc, f"{prefix}{key}.")
             return f"{prefix}{key}={value!r}: {_one_line(exc)}"
     return _one_line(error)
+
+
+def _yaml_problem(exc) -> str:
+    """``line L, column C: problem`` of a YAML error (1-based)."""
+    mark, problem = getattr(exc, "problem_mark", None), getattr(exc, "problem", None)
+    if mark is None or problem is None:
+        return _one_line(exc)
+    return f"line {mark.line + 1}, column {mark.column + 1}: {problem}"
 
 
 def _one_line(exc: Exception) -> str:
@@ -225,3 +233,27 @@ class PushConfig:
     def end(self) -> float:
         """[s] push end."""
         return self.start + self.duration
+
+
+def apply_settings(config, settings: dict):
+    """``config`` with fields replaced, named by dotted paths into nested configs
+    (``{"push.force": 200.0, "robot": "x.yaml"}``), type-checked and validated.
+
+    Raises:
+        ConfigError: a path that names no field, or an invalid value.
+    """
+    for path, value in settings.items():
+        config = _replace_path(config, path.split("."), value, path)
+    check_types(config)
+    config.validate()
+    return config
+
+
+def _replace_path(config, keys: list, value, path: str):
+    names = {f.name for f in dataclasses.fields(config)}
+    if keys[0] not in names:
+        raise ConfigError(f"{path!r} names no field of {type(config).__name__} "
+                          f"(fields: {sorted(names)})")
+    if len(keys) > 1:
+        value = _replace_path(getattr(config, keys[0]), keys[1:], value, path)
+    return dataclasses.replace(config, **{keys[0]: value})

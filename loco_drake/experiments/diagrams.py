@@ -1,4 +1,5 @@
-"""Render the real system diagrams to SVG (Drake's ``GetGraphvizString`` through graphviz)."""
+"""Render the real system diagrams of the registered experiments to SVG (Drake's
+``GetGraphvizString`` through graphviz)."""
 
 from __future__ import annotations
 
@@ -8,63 +9,19 @@ import subprocess
 from pathlib import Path
 
 from loco_drake.errors import ConfigError
-from loco_drake.tools.validation import check_choice
+from loco_drake.experiments.registry import get_experiment
 
 #: Graphviz detail: one level of subsystems expanded.
 MAX_DEPTH = 1
 
 
-def pointmass_walk_diagram():
-    """The point-mass walking diagram of the ``crater`` scenario."""
-    from loco_drake.scenarios.pointmass_walk import MakePointMassWalkDiagram, make_scenario
-
-    return MakePointMassWalkDiagram(make_scenario("crater")).diagram
-
-
-def walk_diagram():
-    """The whole-body walking diagram of the ``flat`` scenario."""
-    from loco_drake.scenarios.walk import walk_diagram as build
-
-    return build()
-
-
-def stand_diagram():
-    """The standing-balance diagram."""
-    from loco_drake.scenarios.stand import stand_diagram as build
-
-    return build()
-
-
-def pointmass_run_diagram():
-    """The point-mass BID running diagram."""
-    from loco_drake.scenarios.pointmass_run import pointmass_run_diagram as build
-
-    return build()
-
-
-def run_diagram():
-    """The whole-body running diagram of the ``flat`` scenario."""
-    from loco_drake.scenarios.run import run_diagram as build
-
-    return build()
-
-
-BUILDERS = {
-    "pointmass-run": pointmass_run_diagram,
-    "pointmass-walk": pointmass_walk_diagram,
-    "run": run_diagram,
-    "stand": stand_diagram,
-    "walk": walk_diagram,
-}
-
-
 def diagram_svg(name: str) -> str:
     """SVG text of diagram ``name``."""
-    check_choice("diagram", name, BUILDERS.keys())
+    experiment = get_experiment(name)
     dot = shutil.which("dot")
     if dot is None:
         raise ConfigError("graphviz's 'dot' is not installed (apt-get install graphviz)")
-    graph = canonical_graphviz(BUILDERS[name]().GetGraphvizString(max_depth=MAX_DEPTH))
+    graph = canonical_graphviz(experiment.diagram().GetGraphvizString(max_depth=MAX_DEPTH))
     result = subprocess.run([dot, "-Tsvg"], input=graph.encode(), capture_output=True,
                             check=True)
     return result.stdout.decode()

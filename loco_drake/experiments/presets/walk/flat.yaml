@@ -1,0 +1,1 @@
+description: 14 footholds straight ahead on flat ground

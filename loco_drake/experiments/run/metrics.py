@@ -1,0 +1,361 @@
+"""Run a whole-body running scenario: metrics, thesis-style plots, replay, signal log.
+
+``run_run(scenario, out_dir, html, progress) -> metrics``. Besides the CONTRACT keys the
+metrics hold ``speed_steady_mps`` (mean forward CoM speed over the steady window, from the
+end of the speed ramp + 1 s to the end), ``flight_fraction`` (mean over the steady strides
+of the time with both soles off the ground per stride, touch-down to touch-down),
+``foothold_error_max_m`` (distance of each landed sole from the BID aim point it was sent
+to), ``target_deviation_max_m`` (landed sole from the joystick target), and
+``arm_swing_amplitude_rad`` (half the peak-to-peak shoulder pitch in the steady window),
+and the figures of the torque-limited stance (:func:`stance_limit_metrics`): how often the
+leg joints sit at their torque limit in stance, how much of the desired vertical stance
+force the QP delivers, and how high the landing sole still is when the stance begins.
+"""
+
+from __future__ import annotations
+
+import itertools
+import time
+from dataclasses import dataclass
+
+import numpy as np
+from pydrake.systems.analysis import Simulator
+
+from loco_drake.scenarios.output import (
+    controller_metrics,
+    fall_detected,
+    replay_meshcat,
+    timing_metrics,
+    write_run_outputs,
+)
+from loco_drake.scenarios.run import MakeRunningDiagram, RunDiagram, RunScenario
+from loco_drake.systems.running_controller import DIAGNOSTICS
+
+#: A sole higher than this above the floor is off the ground [m].
+AIRBORNE_HEIGHT = 0.01
+
+
+@dataclass
+class RunLog:
+    """Signals of a run sampled at the times ``t`` (T,)."""
+
+    t: np.ndarray
+    state: np.ndarray
+    com: np.ndarray
+    com_velocity: np.ndarray
+    com_force_desired: np.ndarray
+    contact_state: np.ndarray
+    phase: np.ndarray
+    foot_wrenches: np.ndarray
+    foot_references: np.ndarray
+    aim_points: np.ndarray
+    actuation: np.ndarray
+    qp_success: np.ndarray
+    perturbation: np.ndarray
+    reference: np.ndarray  # (T, 5) re-anchored joystick [x, y, vx, vy, heading]
+    joystick: np.ndarray  # (T, 5) time-anchored joystick reference (as ``reference``)
+    pelvis: np.ndarray
+    soles: np.ndarray  # (T, 2, 3)
+    shoulder_pitch: np.ndarray  # (T, 2) left, right [rad]
+    mode: np.ndarray  # (T,) gait mode: 0 walk in, 1 run, 2 walk out (1 without walking)
+
+    def arrays(self) -> dict:
+        """The signals as a dict (for ``save_signal_log``)."""
+        return dict(self.__dict__)
+
+
+def sole_positions(built: RunDiagram, state: np.ndarray) -> np.ndarray:
+    """Sole-frame positions (T, 2, 3) [m] over a state log (T, n)."""
+    return _kinematics(built, state)[1]
+
+
+def _kinematics(built: RunDiagram, state: np.ndarray):
+    plant, instance, robot = built.plant, built.robot_instance, built.robot_config
+    context = plant.CreateDefaultContext()
+    nq = plant.num_positions(instance)
+    frames = [plant.GetFrameByName(f, instance) for f in robot.sole_frames]
+    pelvis = plant.GetBodyByName(robot.pelvis_body, instance)
+    p_pelvis = np.empty((len(state), 3))
+    soles = np.empty((len(state), 2, 3))
+    for i, x in enumerate(state):
+        plant.SetPositions(context, instance, x[:nq])
+        p_pelvis[i] = plant.EvalBodyPoseInWorld(context, pelvis).translation()
+        for k, frame in enumerate(frames):
+            soles[i, k] = frame.CalcPoseInWorld(context).translation()
+    return p_pelvis, soles
+
+
+def simulate_run(scenario: RunScenario, meshcat=None, progress: bool = True):
+    """Simulate ``scenario``; return ``(built, log, wall_time_s, root_context)``.
+
+    Stops early (with a short tail) once the pelvis is below the fall height.
+    """
+    built = MakeRunningDiagram(scenario, meshcat)
+    simulator = Simulator(built.diagram)
+    simulator.Initialize()
+    context = simulator.get_context()
+    plant_context = built.plant.GetMyContextFromRoot(context)
+    nq_base = 6  # floating base z index in q
+    start = time.perf_counter()
+    t, chunk = 0.0, 0.25
+    bar = None
+    if progress:
+        from loco_drake.scenarios.output import ProgressBar
+
+        bar = ProgressBar(scenario.duration, f"run {scenario.name}")
+    while t < scenario.duration - 1e-9:
+        t = min(t + chunk, scenario.duration)
+        simulator.AdvanceTo(t)
+        if bar is not None:
+            bar.update(t)
+        q = built.plant.GetPositions(plant_context, built.robot_instance)
+        if q[nq_base] < 0.5 * scenario.fall_height:
+            break
+    if bar is not None:
+        bar.close()
+    wall = time.perf_counter() - start
+    return built, _collect_log(built, context), wall, context
+
+
+def _collect_log(built: RunDiagram, root_context) -> RunLog:
+    data = {k: v.FindLog(root_context) for k, v in built.logs.items()}
+    t = data["state"].sample_times()
+    n = t.size
+
+    def rows(name):
+        return data[name].data().T[:n]
+
+    state = rows("state")
+    pelvis, soles = _kinematics(built, state)
+    plant, instance = built.plant, built.robot_instance
+    shoulder = []
+    for side in ("left", "right"):
+        joint = plant.GetJointByName(f"{side}_shoulder_pitch", instance)
+        shoulder.append(state[:, joint.position_start() - _first_position(plant, instance)])
+    com = rows("com_state")
+    joystick = np.array([built.reference.pose_row(float(ti)) for ti in t])
+    reference = joystick.copy()
+    diagnostics = rows("diagnostics")
+    offset_at = DIAGNOSTICS.index("reference_offset_x")
+    reference[:, :2] += diagnostics[:, offset_at:offset_at + 2]  # re-anchored reference
+    return RunLog(
+        t=t, state=state, com=com[:, :3], com_velocity=com[:, 3:],
+        com_force_desired=rows("com_force_desired"), contact_state=rows("contact_state"),
+        phase=rows("phase")[:, 0], foot_wrenches=rows("foot_wrenches"),
+        foot_references=rows("foot_references"), aim_points=rows("aim_points"),
+        actuation=rows("actuation"), qp_success=rows("qp_diagnostics")[:, 0],
+        perturbation=rows("perturbation"), reference=reference, joystick=joystick, pelvis=pelvis, soles=soles,
+        shoulder_pitch=np.stack(shoulder, axis=1),
+        mode=rows("mode")[:, 0] if "mode" in data else np.ones(n))
+
+
+def _first_position(plant, instance) -> int:
+    """Index of the instance's first position in the full plant q."""
+    return int(min(plant.get_joint(j).position_start()
+                   for j in plant.GetJointIndices(instance)))
+
+
+# ---------------------------------------------------------------------------- metrics
+def steady_window(scenario: RunScenario) -> float:
+    """Start of the steady window [s]: 1 s after the speed ramp ends."""
+    return scenario.ramp_start + scenario.ramp_time + 1.0
+
+
+def stride_flight_fractions(log: RunLog, t_from: float, t_to: float) -> np.ndarray:
+    """Per stride (touch-down to touch-down of the measured soles, inside ``[t_from,
+    t_to]``): the fraction of its time with both soles off the ground [-]."""
+    down = np.min(log.soles[:, :, 2], axis=1) <= AIRBORNE_HEIGHT
+    starts = np.flatnonzero(down[1:] & ~down[:-1]) + 1  # touch-down samples
+    starts = starts[(log.t[starts] >= t_from) & (log.t[starts] <= t_to)]
+    out = []
+    for a, b in itertools.pairwise(starts):
+        out.append(float(np.mean(~down[a:b])))
+    return np.array(out)
+
+
+def compute_metrics(scenario: RunScenario, built: RunDiagram, log: RunLog, wall: float,
+                    root_context) -> dict:
+    """The CONTRACT metrics of a running run plus its own figures."""
+    fell, fall_time = fall_detected(log.t, log.pelvis[:, 2], scenario.fall_height)
+    t_end = fall_time if fell else float(log.t[-1])
+    t_steady = min(steady_window(scenario), max(t_end - 2.0, 0.0))
+    steady = (log.t >= t_steady) & (log.t <= t_end)
+    kernel = built.controller.kernel
+    planner_context = built.planner.GetMyContextFromRoot(root_context)
+    records = built.planner.stance_records(planner_context)
+    memory = built.planner.memory(planner_context)
+    aim_errors = _aim_errors(log, records)
+    target_dev = np.array([np.linalg.norm(r.foothold[:2] - r.target[:2]) for r in records[2:]])
+    fractions = stride_flight_fractions(log, t_steady, t_end)
+    speed = _steady_speed(log, steady)
+    arms = log.shoulder_pitch[steady]
+    arm_amp = float(np.max(np.ptp(arms, axis=0)) / 2.0) if arms.size else 0.0
+    return {
+        "command": "run",
+        "scenario": scenario.name,
+        "robot": built.robot_config.name,
+        "torque_limits": scenario.torque_limits,
+        "speed_target_mps": scenario.speed,
+        "fell": fell,
+        "fall_time_s": fall_time,
+        "steps_completed": len(records),
+        "steady_window_s": [float(t_steady), float(t_end)],
+        "speed_steady_mps": speed,
+        "flight_fraction": float(np.mean(fractions)) if fractions.size else 0.0,
+        "flight_fraction_min": float(np.min(fractions)) if fractions.size else 0.0,
+        "strides_measured": int(fractions.size),
+        "foothold_error_max_m": float(np.max(aim_errors)) if aim_errors.size else None,
+        "target_deviation_max_m": float(np.max(target_dev)) if target_dev.size else None,
+        "arm_swing_amplitude_rad": arm_amp,
+        **com_error_metrics(scenario, log, t_end),
+        "stance_limits": stance_limit_metrics(log, kernel.model.joint_names,
+                                              kernel.model.torque_limits, t_end),
+        **transition_metrics(built, log, root_context),
+        "gait": {"stance_time_s": built.gait.stance_time,
+                 "flight_time_s": built.gait.flight_time,
+                 "touchdown_height_m": built.gait.touchdown_height,
+                 "apex_height_m": built.gait.apex_height,
+                 "flight_fraction_design": scenario.flight_fraction,
+                 "max_touchdown_leg_length_m": built.design.max_touchdown_leg_length,
+                 "max_stride_m": built.design.max_stride},
+        "planner_failures": int(memory.bid.failures),
+        "safeguard_ticks": int(memory.bid.safeguard_ticks),
+        **controller_metrics(built.controller, root_context, scenario.wbc.solver),
+        "torque_ratio_max": float(np.max(np.abs(log.actuation) / kernel.model.torque_limits)),
+        **timing_metrics(float(log.t[-1]), wall),
+    }
+
+
+#: A joint at or above this share of its torque limit is saturated [-].
+SATURATION_SHARE = 0.99
+#: Leg joints whose saturation :func:`stance_limit_metrics` reports.
+LEG_JOINTS = ("hip_yaw", "hip_roll", "hip_pitch", "knee", "ankle_pitch", "ankle_roll")
+
+
+def stance_limit_metrics(log: RunLog, joint_names, torque_limits, t_end: float) -> dict:
+    """Figures of the stance under torque limits, up to ``t_end`` [s].
+
+    ``saturated_in_stance``: per leg joint (left and right pooled) the fraction of the
+    stance ticks (a foot in contact by the planner's contact state) with the commanded
+    torque at >= :data:`SATURATION_SHARE` of its limit; ``vertical_force_ratio``: the QP's
+    vertical foot force summed over the stance ticks over the desired vertical CoM force
+    summed the same way (1: the QP delivers the BID force); ``touchdown_sole_height_mm``:
+    median and maximum height of the landing sole at the first stance tick [mm].
+    """
+    keep = log.t <= t_end
+    stance = (np.sum(log.contact_state > 0.5, axis=1) > 0) & keep
+    limits = np.asarray(torque_limits, dtype=float)
+    names = list(joint_names)
+    saturated = np.abs(log.actuation) >= SATURATION_SHARE * limits
+    share = {}
+    for joint in LEG_JOINTS:
+        cols = [i for i, n in enumerate(names) if n.endswith(joint)]
+        if cols and np.any(stance):
+            share[joint] = float(np.mean(saturated[stance][:, cols]))
+    wrenches = log.foot_wrenches.reshape(len(log.t), 2, 6)
+    desired = float(np.sum(log.com_force_desired[stance, 2]))
+    delivered = float(np.sum(wrenches[stance][:, :, 5]))
+    heights = []
+    for k in range(2):
+        contact = (log.contact_state[:, k] > 0.5) & keep
+        starts = np.flatnonzero(contact[1:] & ~contact[:-1]) + 1
+        heights.extend(log.soles[starts, k, 2])
+    heights = 1000.0 * np.asarray(heights)
+    return {
+        "saturated_in_stance": share,
+        "vertical_force_ratio": delivered / desired if desired > 0 else None,
+        "touchdown_sole_height_mm": ({"median": float(np.median(heights)),
+                                      "max": float(np.max(heights))} if heights.size else None),
+    }
+
+
+def com_error_metrics(scenario: RunScenario, log: RunLog, t_end: float) -> dict:
+    """CoM error against the joystick (Fig. 6.15) from the first push to ``t_end``.
+
+    ``com_error``: ``x_min``, ``x_max``, ``y_abs_max`` [m] of ``x_CoM - x_ref`` against the
+    re-anchored reference the targets follow (``reference``) and against the time-anchored
+    joystick (``joystick``), and the same over the second before the first push
+    (``before_push``, the steady error of the gait); empty without pushes.
+    """
+    if not scenario.forces:
+        return {}
+    t0 = min(r[0] for r in scenario.forces)
+
+    def stats(mask, ref):
+        if not np.any(mask):
+            return None
+        e = log.com[mask, :2] - ref[mask, :2]
+        return {"x_min": float(e[:, 0].min()), "x_max": float(e[:, 0].max()),
+                "y_abs_max": float(np.abs(e[:, 1]).max())}
+
+    during = (log.t >= t0) & (log.t <= t_end)
+    before = (log.t >= t0 - 1.0) & (log.t < t0)
+    return {"com_error": {"reference": stats(during, log.reference),
+                          "joystick": stats(during, log.joystick),
+                          "before_push": stats(before, log.reference)}}
+
+
+def transition_metrics(built: RunDiagram, log: RunLog, root_context) -> dict:
+    """Walk → run → walk: ``transition`` with the launch and hand-over times [s], the
+    running stances between them, the peak forward CoM speed (mean over 0.5 s windows)
+    [m/s], the time walked after the hand-over [s], the final mode and the final horizontal
+    CoM speed [m/s]; empty for a run without walking."""
+    if built.mode_switch is None:
+        return {}
+    t_h = float(built.handover.handover(built.handover.GetMyContextFromRoot(root_context))[0])
+    records = built.planner.stance_records(built.planner.GetMyContextFromRoot(root_context))
+    window = max(round(0.5 / max(log.t[1] - log.t[0], 1e-9)), 1)
+    vx = np.convolve(log.com_velocity[:, 0], np.ones(window) / window, mode="valid")
+    walked = float(log.t[-1] - t_h) if np.isfinite(t_h) and log.mode[-1] == 2 else 0.0
+    return {"transition": {
+        "launch_time_s": float(built.mode_switch.launch_time),
+        "handover_time_s": t_h if np.isfinite(t_h) else None,
+        "running_stances": len(records),
+        "peak_speed_mps": float(vx.max()) if vx.size else 0.0,
+        "walked_after_handover_s": walked,
+        "final_mode": ("walk_in", "run", "walk_out")[round(log.mode[-1])],
+        "final_speed_mps": float(np.linalg.norm(log.com_velocity[-1, :2])),
+    }}
+
+
+def _aim_errors(log: RunLog, records) -> np.ndarray:
+    """Landed sole (record) to the aim point commanded 0.05 s before its touch-down [m]."""
+    out = []
+    for r in records[1:]:
+        i = int(np.searchsorted(log.t, r.time - 0.05))
+        if i <= 0:
+            continue
+        # in flight, aim_points[0] is the foot that lands next
+        aim = log.aim_points[i, 0:3]
+        out.append(float(np.linalg.norm(r.foothold[:2] - aim[:2])))
+    return np.array(out)
+
+
+def _steady_speed(log: RunLog, steady: np.ndarray) -> float:
+    """Mean forward CoM speed [m/s] along the reference heading over the window."""
+    if np.count_nonzero(steady) < 2:
+        return 0.0
+    v = log.com_velocity[steady, :2]
+    heading = log.reference[steady, 4]
+    forward = v[:, 0] * np.cos(heading) + v[:, 1] * np.sin(heading)
+    return float(np.mean(forward))
+
+
+# ---------------------------------------------------------------------------- driver
+def run_run(scenario: RunScenario, out_dir=None, html: bool = True,
+            progress: bool = True) -> dict:
+    """Simulate ``scenario``; with ``out_dir`` write metrics, plots, replay and log.
+
+    Returns:
+        The metrics dict (CONTRACT keys plus the running figures).
+    """
+    meshcat = replay_meshcat(html, out_dir)
+    built, log, wall, context = simulate_run(scenario, meshcat, progress)
+    metrics = compute_metrics(scenario, built, log, wall, context)
+    if out_dir is not None:
+        from loco_drake.scenarios.run_plots import write_plots
+
+        records = built.planner.stance_records(built.planner.GetMyContextFromRoot(context))
+        write_run_outputs(out_dir, metrics, lambda out: write_plots(out, scenario, log, records),
+                          log.arrays(), built.visualizer, meshcat)
+    return metrics
