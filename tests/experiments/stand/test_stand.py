@@ -1,0 +1,111 @@
+"""Standing balance under the whole-body QP: closed loop, metrics, outputs, pushes, YAML."""
+
+import dataclasses
+import json
+
+import pytest
+
+from loco_drake.errors import ConfigError
+from loco_drake.experiments import run_experiment
+from loco_drake.experiments.config import PushConfig
+from loco_drake.experiments.stand.experiment import STAND
+from loco_drake.experiments.stand.scenario import StandScenario
+
+CONTRACT_KEYS = {"command", "scenario", "robot", "sim_time_s", "wall_time_s",
+                 "realtime_factor", "fell", "fall_time_s", "qp", "controller_tick_ms_median",
+                 "controller_tick_ms_p99", "artifacts", "completed", "failure"}
+
+
+def _stand(scenario, out=None):
+    return run_experiment(STAND, scenario, out, html=False, progress=False).metrics
+
+
+def _check_standing(metrics, duration):
+    assert metrics["completed"] is True and metrics["failure"] is None
+    assert metrics["fell"] is False and metrics["fall_time_s"] is None
+    assert metrics["com_error_end_m"] < 0.01
+    assert metrics["qp"]["failures"] == 0
+    assert metrics["qp"]["solves"] == pytest.approx(duration * 1000 + 1, abs=2)
+    assert metrics["sim_time_s"] == pytest.approx(duration)
+
+
+def test_stand_2s_writes_contract_outputs(tmp_path):
+    """2 s of standing: no fall, CoM within 1 cm of its reference, no QP failure, one solve
+    per millisecond; metrics.json carries the CONTRACT keys, plots and log exist."""
+    out = tmp_path / "stand"
+    metrics = _stand(StandScenario(duration=2.0), out)
+    _check_standing(metrics, 2.0)
+    written = json.loads((out / "metrics.json").read_text())
+    assert CONTRACT_KEYS <= written.keys()
+    assert {"solves", "failures", "solve_ms_median", "solve_ms_p99"} <= written["qp"].keys()
+    for plot in written["artifacts"]["plots"]:
+        assert (out / plot).exists()  # names relative to the output directory
+    assert written["artifacts"]["html"] is None
+    assert (out / "log.npz").exists()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["stand"]  # no temporary left
+
+
+@pytest.mark.slow
+def test_stand_10s():
+    """The full 10 s stand: no fall, CoM within 1 cm of its reference, no QP failure."""
+    _check_standing(_stand(STAND.make_config("still")), 10.0)
+
+
+def test_moderate_push_is_survived_and_a_huge_one_is_not():
+    """A 60 N, 0.1 s forward torso push is survived (CoM back within 1 cm), while a
+    1500 N push makes the robot fall; the simulation runs to its end in both cases."""
+    base = StandScenario(duration=2.5, push=PushConfig(start=0.5, duration=0.1, height=0.25))
+    ok = _stand(dataclasses.replace(base, push=dataclasses.replace(base.push, force=60.0)))
+    assert not ok["fell"] and ok["qp"]["failures"] == 0
+    assert ok["dcm_error_max_m"] > 0.005  # the push did move the robot
+    bad = _stand(dataclasses.replace(base, push=dataclasses.replace(base.push, force=1500.0),
+                                     duration=1.5))
+    assert bad["fell"] and bad["fall_time_s"] > 0.5
+    assert bad["sim_time_s"] == pytest.approx(1.5)
+
+
+def test_stand_diagram_builds_with_named_systems():
+    """The registered stand experiment's diagram has the controller, regulator and push."""
+    names = {s.get_name() for s in STAND.diagram().GetSystems()}
+    assert {"whole_body_controller", "dcm_regulator", "torso_push"} <= names
+
+
+def test_stand_presets_load_with_descriptions():
+    """Every stand preset loads (named after its file) and has a one-line description."""
+    descriptions = STAND.descriptions()
+    assert {"still", "push"} <= descriptions.keys()
+    for name, text in descriptions.items():
+        assert text and "\n" not in text
+        assert STAND.make_config(name).name == name
+    assert STAND.make_config("push").push.force > 0
+
+
+def test_stand_scenario_yaml_and_validation(tmp_path):
+    """A YAML scenario loads into the typed dataclass (nested push and WBC configs too);
+    unknown keys and invalid values raise ConfigError naming them."""
+    path = tmp_path / "stand.yaml"
+    path.write_text("duration: 3.5\npush:\n  force: 40.0\n  direction: y\n"
+                    "wbc:\n  solver: osqp\n  posture_weight: 2.0\n")
+    scenario = STAND.load_config(path)
+    assert scenario.name == "stand" and scenario.duration == 3.5
+    assert scenario.push.direction == "y" and scenario.push.force == 40.0
+    assert scenario.push.start == 1.0  # the defaults stay where the file is silent
+    assert scenario.wbc.solver == "osqp" and scenario.wbc.posture_weight == 2.0
+    (tmp_path / "bad.yaml").write_text("durration: 3.0\n")
+    with pytest.raises(ConfigError, match="durration"):
+        STAND.load_config(tmp_path / "bad.yaml")
+    (tmp_path / "bad2.yaml").write_text("push: {direction: z}\n")
+    with pytest.raises(ConfigError, match="push.direction"):
+        STAND.load_config(tmp_path / "bad2.yaml")
+    with pytest.raises(ConfigError, match="duration"):
+        StandScenario(duration=-1.0)
+
+
+def test_push_search_returns_the_shared_result_shape(monkeypatch):
+    """The stand push search brackets and bisects with the shared ``SearchResult``: a fake
+    survival rule at 300 N gives survived <= 300 < failed within the tolerance."""
+    monkeypatch.setattr(type(STAND), "survives_push", lambda self, config, f: f <= 300.0)
+    found = STAND.largest_survived_push(StandScenario(), low=0.0, high=100.0, tolerance=5.0)
+    assert found.parameter == "push_force_n"
+    assert found.survived <= 300.0 < found.failed and found.failed - found.survived <= 5.0
+    assert [t.value for t in found.trials][:3] == [100.0, 200.0, 400.0]
