@@ -1,64 +1,22 @@
-"""Tests of the shared run outputs: progress bar, metrics JSON, logs and fall detection."""
+"""Tests of the shared run outputs: atomic result directories, metrics JSON, logs, falls."""
 
-import io
 import json
+import os
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 import pytest
-from pydrake.systems.analysis import Simulator
-from pydrake.systems.primitives import ConstantVectorSource
 
 from loco_drake.errors import ConfigError
-from loco_drake.scenarios.output import (
-    ProgressBar,
+from loco_drake.experiments.metrics import fall_detected, timing_metrics
+from loco_drake.experiments.output import (
+    ResultDirectory,
+    check_output_dir,
     default_out_dir,
-    fall_detected,
     save_signal_log,
-    simulate_with_progress,
-    timing_metrics,
     write_metrics,
 )
-
-
-class _Tty(io.StringIO):
-    def isatty(self):
-        return True
-
-
-def test_progress_bar_non_tty_prints_sparse_lines():
-    """Off a terminal the bar prints one line per 25 % step, not one per update."""
-    out = io.StringIO()
-    with ProgressBar(10.0, "walk", stream=out) as bar:
-        for v in np.linspace(0, 10, 201):
-            bar.update(v)
-    lines = out.getvalue().splitlines()
-    assert [line.split(":")[1].split("%")[0].strip() for line in lines] == [
-        "0", "25", "50", "75", "100"]
-    assert "\r" not in out.getvalue()
-
-
-def test_progress_bar_tty_redraws_in_place():
-    """On a terminal the bar redraws with carriage returns and ends with one newline."""
-    out = _Tty()
-    with ProgressBar(2.0, "run", stream=out, min_interval=0.0) as bar:
-        bar.update(1.0)
-        bar.update(2.0)
-    text = out.getvalue()
-    assert text.count("\r") == 2 and text.endswith("\n") and text.count("\n") == 1
-    assert "100.0%" in text and "#" * 30 in text
-
-
-def test_simulate_with_progress_reaches_end():
-    """The simulator ends exactly at end_time and the returned wall time is positive."""
-    sim = Simulator(ConstantVectorSource([1.0]))
-    out = io.StringIO()
-    wall = simulate_with_progress(sim, 0.5, "test", chunk=0.1, stream=out)
-    assert sim.get_context().get_time() == 0.5
-    assert wall > 0.0 and "100%" in out.getvalue()
-    with pytest.raises(ConfigError, match="end_time"):
-        simulate_with_progress(sim, 0.2, "test", stream=out)
 
 
 def test_write_metrics_converts_numpy_and_nan(tmp_path):
@@ -109,3 +67,51 @@ def test_fall_detected_first_crossing():
     h_nan = np.full(11, 0.8)
     h_nan[4] = np.nan
     assert fall_detected(t, h_nan, 0.3) == (True, 0.4)
+
+
+def test_result_directory_replaces_out_as_a_whole(tmp_path):
+    """A committed result replaces the old directory entirely (no file of the old run
+    stays), keeps the usual permissions, and leaves no temporary or backup behind."""
+    out = tmp_path / "result"
+    out.mkdir()
+    (out / "replay.html").write_text("old")
+    with ResultDirectory(out) as result:
+        assert result.path.parent == tmp_path and result.path.name.startswith(".result.")
+        (result.path / "metrics.json").write_text("{}")
+        assert (out / "replay.html").exists()  # untouched until the commit
+        result.commit()
+    assert sorted(p.name for p in out.iterdir()) == ["metrics.json"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["result"]
+    assert out.stat().st_mode & 0o777 == 0o777 & ~_umask()
+
+
+def test_result_directory_without_commit_leaves_out_untouched(tmp_path):
+    """An exception before the commit removes the temporary directory; ``out`` keeps its
+    previous content."""
+    out = tmp_path / "result"
+    out.mkdir()
+    (out / "metrics.json").write_text("previous")
+    with pytest.raises(RuntimeError, match="simulated"):
+        with ResultDirectory(out) as result:
+            (result.path / "metrics.json").write_text("half")
+            raise RuntimeError("simulated failure")
+    assert (out / "metrics.json").read_text() == "previous"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["result"]
+
+
+def test_check_output_dir_names_the_problem(tmp_path):
+    """``out`` naming a file, or below a file, is a ConfigError naming --out; missing
+    parents are created."""
+    (tmp_path / "file").write_text("x")
+    with pytest.raises(ConfigError, match="is a file"):
+        check_output_dir(tmp_path / "file")
+    with pytest.raises(ConfigError, match="cannot be written"):
+        check_output_dir(tmp_path / "file" / "sub")
+    assert check_output_dir(tmp_path / "a" / "b" / "out") == tmp_path / "a" / "b" / "out"
+    assert (tmp_path / "a" / "b").is_dir() and not (tmp_path / "a" / "b" / "out").exists()
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
