@@ -34,6 +34,7 @@ from benchmarks.runner import time_interleaved, timing_row
 from loco_drake.robots.config import load_robot_config
 from loco_drake.wbc.config import WbcConfig
 from loco_drake.wbc.controller import WholeBodyControl
+from loco_drake.wbc.inputs import ControllerInputs
 
 URDF = Path(__file__).resolve().parents[1] / "models" / "loco_humanoid.urdf"
 SOLE_SIZE = (0.22, 0.10)  # [m] length, width (robot config sole corners)
@@ -138,29 +139,28 @@ def run(quick: bool) -> list[dict]:
     config = WbcConfig()
     wbc = WholeBodyControl(load_robot_config("loco_humanoid"), config)
     theirs = PlacoTick(wbc, config)
-    states = [(q, v, c, f) for q, v, c, f, _, _ in rec.inputs]
+    states = [ControllerInputs(s.q, s.v, s.contact, s.com_force) for s in rec.inputs]
     n = len(states)
     # Mapping check and solution sanity over the recorded states.
     com_err, tau_diff, fz_err, ok = [], [], [], 0
-    for q, v, c, f in states:
-        ours = wbc.compute(q, v, c, f)
-        tau = theirs.tick(q, v, f)
+    for s in states:
+        ours = wbc.compute(s)
+        tau = theirs.tick(s.q, s.v, s.com_force)
         ok += bool(theirs.result.success)
         com_err.append(np.linalg.norm(theirs.robot.com_world() - wbc.model.com))
         tau_diff.append(np.sqrt(np.mean((tau - ours.torques) ** 2)))
         fz = sum(c.wrench[2] for *_, c in theirs.feet)
-        fz_err.append(abs(fz - f[2]))
+        fz_err.append(abs(fz - s.com_force[2]))
     counter = {"ours": 0, "placo": 0}
 
     def ours_tick():
         k = counter["ours"] = (counter["ours"] + 1) % n
-        q, v, c, f = states[k]
-        wbc.compute(q, v, c, f)
+        wbc.compute(states[k])
 
     def placo_tick():
         k = counter["placo"] = (counter["placo"] + 1) % n
-        q, v, _, f = states[k]
-        theirs.tick(q, v, f)
+        s = states[k]
+        theirs.tick(s.q, s.v, s.com_force)
 
     t = time_interleaved({"ours": ours_tick, "placo": placo_tick},
                          rounds=4 if quick else 300, warmup=5 if quick else 50)

@@ -67,7 +67,7 @@ def solve_all(rec: Recording, passes: int = 1) -> dict:
 def rows_for(rec: Recording, res: dict) -> list[dict]:
     """Timing and accuracy rows of one recording."""
     n = len(rec.qps)
-    contacts = sorted({i[2] for i in rec.inputs})
+    contacts = sorted({i.contact for i in rec.inputs})
     case = f"{rec.name}: {n} QPs, {rec.qps[0].f.size} variables, {rec.num_limit_rows} rows"
     J = np.vstack([np.where(res[s]["ok"], res[s]["J"], np.inf) for s in SOLVERS])
     best = J.min(axis=0)
@@ -99,7 +99,7 @@ def rows_for(rec: Recording, res: dict) -> list[dict]:
         row = {"case": case, "metric": f"{label}: failed solves (non-optimal exit)",
                "unit": "count", "value": float(failed.size)}
         if failed.size:
-            by_contact = Counter(str(rec.inputs[k % n][2]) for k in failed)
+            by_contact = Counter(str(rec.inputs[k % n].contact) for k in failed)
             row["note"] = (f"of {r['ok'].size} solves; by contact state (left, right): "
                            f"{dict(by_contact)}; statuses {sorted(set(map(str, r['status'][failed])))}")
         rows.append(row)

@@ -30,6 +30,7 @@ from benchmarks.qp_recording import record
 from benchmarks.runner import time_interleaved, timing_row
 from loco_drake.robots.config import RobotConfig, load_robot_config
 from loco_drake.wbc.controller import WholeBodyControl
+from loco_drake.wbc.inputs import ControllerInputs
 
 
 def eight_point_config(robot: RobotConfig) -> RobotConfig:
@@ -44,19 +45,18 @@ def contact_point_rows(quick: bool) -> list[dict]:
     four = WholeBodyControl(robot)
     eight = WholeBodyControl(eight_point_config(robot))
     rec = record("stand", 0.0, 0.02, 1) if quick else record("stand", 0.45, 0.75, 1)
-    states = [(q, v, c, f) for q, v, c, f, _, _ in rec.inputs]
+    states = [ControllerInputs(s.q, s.v, s.contact, s.com_force) for s in rec.inputs]
     n = len(states)
     diff = []
-    for q, v, c, f in states:
-        a, b = four.compute(q, v, c, f), eight.compute(q, v, c, f)
+    for s in states:
+        a, b = four.compute(s), eight.compute(s)
         diff.append(float(np.max(np.abs(a.torques - b.torques))))
     counters = {"4": 0, "8": 0}
 
     def ticker(kernel, key):
         def tick():
             k = counters[key] = (counters[key] + 1) % n
-            q, v, c, f = states[k]
-            kernel.compute(q, v, c, f)
+            kernel.compute(states[k])
         return tick
 
     four.reset_statistics()

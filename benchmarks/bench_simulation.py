@@ -127,14 +127,16 @@ def _build(kind: str, duration: float, robot: str, pipelined: bool = False):
         built = MakeStandDiagram(StandScenario(robot=robot, duration=duration,
                                                pipelined_controller=pipelined))
     elif kind == "walk":
-        from loco_drake.scenarios.walk import MakeWalkingDiagram, make_scenario
+        from loco_drake.experiments.walk.diagram import MakeWalkingDiagram
+        from loco_drake.experiments.walk.experiment import WALK
 
-        built = MakeWalkingDiagram(make_scenario("flat", robot=robot, duration=duration,
-                                                 pipelined_controller=pipelined))
+        built = MakeWalkingDiagram(WALK.make_config("flat", robot=robot, duration=duration,
+                                                    pipelined_controller=pipelined))
     elif kind == "run":
-        from loco_drake.scenarios.run import MakeRunningDiagram, make_scenario
+        from loco_drake.experiments.run.diagram import MakeRunningDiagram
+        from loco_drake.experiments.run.experiment import RUN
 
-        built = MakeRunningDiagram(make_scenario("flat", robot=robot, duration=duration))
+        built = MakeRunningDiagram(RUN.make_config("flat", robot=robot, duration=duration))
     else:
         raise ValueError(f"kind={kind!r} must be 'stand', 'walk' or 'run'")
     return built.diagram, built.controller
@@ -192,12 +194,13 @@ did."""
     from loco_drake.robots.config import load_robot_config
     from loco_drake.robots.model import AddGround, AddHumanoid, nominal_positions
     from loco_drake.wbc.controller import WholeBodyControl
+    from loco_drake.wbc.inputs import ControllerInputs
 
     config = load_robot_config(robot)
     kernel = WholeBodyControl(config)
     m = kernel.model
-    tau = kernel.compute(m.q_nominal, np.zeros(m.num_velocities), (1, 1),
-                         [0.0, 0.0, m.mass * m.gravity]).torques
+    tau = kernel.compute(ControllerInputs(m.q_nominal, np.zeros(m.num_velocities), (1, 1),
+                                          [0.0, 0.0, m.mass * m.gravity])).torques
     builder = DiagramBuilder()
     plant, _ = AddMultibodyPlant(MultibodyPlantConfig(
         time_step=1e-3, discrete_contact_approximation="lagged"), builder)

@@ -31,6 +31,7 @@ from loco_drake.robots.config import load_robot_config
 from loco_drake.scenarios.stand import MakeStandDiagram, StandScenario
 from loco_drake.wbc.config import WbcConfig
 from loco_drake.wbc.controller import WholeBodyControl
+from loco_drake.wbc.inputs import ControllerInputs
 
 TARGET_TICK_MS = 0.5
 TARGET_RTF = 1.5
@@ -62,8 +63,9 @@ def bench_ticks(solver: str, states, ticks: int) -> dict:
     robot = load_robot_config("loco_humanoid")
     wbc = WholeBodyControl(robot, WbcConfig(solver=solver))
     q, v, force = states
+    inputs = [ControllerInputs(q[k], v[k], (1, 1), force[k]) for k in range(len(q))]
     for i in range(20):  # warm up (workspace allocation, caches)
-        wbc.compute(q[i % len(q)], v[i % len(q)], (1, 1), force[i % len(q)])
+        wbc.compute(inputs[i % len(q)])
     wbc.reset_statistics()
     model_t, assemble_t = [], []
     for i in range(ticks):
@@ -72,12 +74,11 @@ def bench_ticks(solver: str, states, ticks: int) -> dict:
         wbc.model.update(q[k], v[k])
         model_t.append(time.perf_counter() - start)
         start = time.perf_counter()
-        wbc.assemble(q[k], v[k], (1, 1), force[k])
+        wbc.assemble(inputs[k])
         assemble_t.append(time.perf_counter() - start)
     wbc.reset_statistics()
     for i in range(ticks):
-        k = i % len(q)
-        wbc.compute(q[k], v[k], (1, 1), force[k])
+        wbc.compute(inputs[i % len(q)])
     return {"solver": solver, "ticks": ticks, "failures": wbc.failures,
             "tick": _stats(wbc.tick_times), "solve": _stats(wbc.solve_times),
             "model": _stats(model_t), "assembly_incl_model": _stats(assemble_t)}

@@ -2,8 +2,9 @@
 QP, PlaCo and scaling benchmarks; not a benchmark itself).
 
 :func:`record` simulates a standing push or the start of a flat walk and, after every
-controller tick in the chosen window, stores the tick's inputs (``q, v, contact, F_des``,
-foot and torso references) and a copy of the program's current matrices, read back from the
+controller tick in the chosen window, stores a copy of the tick's
+:class:`~loco_drake.wbc.inputs.ControllerInputs` (``q, v, contact, F_des``, foot, torso and
+angular momentum references) and a copy of the program's current matrices, read back from the
 ``MathematicalProgram`` bindings (cost ``Q, b``, box, ACA rows).
 """
 
@@ -14,8 +15,10 @@ from dataclasses import dataclass, field
 import numpy as np
 from pydrake.systems.analysis import Simulator
 
+from loco_drake.experiments.walk.diagram import MakeWalkingDiagram
+from loco_drake.experiments.walk.experiment import WALK
 from loco_drake.scenarios.stand import MakeStandDiagram, StandScenario
-from loco_drake.scenarios.walk import MakeWalkingDiagram, make_scenario
+from loco_drake.wbc.inputs import ControllerInputs
 
 
 @dataclass
@@ -48,7 +51,7 @@ class Recording:
 
     name: str
     robot: str
-    inputs: list = field(default_factory=list)  # (q, v, contact, F, feet, torso)
+    inputs: list = field(default_factory=list)  # ControllerInputs (copies)
     qps: list = field(default_factory=list)
     layout: object = None
     num_limit_rows: int = 0
@@ -84,7 +87,7 @@ def record(kind: str, start: float, stop: float, stride: int = 1,
                                                push_time=0.5, log_period=0.05))
         period = built.controller.period
     elif kind == "walk":
-        built = MakeWalkingDiagram(make_scenario("flat", robot=robot, duration=stop))
+        built = MakeWalkingDiagram(WALK.make_config("flat", robot=robot, duration=stop))
         period = built.controller.period
     else:
         raise ValueError(f"kind={kind!r} must be 'stand' or 'walk'")
@@ -95,16 +98,19 @@ def record(kind: str, start: float, stop: float, stride: int = 1,
     assemble = kernel.assemble
     count = [0]
 
-    def recording_assemble(q, v, contact, com_force, feet=None, torso=None, momentum=None):
-        ok = assemble(q, v, contact, com_force, feet, torso, momentum)
+    def copy(value):
+        return None if value is None else np.array(value)
+
+    def recording_assemble(inputs: ControllerInputs):
+        ok = assemble(inputs)
         k = count[0]
         count[0] += 1
         t = k * period
         if start <= t < stop and (k - round(start / period)) % stride == 0:
-            rec.inputs.append((np.array(q), np.array(v), tuple(bool(c) for c in contact),
-                               np.array(com_force),
-                               None if feet is None else np.array(feet),
-                               None if torso is None else np.array(torso)))
+            rec.inputs.append(ControllerInputs(
+                np.array(inputs.q), np.array(inputs.v), tuple(bool(c) for c in inputs.contact),
+                np.array(inputs.com_force), copy(inputs.foot_references),
+                copy(inputs.torso_reference), copy(inputs.angular_momentum_reference)))
             rec.qps.append(snapshot(kernel.qp))
         return ok
 

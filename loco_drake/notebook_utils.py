@@ -157,12 +157,12 @@ def show_svg(svg: str) -> None:
 
 
 def show_diagram(name: str) -> bool:
-    """Render system diagram ``name`` (see :mod:`loco_drake.scenarios.diagrams`) inline.
+    """Render system diagram ``name`` (see :mod:`loco_drake.experiments.diagrams`) inline.
 
     Returns:
         True if it was shown; False (with a printed reason) if graphviz's ``dot`` is missing.
     """
-    from loco_drake.scenarios.diagrams import diagram_svg
+    from loco_drake.experiments.diagrams import diagram_svg
 
     if shutil.which("dot") is None:
         print(

@@ -112,7 +112,7 @@ def plot_pointmass_3d(path, terrain, com, dcm=None, footholds_planned=None,
 
     Args:
         path: PNG file to write.
-        terrain: a :class:`~loco_drake.scenarios.terrain.Terrain`.
+        terrain: a :class:`~loco_drake.world.terrain.Terrain`.
         com: CoM trajectory [m], shape (T, 3).
         dcm: DCM trajectory [m], shape (T, 3), or None.
         footholds_planned: preplanned footholds [m], shape (K, 3), or None (black points).

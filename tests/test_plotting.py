@@ -6,7 +6,7 @@ from matplotlib.image import imread
 
 from loco_drake.errors import ConfigError
 from loco_drake.plotting import plot_dcm_ecmp_tracking, plot_pointmass_3d, plot_signals
-from loco_drake.scenarios.terrain import Terrain
+from loco_drake.world.terrain import Terrain
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 
@@ -41,7 +41,7 @@ def test_dcm_ecmp_tracking_png(tmp_path):
 
 def test_plot_signals_png_and_errors(tmp_path):
     """plot_signals draws 1-D and 3-column series; a wrong length raises ConfigError."""
-    t, xi_des, xi = _walk()
+    t, _, xi = _walk()
     path = plot_signals(tmp_path / "s.png", t, {"force_des": np.sin(t), "force": xi},
                         "force [N]", shaded_intervals=[(1, 2)])
     _check_png(path)

@@ -16,7 +16,7 @@ README = (ROOT / "README.md").read_text()
 def _loco(args, tmp_path):
     """Run ``loco-drake ARGS`` as a user would; return the completed process."""
     proc = subprocess.run([sys.executable, "-m", "loco_drake.cli", *args], cwd=tmp_path,
-                          capture_output=True, text=True, timeout=900)
+                          capture_output=True, text=True, timeout=900, check=False)
     assert proc.returncode == 0, proc.stderr[-2000:]
     return proc
 
@@ -71,12 +71,11 @@ def test_scenarios_command_lists_all_families(tmp_path):
 
 def test_readme_scenario_names_exist():
     """Every scenario named in the README's tables is a real scenario."""
-    from loco_drake.scenarios import pointmass_run, pointmass_walk, run, walk
+    from loco_drake.experiments import experiment_names, get_experiment
 
     section = README[README.index("### Scenarios"):README.index("## metrics.json")]
     walking = re.findall(r"^\| `([a-z-]+)`(?: \(default\))? \|", section, re.MULTILINE)
     assert walking, "no scenario table found"
-    known = (set(walk.SCENARIOS) | set(run.SCENARIOS) | set(pointmass_walk.SCENARIOS)
-             | set(pointmass_run.SCENARIOS))
+    known = set().union(*(get_experiment(name).presets() for name in experiment_names()))
     for name in walking:
         assert name in known, name

@@ -4,7 +4,11 @@ An :class:`Experiment` knows its typed config (and the named presets of it shipp
 in ``presets/<experiment>/``), how to build its diagram, how to read its logs, compute its
 metrics and draw its plots. :func:`run_experiment` does the rest, the same for all:
 
-1. check the config and ``--out`` (before anything is simulated);
+1. check the config and ``--out`` (before anything is simulated), then let the experiment
+   :meth:`~Experiment.prepare` it: the config actually simulated and extra metrics (the
+   default changes nothing; ``pointmass-run``'s ``max-down-force`` runs its bisection there
+   and simulates the strongest survived force; the extra metrics are merged into the
+   run's, with ``wall_time_total_s`` = prepare plus simulation);
 2. build the diagram, simulate with progress, stopping early on the experiment's own stop
    rule (a fall) or on a failure: a Drake or solver error, an error of a system while
    stepping (e.g. a dead controller worker) or a non-finite state;
@@ -116,6 +120,11 @@ class Experiment:
                 for name, path in self.presets().items()}
 
     # ---------------------------------------------------------------- hooks
+    def prepare(self, config):
+        """Run before building: ``(config to simulate, extra metrics)`` (e.g. a search
+        whose final run is the one simulated). Default: ``(config, {})``."""
+        return config, {}
+
     def build(self, config, meshcat=None):
         """The built diagram (an object with ``diagram`` and, for replays, ``visualizer``)."""
         raise NotImplementedError
@@ -218,24 +227,41 @@ def run_experiment(experiment: Experiment, config, out=None, *, html: bool = Tru
     config.validate()
     result_dir = ResultDirectory(out) if out is not None else None
     with result_dir if result_dir is not None else _no_dir() as written:
+        start = time.perf_counter()
+        config, extra = experiment.prepare(config)
+        prepared_s = time.perf_counter() - start
         live = meshcat is not None
         if meshcat is None and html and out is not None and experiment.wants_meshcat():
-            from pydrake.geometry import Meshcat
-
-            meshcat = Meshcat()
+            meshcat = _recording_meshcat()
         built = experiment.build(config, meshcat if experiment.wants_meshcat() else None)
         if live and getattr(built, "visualizer", None) is not None:
             built.visualizer.StartRecording(set_transforms_while_recording=True)
         simulator, wall, failure, t_fail = _simulate(experiment, config, built, progress)
         root = simulator.get_context()
         log = experiment.collect(config, built, root)
-        metrics = _metrics(experiment, config, built, log, root, wall, failure, t_fail)
+        metrics = _metrics(experiment, config, built, log, root, wall, failure, t_fail,
+                           dict(extra, wall_time_total_s=prepared_s + wall) if extra else {})
         if written is not None:
             _write(written.path, experiment, config, built, log, metrics,
                    meshcat if html else None, html)
             written.commit()
     return RunResult(experiment, config, built, log, metrics, wall, failure is None, failure,
                      t_fail, Path(out) if out is not None else None)
+
+
+def _recording_meshcat():
+    """A Meshcat that only records the replay: its server's address is not announced."""
+    import logging
+
+    from pydrake.geometry import Meshcat
+
+    drake_log = logging.getLogger("drake")
+    level = drake_log.level
+    drake_log.setLevel(logging.WARNING)
+    try:
+        return Meshcat()
+    finally:
+        drake_log.setLevel(level)
 
 
 class _no_dir:
@@ -263,7 +289,7 @@ def _simulate(experiment, config, built, progress: bool):
         try:
             simulator.Initialize()
             t = context.get_time()
-            while t < end - 1e-9:
+            while t < end:
                 t = min(t + chunk, end)
                 status = simulator.AdvanceTo(t)
                 bar.update(context.get_time())
@@ -288,9 +314,11 @@ def _state_is_finite(context) -> bool:
                for i in range(discrete.num_groups()))
 
 
-def _metrics(experiment, config, built, log, root, wall, failure, t_fail) -> dict:
-    """The experiment's metrics with the shared keys; after a failure, whatever of them
-    can still be computed (at least the shared keys)."""
+def _metrics(experiment, config, built, log, root, wall, failure, t_fail,
+             extra: dict | None = None) -> dict:
+    """The experiment's metrics with the shared keys (and the ``extra`` ones of
+    :meth:`Experiment.prepare`); after a failure, whatever of them can still be computed
+    (at least the shared keys)."""
     try:
         metrics = experiment.metrics(config, built, log, root)
     except Exception as exc:  # noqa: BLE001 (only after a failure: the log may be short)
@@ -303,7 +331,7 @@ def _metrics(experiment, config, built, log, root, wall, failure, t_fail) -> dic
               "robot": _robot_name(experiment, config, built),
               "completed": failure is None,
               "failure": None if failure is None else {"message": failure, "time_s": t_fail}}
-    return {**shared, **metrics, **timing_metrics(sim_time, wall)}
+    return {**shared, **metrics, **(extra or {}), **timing_metrics(sim_time, wall)}
 
 
 def _robot_name(experiment, config, built) -> str:

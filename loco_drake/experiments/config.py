@@ -12,6 +12,7 @@ No ``from __future__ import annotations``: ``yaml_load_typed`` reads the field t
 
 import dataclasses
 import math
+import types
 import typing
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -99,7 +100,7 @@ def _has_type(value, kind) -> bool:
     if origin is list:
         (item,) = typing.get_args(kind) or (typing.Any,)
         return isinstance(value, list) and all(_has_type(v, item) for v in value)
-    if origin is typing.Union:
+    if origin in (typing.Union, types.UnionType):  # Optional[X] and X | None
         return any(_has_type(value, k) for k in typing.get_args(kind))
     if kind is type(None):
         return value is None

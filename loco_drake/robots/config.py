@@ -10,13 +10,18 @@ of a bundled robot (``"loco_humanoid"``) and resolves the model file next to the
 at run time.)
 """
 
+import collections.abc
 import dataclasses
+import difflib
 import importlib.resources
+import numbers
+import os
+import typing
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-from pydrake.common.yaml import yaml_load_typed
+from pydrake.common.yaml import yaml_load_data, yaml_load_typed
 
 from loco_drake.errors import ConfigError
 from loco_drake.tools.validation import as_finite_array, check_positive
@@ -52,6 +57,8 @@ class RobotConfig:
         friction: [-] Coulomb friction coefficient between the feet and the ground.
         leg_length: [m] hip pitch axis to ankle centre with the knee straight.
         source_dir: Directory for a relative ``model_file`` (set by the loader).
+        source_file: The YAML file the config was loaded from (set by the loader; named in
+            the error messages about the config).
     """
 
     name: str = "robot"
@@ -68,6 +75,7 @@ class RobotConfig:
     friction: float = 0.8
     leg_length: float = 0.8
     source_dir: str = ""
+    source_file: str = ""
 
     def __post_init__(self) -> None:
         self.validate()
@@ -77,6 +85,12 @@ class RobotConfig:
 
         ``yaml_load_typed`` assigns fields after construction, so loaders call this again.
         """
+        if not isinstance(self.name, str):
+            raise ConfigError(f"name={self.name!r} must be a string")
+        for name in ("model_file", "source_dir", "source_file"):
+            value = getattr(self, name)
+            if not isinstance(value, (str, os.PathLike)):
+                raise ConfigError(f"{name}={value!r} must be a path (string)")
         for name in (
             "pelvis_body", "torso_body", "left_foot_body", "right_foot_body",
             "left_sole_frame", "right_sole_frame",
@@ -84,18 +98,21 @@ class RobotConfig:
             value = getattr(self, name)
             if not isinstance(value, str) or not value:
                 raise ConfigError(f"{name}={value!r} must be a non-empty string")
-        corners = as_finite_array("sole_corners", self.sole_corners, (None, 3))
+        corners = _number_array("sole_corners", self.sole_corners)
+        corners = as_finite_array("sole_corners", corners, (None, 3))
         if corners.shape[0] < 3:
             raise ConfigError(f"sole_corners has {corners.shape[0]} points; a sole needs >= 3")
         spread = corners[:, :2] - corners[:, :2].mean(axis=0)
         if np.linalg.matrix_rank(spread, tol=1e-6) < 2:
             raise ConfigError(f"sole_corners={self.sole_corners!r} span no area in the sole plane")
-        for joint, angle in self.nominal_posture.items():
-            as_finite_array(f"nominal_posture[{joint!r}]", angle, ())
-        for joint, limit in self.torque_limits.items():
-            check_positive(f"torque_limits[{joint!r}]", limit)
-        check_positive("friction", self.friction)
-        check_positive("leg_length", self.leg_length)
+        for joint, angle in _joint_map("nominal_posture", self.nominal_posture).items():
+            key = f"nominal_posture[{joint!r}]"
+            as_finite_array(key, _number(key, angle), ())
+        for joint, limit in _joint_map("torque_limits", self.torque_limits).items():
+            key = f"torque_limits[{joint!r}]"
+            check_positive(key, _number(key, limit))
+        check_positive("friction", _number("friction", self.friction))
+        check_positive("leg_length", _number("leg_length", self.leg_length))
 
     @property
     def sole_corners_array(self) -> np.ndarray:
@@ -116,6 +133,11 @@ class RobotConfig:
     def sole_frames(self) -> tuple[str, str]:
         """(left, right) sole frame names."""
         return (self.left_sole_frame, self.right_sole_frame)
+
+    @property
+    def where(self) -> str:
+        """``"robot config '<file>': "`` for messages about a loaded config, else ``""``."""
+        return f"robot config {str(self.source_file)!r}: " if self.source_file else ""
 
     @property
     def model_path(self) -> Path:
@@ -155,21 +177,182 @@ def load_robot_config(path_or_name: str | Path) -> RobotConfig:
         directory.
 
     Raises:
-        ConfigError: unknown name, missing file, unknown YAML key or invalid value.
+        ConfigError: unknown name; missing, unreadable or non-YAML file (a directory, a
+            syntax error, not UTF-8); unknown key; a value of the wrong type or an invalid
+            value.  The message is one line naming the file and, where known, the field and
+            the offending value.
     """
-    text = str(path_or_name)
-    path = Path(text)
-    if not (path.suffix in (".yaml", ".yml") or path.is_file()):
-        path = bundled_config_path(text)
-    if not path.is_file():
-        raise ConfigError(f"robot config {text!r} does not exist")
+    path = _config_path(path_or_name)
+    where = f"robot config {str(path)!r}"
     try:
-        config = yaml_load_typed(
-            schema=RobotConfig, filename=str(path), allow_yaml_with_no_schema=False
+        text = path.read_text(encoding="utf-8")
+    except UnicodeDecodeError as exc:
+        raise ConfigError(
+            f"{where} is not UTF-8 text (byte {exc.object[exc.start]:#04x} at offset {exc.start})"
+        ) from exc
+    except OSError as exc:
+        raise ConfigError(f"{where} cannot be read: {exc.strerror or exc}") from exc
+    if not text.strip():  # (Drake would read ``filename=None`` for ``data=""``)
+        raise ConfigError(f"{where}: the file is empty; expected a mapping of robot config fields")
+    try:
+        config = yaml_load_typed(schema=RobotConfig, data=text, allow_yaml_with_no_schema=False)
+    except Exception as exc:  # Drake raises many types (and PyYAML its own): report them all
+        raise ConfigError(f"{where}: {_yaml_problem(text, exc)}") from exc
+    try:
+        config.validate()
+    except ConfigError as exc:
+        raise ConfigError(f"{where}: {exc}") from exc
+    return dataclasses.replace(
+        config, source_dir=config.source_dir or str(path.resolve().parent),
+        source_file=str(path.resolve()),
+    )
+
+
+# ----------------------------------------------------------------------------- helpers
+
+
+def _config_path(path_or_name) -> Path:
+    """The YAML file named by ``path_or_name`` (a path or a bundled robot name)."""
+    if not isinstance(path_or_name, (str, os.PathLike)) or not str(path_or_name):
+        raise ConfigError(
+            f"robot={path_or_name!r} must be a YAML file or one of {bundled_robot_names()}"
         )
-    except (RuntimeError, KeyError, TypeError, AssertionError) as exc:
-        raise ConfigError(f"robot config {str(path)!r}: {exc}") from exc
-    if not config.source_dir:
-        config = dataclasses.replace(config, source_dir=str(path.resolve().parent))
-    config.validate()
-    return config
+    text = os.fspath(path_or_name)
+    path = Path(text)
+    try:
+        if path.is_dir():
+            raise ConfigError(f"robot config {text!r} is a directory, not a YAML file")
+        if not (path.suffix in (".yaml", ".yml") or path.is_file()):
+            path = bundled_config_path(text)
+        if not path.is_file():
+            raise ConfigError(f"robot config {text!r} does not exist")
+    except OSError as exc:  # e.g. a parent directory that may not be searched
+        raise ConfigError(f"robot config {text!r} cannot be accessed: {exc.strerror}") from exc
+    return path
+
+
+def _one_line(text: str, limit: int = 300) -> str:
+    """``text`` with all whitespace runs (newlines included) collapsed to one space."""
+    line = " ".join(str(text).split())
+    return line if len(line) <= limit else line[: limit - 3] + "..."
+
+
+def _short_repr(value, limit: int = 80) -> str:
+    text = _one_line(repr(value))
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
+def _yaml_problem(text: str, exc: Exception) -> str:
+    """One line describing why ``yaml_load_typed`` rejected ``text`` (raising ``exc``).
+
+    Drake's messages may span lines, lack the field (``float('abc')`` fails with Python's
+    own message) or come from an unguarded attribute access, so the raw document is checked
+    here against the dataclass fields to name the field and value; Drake's own message,
+    made one line, is the fallback.
+    """
+    try:
+        document = yaml_load_data(text, private=True)
+    except Exception as parse_exc:  # noqa: BLE001 - PyYAML also raises ValueError (dates)
+        return _yaml_syntax_problem(parse_exc)
+    return _document_problem(document) or _one_line(f"{type(exc).__name__}: {exc}")
+
+
+def _yaml_syntax_problem(exc: Exception) -> str:
+    """``YAML syntax error at line L, column C: <problem>`` from a PyYAML ``MarkedYAMLError``."""
+    mark = getattr(exc, "problem_mark", None)
+    problem = getattr(exc, "problem", None) or str(exc)
+    where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
+    context = getattr(exc, "context", None)
+    context_mark = getattr(exc, "context_mark", None)
+    if context and context_mark is not None:
+        problem += f" ({context} at line {context_mark.line + 1}, column {context_mark.column + 1})"
+    elif context:
+        problem += f" ({context})"
+    kind = "YAML syntax error" if mark is not None else "invalid YAML"
+    return _one_line(f"{kind}{where}: {problem}")
+
+
+def _document_problem(document) -> str | None:
+    """The first field of a raw YAML document that ``yaml_load_typed`` cannot load into a
+    :class:`RobotConfig` (unknown key or wrong type), or None."""
+    if document is None:
+        return "the file is empty; expected a mapping of robot config fields"
+    if not isinstance(document, collections.abc.Mapping):
+        return (f"the document is a {type(document).__name__} ({_short_repr(document)}); "
+                "expected a mapping of robot config fields")
+    schema = {f.name: f.type for f in dataclasses.fields(RobotConfig)}
+    for key, value in document.items():
+        if isinstance(key, str) and key.startswith("_"):
+            continue  # private keys (anchors, templates) are dropped by Drake
+        if key not in schema:
+            close = difflib.get_close_matches(str(key), list(schema), n=3, cutoff=0.6)
+            hint = f"close candidates: {close}" if close else f"known fields: {list(schema)}"
+            return f"unknown field {_short_repr(key)}; {hint}"
+        problem = _value_problem(key, value, schema[key])
+        if problem:
+            return problem
+    return None
+
+
+def _value_problem(name: str, value, schema) -> str | None:
+    """Why ``value`` (raw YAML) does not load as ``schema`` (Drake's conversion rules)."""
+    origin, args = typing.get_origin(schema), typing.get_args(schema)
+    if schema is str:
+        return None if type(value) is str else f"{name}={_short_repr(value)} must be a string"
+    if schema is float:
+        if type(value) in (int, float):
+            return None
+        if type(value) is str:
+            try:
+                float(value)
+                return None
+            except ValueError:
+                pass
+        return f"{name}={_short_repr(value)} must be a number"
+    if origin is list:
+        if not isinstance(value, list):
+            return f"{name}={_short_repr(value)} must be a list"
+        for i, item in enumerate(value):
+            problem = _value_problem(f"{name}[{i}]", item, args[0])
+            if problem:
+                return problem
+        return None
+    if origin is dict:
+        if not isinstance(value, collections.abc.Mapping):
+            return f"{name}={_short_repr(value)} must be a mapping of names to values"
+        for key, item in value.items():
+            if type(key) is not str:
+                return f"{name} key {_short_repr(key)} must be a string"
+            problem = _value_problem(f"{name}[{key!r}]", item, args[1])
+            if problem:
+                return problem
+        return None
+    return None
+
+
+def _number(name: str, value):
+    """``value`` if it is a real number (not a bool or a string)."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise ConfigError(f"{name}={value!r} must be a number")
+    return value
+
+
+def _number_array(name: str, value) -> np.ndarray:
+    """``value`` as an array if it holds only real numbers (no strings, bools or None)."""
+    try:
+        arr = np.asarray(value)
+    except ValueError as exc:  # ragged nesting
+        raise ConfigError(f"{name}={value!r} must be an N x 3 list of numbers") from exc
+    if arr.dtype.kind not in "iuf":
+        raise ConfigError(f"{name}={value!r} must be an N x 3 list of numbers")
+    return arr
+
+
+def _joint_map(name: str, value) -> collections.abc.Mapping:
+    """``value`` if it maps non-empty joint names (strings) to anything."""
+    if not isinstance(value, collections.abc.Mapping):
+        raise ConfigError(f"{name}={value!r} must be a mapping of joint names to numbers")
+    for key in value:
+        if not isinstance(key, str) or not key:
+            raise ConfigError(f"{name} key {key!r} must be a non-empty joint name (string)")
+    return value

@@ -39,21 +39,49 @@ def AddHumanoid(
     ``Finalize``.  The effort limits of the actuators are set to ``config.torque_limits``
     where given (the model's own efforts are kept for the other joints).
 
+    Every name in ``config`` is checked against the parsed model right away (as
+    :func:`validate_against_plant` does before ``Finalize``), so that a misspelt body,
+    frame or joint is reported before anything looks it up.
+
     Args:
         plant: An unfinalized plant, registered with a SceneGraph for contact.
         config: Robot config naming the model file.
         model_name: Optional model-instance name (default: the robot name in the file);
             needed to add a second copy of the same robot.
+
+    Raises:
+        ConfigError: a missing or unparsable model file, or a name in ``config`` that the
+            model lacks (naming the field, the bad name and close candidates).
     """
+    if not isinstance(config, RobotConfig):
+        raise ConfigError(f"config={config!r} must be a RobotConfig")
+    where = config.where
+    try:
+        config.validate()
+    except ConfigError as exc:
+        raise ConfigError(f"{where}{exc}") from exc
+    if plant.is_finalized():
+        raise ConfigError("plant is already finalized; add the humanoid before Finalize()")
     path = config.model_path
     if not path.is_file():
-        raise ConfigError(f"model_file={str(path)!r} does not exist")
+        state = "is not a file" if path.exists() else "does not exist"
+        raise ConfigError(f"{where}model_file={str(path)!r} {state}")
     parser = Parser(plant, model_name) if model_name else Parser(plant)
-    (instance,) = parser.AddModels(str(path))
+    try:
+        instances = parser.AddModels(str(path))
+    except RuntimeError as exc:
+        raise ConfigError(
+            f"{where}model_file={str(path)!r} cannot be loaded: {_one_line(exc)}"
+        ) from exc
+    if len(instances) != 1:
+        raise ConfigError(
+            f"{where}model_file={str(path)!r} defines {len(instances)} models; expected one robot"
+        )
+    (instance,) = instances
+    _check_names(config, plant, instance)
     names = _actuated_joint_map(plant, instance)
     for joint_name, limit in config.torque_limits.items():
-        if joint_name in names:
-            names[joint_name].set_effort_limit(float(limit))
+        names[joint_name].set_effort_limit(float(limit))
     return instance
 
 
@@ -63,31 +91,18 @@ def validate_against_plant(
     """Check that every name in ``config`` exists in ``plant`` (instance ``model_instance``).
 
     Checks bodies (pelvis, torso, feet), frames (soles), and the joints of
-    ``nominal_posture`` and ``torque_limits`` (the latter must be actuated).  For a
-    finalized plant it also checks that each sole frame is fixed to its foot at the mean of
+    ``nominal_posture`` (revolute) and ``torque_limits`` (actuated).  For a finalized plant
+    it also checks that each sole frame is fixed to its foot at the mean of
     ``sole_corners`` and that the pelvis is a floating base.
 
     Raises:
         ConfigError: naming the field, the bad name and close candidates.
     """
     instance = _instance(plant, model_instance)
-    bodies = _names(plant.GetBodyIndices(instance), plant.get_body)
-    frames = _names(plant.GetFrameIndices(instance), plant.get_frame)
-    joints = _names(plant.GetJointIndices(instance), plant.get_joint)
-    actuated = list(_actuated_joint_map(plant, instance))
-    for field in ("pelvis_body", "torso_body", "left_foot_body", "right_foot_body"):
-        _require(field, getattr(config, field), bodies, "body")
-    for field in ("left_sole_frame", "right_sole_frame"):
-        _require(field, getattr(config, field), frames, "frame")
-    for joint in config.nominal_posture:
-        _require("nominal_posture", joint, joints, "joint")
-    for joint in config.torque_limits:
-        _require("torque_limits", joint, actuated, "actuated joint")
+    _check_names(config, plant, instance)
     if plant.is_finalized():
         _check_sole_frames(config, plant, instance)
-        pelvis = plant.GetBodyByName(config.pelvis_body, instance)
-        if not pelvis.is_floating_base_body():
-            raise ConfigError(f"pelvis_body={config.pelvis_body!r} is not a floating base")
+        _check_floating_base(config, plant, instance)
 
 
 def nominal_positions(
@@ -99,8 +114,16 @@ def nominal_positions(
     upright and placed by forward kinematics so that the lowest sole corner is at z = 0 and
     the midpoint of the two sole centres is at x = y = 0.  Other model instances keep
     their default positions.  Requires a finalized plant.
+
+    Raises:
+        ConfigError: an unfinalized plant, a name in ``config`` that the plant lacks or a
+            pelvis that is not a floating base.
     """
+    if not plant.is_finalized():
+        raise ConfigError("nominal_positions needs a finalized plant; call Finalize() first")
     instance = _instance(plant, model_instance)
+    _check_names(config, plant, instance)
+    _check_floating_base(config, plant, instance)
     context = plant.CreateDefaultContext()
     for joint_name, angle in config.nominal_posture.items():
         plant.GetJointByName(joint_name, instance).set_angle(context, float(angle))
@@ -223,24 +246,87 @@ def _actuated_joint_map(plant: MultibodyPlant, instance: ModelInstanceIndex) -> 
     return {a.joint().name(): a for a in actuators if a.model_instance() == instance}
 
 
-def _require(field: str, name: str, available: list[str], kind: str) -> None:
+def _require(field: str, name: str, available: list[str], kind: str, where: str = "") -> None:
     if name not in available:
         close = difflib.get_close_matches(name, available, n=4, cutoff=0.5)
         hint = f"; close candidates: {close}" if close else f"; available: {sorted(available)}"
-        raise ConfigError(f"{field}: unknown {kind} {name!r}{hint}")
+        raise ConfigError(f"{where}{field}: unknown {kind} {name!r}{hint}")
+
+
+def _check_names(config: RobotConfig, plant: MultibodyPlant, instance) -> None:
+    """Every body, frame and joint named in ``config`` exists in ``instance`` (works
+    before and after ``Finalize``)."""
+    bodies = _names(plant.GetBodyIndices(instance), plant.get_body)
+    frames = _names(plant.GetFrameIndices(instance), plant.get_frame)
+    joints = {j.name(): j for j in map(plant.get_joint, plant.GetJointIndices(instance))}
+    actuated = list(_actuated_joint_map(plant, instance))
+    where = config.where
+    for field in ("pelvis_body", "torso_body", "left_foot_body", "right_foot_body"):
+        _require(field, getattr(config, field), bodies, "body", where)
+    for field in ("left_sole_frame", "right_sole_frame"):
+        _require(field, getattr(config, field), frames, "frame", where)
+    revolute = [name for name, joint in joints.items() if hasattr(joint, "set_angle")]
+    for name in config.nominal_posture:
+        if name in joints and name not in revolute:
+            raise ConfigError(
+                f"{where}nominal_posture: joint {name!r} is a {joints[name].type_name()} joint; "
+                f"only revolute joints take a nominal angle"
+            )
+        _require("nominal_posture", name, revolute, "revolute joint", where)
+    for name in config.torque_limits:
+        if name in joints and name not in actuated:
+            raise ConfigError(
+                f"{where}torque_limits: joint {name!r} has no actuator; actuated joints: "
+                f"{sorted(actuated)}"
+            )
+        _require("torque_limits", name, actuated, "actuated joint", where)
+    if not plant.is_finalized():  # afterwards _check_floating_base applies
+        _check_root(config, plant, instance)
+
+
+def _check_root(config: RobotConfig, plant: MultibodyPlant, instance) -> None:
+    """The pelvis is a root link of ``instance`` (no joint yet ends on it), so that
+    ``Finalize`` gives it the floating joint."""
+    inboard = {}
+    for index in plant.GetJointIndices():
+        joint = plant.get_joint(index)
+        inboard[joint.child_body().index()] = joint.name()
+    pelvis = plant.GetBodyByName(config.pelvis_body, instance)
+    if pelvis.index() in inboard:
+        roots = [plant.get_body(i).name() for i in plant.GetBodyIndices(instance)
+                 if i not in inboard]
+        raise ConfigError(
+            f"{config.where}pelvis_body={config.pelvis_body!r} is the child of joint "
+            f"{inboard[pelvis.index()]!r}, not a free root link; root links: {roots}"
+        )
+
+
+def _check_floating_base(config: RobotConfig, plant: MultibodyPlant, instance) -> None:
+    pelvis = plant.GetBodyByName(config.pelvis_body, instance)
+    if not pelvis.is_floating_base_body():
+        raise ConfigError(
+            f"{config.where}pelvis_body={config.pelvis_body!r} is not a floating base"
+        )
+
+
+def _one_line(exc: Exception, limit: int = 400) -> str:
+    text = " ".join(str(exc).split())
+    return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
 def _check_sole_frames(config: RobotConfig, plant: MultibodyPlant, instance) -> None:
     context = plant.CreateDefaultContext()
-    for foot_name, sole_name in zip(config.foot_bodies, config.sole_frames):
+    for side, foot_name, sole_name in zip(("left", "right"), config.foot_bodies,
+                                          config.sole_frames):
         foot = plant.GetBodyByName(foot_name, instance)
         sole = plant.GetFrameByName(sole_name, instance)
         X_FS = plant.CalcRelativeTransform(context, foot.body_frame(), sole)
         error = np.linalg.norm(X_FS.translation() - config.sole_center)
         if error > SOLE_FRAME_TOLERANCE or not _welded(plant, foot, sole.body()):
             raise ConfigError(
-                f"{sole_name}: sole frame is at {X_FS.translation()} in {foot_name}, expected "
-                f"the mean of sole_corners {config.sole_center} (fixed to the foot)"
+                f"{config.where}{side}_sole_frame={sole_name!r} is at "
+                f"{X_FS.translation().round(6).tolist()} in {foot_name!r}, expected the mean "
+                f"of sole_corners {config.sole_center.round(6).tolist()} (fixed to the foot)"
             )
 
 

@@ -1,9 +1,10 @@
 """BID replanning with foot targeting (thesis §6.4.3, §6.5, (6.37)–(6.45)).
 
-:func:`plan_bid` is called every control tick with the measured CoM state. It previews N ≥ 2
-stance phases (with the flights between them) and returns a :class:`BidPlan` whose first
-stance profile gives the desired CoM force (6.44) and whose footholds give the next two foot
-aim points.
+:func:`plan_bid_inputs` is called every control tick with the measured CoM state, one
+:class:`~loco_drake.running.bid_inputs.BidInputs` (:func:`plan_bid` takes its fields by
+keyword). It previews N ≥ 2 stance phases (with the flights between them) and returns a
+:class:`BidPlan` whose first stance profile gives the desired CoM force (6.44) and whose
+footholds give the next two foot aim points.
 
 Foot targeting (6.40)–(6.42): every previewed foothold except the free one equals its target;
 the free one is the control variable, fixed by a terminal constraint on the horizontal take-off
@@ -37,13 +38,14 @@ flights.
 
 from __future__ import annotations
 
+import inspect
 from dataclasses import dataclass, field
 from typing import NamedTuple
 
 import numpy as np
 
 from loco_drake.errors import InfeasibleError
-from loco_drake.running.bid_inputs import BidInputs, validate_inputs
+from loco_drake.running.bid_inputs import BidInputs
 from loco_drake.running.flight import GRAVITY, touchdown_floats
 from loco_drake.running.preview import StancePreview, frozen_foothold, preview_stances
 from loco_drake.running.stance_profiles import evaluate, stance_feedback_takeoff
@@ -133,109 +135,42 @@ class BidPlan:
         return mass * (acc - (g if acc.ndim == 1 else g[:, None]))
 
 
-def plan_bid(
-    com_position,
-    com_velocity,
-    phase: str,
-    time_in_phase: float,
-    floor_heights,
-    stance_times,
-    apex_heights,
-    touchdown_heights,
-    desired_footholds,
-    terminal: str = "stop",
-    *,
-    terminal_velocity=None,
-    current_stance_coefficients=None,
-    min_apex_above_touchdown: float = 0.02,
-    max_leg_length: float | None = None,
-    propagate_velocity_error: bool = False,
-    perturbation_acceleration=None,
-    stance_perturbation_share: float = 1.0,
-) -> BidPlan:
+def plan_bid_inputs(inputs: BidInputs) -> BidPlan:
     """Plan the BID running preview from the measured CoM state, (6.3)–(6.45).
 
     Args:
-        com_position: measured CoM position [m], (3,).
-        com_velocity: measured CoM velocity [m/s], (3,).
-        phase: ``"flight"`` or ``"stance"``.
-        time_in_phase: time since the last take-off (flight) or touch-down (stance) [s].
-        floor_heights: floor height of each previewed stance [m], (N,), N ≥ 2.
-        stance_times: stance durations T_s,i [s], scalar or (N,).
-        apex_heights: apex height after stance i above the floor of stance i+1 (after the
-            last: above its own floor), Δz_apex [m], scalar or (N,).
-        touchdown_heights: desired CoM height above the floor at touch-down Δz_TD [m],
-            scalar or (N,).
-        desired_footholds: horizontal foot targets [m], (N, 2); the free one (index 0 in
-            flight, 1 in stance) is only used for the default terminal velocity; in stance,
-            index 0 is the current stance foot.
-        terminal: ``"stop"`` or ``"velocity"`` (see module docstring).
-        terminal_velocity: horizontal take-off velocity after the last stance [m/s], (2,),
-            for ``terminal="velocity"``; default from the targets' spacing.
-        current_stance_coefficients: the frozen profile of the current stance (3, 6), i.e.
-            ``plan.coefficients[0]`` of a plan made at or after touch-down; required in stance
-            when ``time_in_phase > 0``. At touch-down (``time_in_phase == 0``) it is computed
-            from the measured state and ``desired_footholds[0]``.
-        min_apex_above_touchdown: safeguard margin Δz_apex,TD,min of (6.8) [m].
-        max_leg_length: if given, a previewed foothold farther than this from the CoM at its
-            touch-down [m] raises :class:`InfeasibleError`.
-        propagate_velocity_error: stance feedback variant, see
-            :func:`~loco_drake.running.stance_profiles.stance_feedback_takeoff`.
-        perturbation_acceleration: known perturbation force over the mass, ``F_p/m``
-            [m/s²], (3,), constant over the preview (module docstring); None: zero. Its
-            vertical component must be below g.
-        stance_perturbation_share: share in [0, 1] of the perturbation the stance profiles
-            are planned for (module docstring); the flights always use all of it.
+        inputs: the validated inputs of this tick, a
+            :class:`~loco_drake.running.bid_inputs.BidInputs`.
 
     Raises:
-        ConfigError: for malformed inputs (shape, NaN, T_s ≤ 0, apex not above touch-down).
         InfeasibleError: if a target cannot be reached by the preview.
     """
-    inp = validate_inputs(
-        com_position,
-        com_velocity,
-        phase,
-        time_in_phase,
-        floor_heights,
-        stance_times,
-        apex_heights,
-        touchdown_heights,
-        desired_footholds,
-        terminal,
-        terminal_velocity,
-        current_stance_coefficients,
-        min_apex_above_touchdown,
-        max_leg_length,
-        propagate_velocity_error,
-        perturbation_acceleration,
-        stance_perturbation_share,
-    )
-    n = inp.floor_heights.shape[0]
-    t_s = inp.stance_times.tolist()
-    head = _flight_head(inp) if inp.phase == "flight" else _stance_head(inp)
+    n = inputs.floor_heights.shape[0]
+    t_s = inputs.stance_times.tolist()
+    head = _flight_head(inputs) if inputs.phase == "flight" else _stance_head(inputs)
     k = head.free_index
-    stances = _preview(inp, k, head.touchdown[0][2], head.touchdown[1][2])
+    stances = _preview(inputs, k, head.touchdown[0][2], head.touchdown[1][2])
     flights = head.flights + [st.flight_time for st in stances]
     dz_used = head.touchdown_heights + [st.touchdown_height for st in stances[1:]]
     guard = head.safeguard + [st.safeguard_active for st in stances[1:]]
     td_times = [head.first_touchdown_time]  # stance 0
     for i in range(1, n):
         td_times.append(td_times[-1] + t_s[i - 1] + flights[i - 1])
-    feet = inp.desired_footholds.tolist()
-    v_term = _terminal_velocity(inp, td_times, feet, flights[-1])
+    feet = inputs.desired_footholds.tolist()
+    v_term = _terminal_velocity(inputs, td_times, feet, flights[-1])
     state0 = head.touchdown[0][:2], head.touchdown[1][:2]
-    e, e_s = inp.perturbation, inp.stance_perturbation
+    e, e_s = inputs.perturbation_acceleration, inputs.stance_perturbation
     feet[k] = _solve_free_foothold(stances, state0, feet, k, v_term, e, e_s)
     coefficients, td_states, to_states = _forward_pass(stances, state0, feet, k, t_s, e, e_s)
     footholds = np.empty((n, 3))
     footholds[:, :2] = head.footholds + feet[k:]
-    footholds[:, 2] = inp.floor_heights
+    footholds[:, 2] = inputs.floor_heights
     plan = BidPlan(
-        inp.phase,
-        inp.terminal,
+        inputs.phase,
+        inputs.terminal,
         k,
         np.array(head.coefficients + coefficients),
-        inp.stance_times,
+        inputs.stance_times,
         np.array(flights),
         np.array(td_times),
         np.array(head.touchdown_states + td_states),
@@ -245,11 +180,26 @@ def plan_bid(
         np.array(guard),
         np.array(v_term),
         perturbation_acceleration=np.array(e),
-        stance_perturbation_share=float(stance_perturbation_share),
+        stance_perturbation_share=inputs.stance_perturbation_share,
     )
-    if inp.max_leg_length is not None:
-        _check_reach(plan, inp.max_leg_length)
+    if inputs.max_leg_length is not None:
+        _check_reach(plan, inputs.max_leg_length)
     return plan
+
+
+def plan_bid(*args, **kwargs) -> BidPlan:
+    """:func:`plan_bid_inputs` of ``BidInputs(*args, **kwargs)``: the fields of
+    :class:`~loco_drake.running.bid_inputs.BidInputs` (positionally up to ``terminal``, the
+    rest by keyword) are validated, then planned from.
+
+    Raises:
+        ConfigError: for malformed inputs (shape, NaN, T_s ≤ 0, apex not above touch-down).
+        InfeasibleError: if a target cannot be reached by the preview.
+    """
+    return plan_bid_inputs(BidInputs(*args, **kwargs))
+
+
+plan_bid.__signature__ = inspect.signature(BidInputs).replace(return_annotation=BidPlan)
 
 
 class _Head(NamedTuple):
@@ -271,12 +221,12 @@ class _Head(NamedTuple):
 def _flight_head(inp: BidInputs) -> _Head:
     """Flight: the upcoming touch-down (6.6)–(6.8) is the first previewed one."""
     pos, vel, dt, dz_td, active = touchdown_floats(
-        inp.position.tolist(),
-        inp.velocity.tolist(),
+        inp.com_position.tolist(),
+        inp.com_velocity.tolist(),
         float(inp.floor_heights[0]),
         float(inp.touchdown_heights[0]),
         inp.min_apex_above_touchdown,
-        inp.perturbation,
+        inp.perturbation_acceleration,
     )
     return _Head(0, (pos, vel), dt, [], [dz_td], [active], [], [], [], [])
 
@@ -289,7 +239,7 @@ def _stance_head(inp: BidInputs) -> _Head:
     t0, ts = float(inp.stance_times[0]), inp.time_in_phase
     floor0 = float(inp.floor_heights[0])
     to_pos, to_vel = stance_feedback_takeoff(
-        inp.position, inp.velocity, frozen, t0, ts, inp.propagate_velocity_error
+        inp.com_position, inp.com_velocity, frozen, t0, ts, inp.propagate_velocity_error
     )
     pos, vel, dt, dz_td, active = touchdown_floats(
         to_pos.tolist(),
@@ -297,7 +247,7 @@ def _stance_head(inp: BidInputs) -> _Head:
         float(inp.floor_heights[1]),
         float(inp.touchdown_heights[1]),
         inp.min_apex_above_touchdown,
-        inp.perturbation,
+        inp.perturbation_acceleration,
     )
     foot = frozen_foothold(frozen, t0, floor0)
     return _Head(
@@ -370,20 +320,20 @@ def _preview(inp: BidInputs, k: int, z_td: float, zd_td: float) -> list[StancePr
         inp.touchdown_heights.tolist(),
         inp.terminal == "stop",
         inp.min_apex_above_touchdown,
-        GRAVITY - inp.perturbation[2],
+        GRAVITY - inp.perturbation_acceleration[2],
         GRAVITY - inp.stance_perturbation[2],
     )
 
 
 def _touchdown_stance(inp: BidInputs) -> np.ndarray:
     """Profile of a stance starting now from the measured state on ``desired_footholds[0]``."""
-    st = _preview(inp, 0, float(inp.position[2]), float(inp.velocity[2]))[0]
+    st = _preview(inp, 0, float(inp.com_position[2]), float(inp.com_velocity[2]))[0]
     T = float(inp.stance_times[0])
     out = np.zeros((3, 6))
     m = st.maps
     e = inp.stance_perturbation
     for axis in range(2):
-        p, v, f = inp.position[axis], inp.velocity[axis], inp.desired_footholds[0, axis]
+        p, v, f = inp.com_position[axis], inp.com_velocity[axis], inp.desired_footholds[0, axis]
         p4 = m.coef_position[0] * p + m.coef_velocity[0] * v + m.coef_foot[0] * f
         p5 = m.coef_position[1] * p + m.coef_velocity[1] * v + m.coef_foot[1] * f
         p4 += m.coef_accel[0] * e[axis]
@@ -444,7 +394,7 @@ def _terminal_velocity(inp: BidInputs, td_times: list, feet: list, flight: float
         return (0.0, 0.0)
     if inp.terminal_velocity is not None:
         return tuple(inp.terminal_velocity.tolist())
-    ex, ey, _ = inp.perturbation
+    ex, ey, _ = inp.perturbation_acceleration
     n = inp.floor_heights.shape[0]
     lag = 2 if n >= 3 else 1  # two steps cancel the lateral left/right alternation
     t_s = inp.stance_times.tolist()

@@ -15,9 +15,10 @@ from math import inf, sqrt
 import numpy as np
 
 from loco_drake.errors import ConfigError, InfeasibleError
-from loco_drake.running.bid_plan import BidPlan, plan_bid
+from loco_drake.running.bid_inputs import BidInputs
+from loco_drake.running.bid_plan import BidPlan, plan_bid_inputs
 from loco_drake.running.flight import GRAVITY
-from loco_drake.tools.validation import as_finite_array, check_nonnegative, check_positive
+from loco_drake.tools.validation import check_nonnegative, check_positive
 
 
 def project_to_point_foot(
@@ -136,12 +137,13 @@ def touchdown_leg_lengths(plan: BidPlan) -> np.ndarray:
 
 
 def plan_bid_with_leg_length_limit(
+    inputs: BidInputs,
     max_touchdown_leg_length: float,
     max_iterations: int = 10,
     tolerance: float = 1e-6,
-    **plan_arguments,
 ) -> BidPlan:
-    """:func:`plan_bid` with the active touch-down height reduction (6.53).
+    """:func:`~loco_drake.running.bid_plan.plan_bid_inputs` with the active touch-down height
+    reduction (6.53).
 
     ``Δz_TD,i ← min(Δz_TD,des,i, (l_leg,TD,max / l_leg,TD,i) Δz_TD,i)`` for every previewed
     touch-down from the free one on, re-evaluating the whole preview each time, until no
@@ -149,22 +151,19 @@ def plan_bid_with_leg_length_limit(
     re-plannings were made.
 
     Args:
+        inputs: the planner inputs; their ``touchdown_heights`` are the desired values
+            Δz_TD,des.
         max_touchdown_leg_length: l_leg,TD,max [m].
         max_iterations: maximum number of re-plannings.
         tolerance: relative tolerance on the leg length.
-        **plan_arguments: the arguments of :func:`plan_bid`, by keyword; ``touchdown_heights``
-            are the desired values Δz_TD,des.
 
     Returns:
         The last plan; ``plan.leg_length_iterations`` says how many re-plannings it took.
     """
     limit = check_positive("max_touchdown_leg_length", max_touchdown_leg_length)
-    n = len(np.atleast_1d(plan_arguments["floor_heights"]))
-    desired = np.broadcast_to(
-        as_finite_array("touchdown_heights", plan_arguments["touchdown_heights"]), (n,)
-    ).copy()
+    desired = inputs.touchdown_heights
     heights = desired.copy()
-    plan = plan_bid(**{**plan_arguments, "touchdown_heights": heights})
+    plan = plan_bid_inputs(dataclasses.replace(inputs, touchdown_heights=heights.copy()))
     iterations = 0
     while iterations < max_iterations:
         legs = touchdown_leg_lengths(plan)
@@ -172,6 +171,6 @@ def plan_bid_with_leg_length_limit(
             break
         k = plan.free_index
         heights[k:] = np.minimum(desired[k:], limit / legs * plan.touchdown_heights[k:])
-        plan = plan_bid(**{**plan_arguments, "touchdown_heights": heights.copy()})
+        plan = plan_bid_inputs(dataclasses.replace(inputs, touchdown_heights=heights.copy()))
         iterations += 1
     return dataclasses.replace(plan, leg_length_iterations=iterations)

@@ -6,14 +6,9 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from loco_drake.systems.bid_running import (
-    BidPlannerParams,
-    BidRunningController,
-    RunMemory,
-    StanceRecord,
-    stance_leg_force,
-)
-from loco_drake.systems.running_gait import GaitState
+from loco_drake.running.bid_controller import BidPlannerParams, BidRunningController
+from loco_drake.running.gait_phase import GaitState
+from loco_drake.running.run_memory import RunMemory, StanceRecord, stance_leg_force
 
 #: Layout of the ``diagnostics`` output.
 DIAGNOSTICS = (
@@ -47,9 +42,9 @@ class BidPlanner(LeafSystem):
         - diagnostics
 
     ``com_state`` is ``[x; ẋ]`` (6) [m, m/s]; ``gait_state`` (3) the
-    :class:`~loco_drake.systems.running_gait.GaitState` vector of the gait state machine.
+    :class:`~loco_drake.running.gait_phase.GaitState` vector of the gait state machine.
     Every ``params.period`` [s] a periodic unrestricted update runs the pure
-    :class:`~loco_drake.systems.bid_running.BidRunningController` (targets from the ``targets``
+    :class:`~loco_drake.running.bid_controller.BidRunningController` (targets from the ``targets``
     source given at construction) and stores its :class:`RunMemory` as abstract state; all
     outputs are computed from that state and the time, so none has direct feedthrough.
 

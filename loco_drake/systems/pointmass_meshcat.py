@@ -38,7 +38,7 @@ def write_pointmass_replay(path, terrain, times, com, feet, contact, footholds_p
 
     Args:
         path: HTML file to write (parents created).
-        terrain: a :class:`~loco_drake.scenarios.terrain.Terrain`.
+        terrain: a :class:`~loco_drake.world.terrain.Terrain`.
         times: sample times [s], shape (T,), non-decreasing.
         com: CoM positions [m], shape (T, 3).
         feet: foot positions [m], shape (T, 6) (left xyz, right xyz).

@@ -21,8 +21,8 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, EventStatus, LeafSystem
 
+from loco_drake.running.gait_phase import STANCE, GaitState
 from loco_drake.running.transitions import walk_out_footholds
-from loco_drake.systems.running_gait import STANCE, GaitState
 from loco_drake.tools.validation import check_nonnegative, check_positive
 from loco_drake.walking.footsteps import FootstepPlan
 

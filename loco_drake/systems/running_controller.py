@@ -1,7 +1,7 @@
 """BID running embedded in the whole-body QP (thesis ch. 6 in ch. 4, §6.8.2).
 
 :class:`WholeBodyRunningPlanner` turns the point-mass BID controller
-(:class:`~loco_drake.systems.bid_running.BidRunningController`, re-used unchanged) into the
+(:class:`~loco_drake.running.bid_controller.BidRunningController`, re-used unchanged) into the
 task references of the :class:`~loco_drake.systems.whole_body_controller.WholeBodyController`:
 
 * stance: the desired external CoM force of the frozen stance polynomial (6.44)–(6.45) is the
@@ -32,14 +32,10 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, LeafSystem
 
+from loco_drake.running.bid_controller import BidPlannerParams, BidRunningController
+from loco_drake.running.gait_phase import HOLD, STANCE, GaitState
+from loco_drake.running.run_memory import RunMemory, stance_leg_force
 from loco_drake.running.wb_swing import FootSwingState, RunningSwingParams, swing_step
-from loco_drake.systems.bid_running import (
-    BidPlannerParams,
-    BidRunningController,
-    RunMemory,
-    stance_leg_force,
-)
-from loco_drake.systems.running_gait import HOLD, STANCE, GaitState
 from loco_drake.wbc.controller import FOOT_REFERENCE_SIZE
 
 #: Layout of the ``diagnostics`` output.
@@ -126,7 +122,7 @@ class WholeBodyRunningPlanner(LeafSystem):
 
     Args:
         params: BID controller parameters (``mass`` the robot's total mass).
-        targets: target source (see :mod:`loco_drake.scenarios.running_targets`).
+        targets: target source (see :mod:`loco_drake.running.joystick_targets`).
         plant, robot_instance, robot: the simulated plant, the robot's instance and config.
         initial_com_state: CoM ``[x; ẋ]`` at t = 0.
         initial_soles: sole positions at t = 0 [m], (2, 3).
@@ -192,7 +188,7 @@ class WholeBodyRunningPlanner(LeafSystem):
         return context.get_abstract_state(self._index).get_value()
 
     def stance_records(self, context) -> list:
-        """One :class:`~loco_drake.systems.bid_running.StanceRecord` per touch-down."""
+        """One :class:`~loco_drake.running.run_memory.StanceRecord` per touch-down."""
         return list(self.memory(context).bid.records)
 
     # ----------------------------------------------------------------- update

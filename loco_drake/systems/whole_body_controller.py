@@ -15,9 +15,10 @@ from loco_drake.robots.config import RobotConfig
 from loco_drake.tools.validation import check_positive
 from loco_drake.wbc.config import WbcConfig
 from loco_drake.wbc.controller import FOOT_REFERENCE_SIZE, TORSO_REFERENCE_SIZE, WholeBodyControl
+from loco_drake.wbc.inputs import ControllerInputs
 
 #: Contact flags of an unconnected ``contact_state`` input: both feet in contact.
-_BOTH_IN_CONTACT = (1.0, 1.0)
+_BOTH_IN_CONTACT = (True, True)
 
 #: Layout of the ``qp_diagnostics`` output / state group.
 DIAGNOSTICS = ("success", "solve_time_s", "tick_time_s", "solves", "failures")
@@ -126,43 +127,37 @@ class WholeBodyController(LeafSystem):
                 self._contact_port, self._feet_port, self._torso_port, self._momentum_port))
         return self._has
 
-    def _update(self, context, discrete_state, initial: bool = False) -> None:
+    def _inputs(self, context) -> ControllerInputs:
+        """This tick's kernel inputs from the ports (views of the port values, no copies)."""
         x = self._state_port.Eval(context)
-        has = self._optional_inputs(context)
-        remote = self._remote
-        if remote is not None and not initial:
-            self._update_pipelined(context, discrete_state, x, has)
-            return
-        has_contact, has_feet, has_torso, has_momentum = has
+        has_contact, has_feet, has_torso, has_momentum = self._optional_inputs(context)
         nq = self.kernel.model.num_positions
-        contact = self._contact_port.Eval(context) > 0.5 if has_contact else (True, True)
-        feet = (np.reshape(self._feet_port.Eval(context), (2, FOOT_REFERENCE_SIZE))
-                if has_feet else None)
-        torso = self._torso_port.Eval(context) if has_torso else None
-        momentum = self._momentum_port.Eval(context) if has_momentum else None
-        inputs = (x[:nq], x[nq:], contact, self._force_port.Eval(context), feet, torso,
-                  momentum)
-        if remote is None:
-            sol = self.kernel.compute(*inputs)
-        else:
-            sol = remote.compute(*inputs)
-            remote.submit(*inputs)
-        self._store(context, discrete_state, sol.torques, sol.foot_wrenches.ravel(),
-                    sol.success, sol.solve_time_s, sol.tick_time_s)
-
-    def _update_pipelined(self, context, discrete_state, x, has) -> None:
-        """Store the worker's answer to the last tick, hand it this tick's port vectors
-        (``has``: :meth:`_optional_inputs`)."""
-        has_contact, has_feet, has_torso, has_momentum = has
-        remote = self._remote
-        torques, wrenches, success, solve_time, tick_time = remote.collect_views()
-        self._store(context, discrete_state, torques, wrenches, success, solve_time, tick_time)
-        remote.submit_vectors(
-            x, self._contact_port.Eval(context) if has_contact else _BOTH_IN_CONTACT,
+        return ControllerInputs(
+            x[:nq], x[nq:],
+            self._contact_port.Eval(context) > 0.5 if has_contact else _BOTH_IN_CONTACT,
             self._force_port.Eval(context),
-            self._feet_port.Eval(context) if has_feet else None,
+            np.reshape(self._feet_port.Eval(context), (2, FOOT_REFERENCE_SIZE))
+            if has_feet else None,
             self._torso_port.Eval(context) if has_torso else None,
             self._momentum_port.Eval(context) if has_momentum else None)
+
+    def _update(self, context, discrete_state, initial: bool = False) -> None:
+        inputs = self._inputs(context)
+        remote = self._remote
+        if remote is None:
+            sol = self.kernel.compute(inputs)
+        elif initial:
+            sol = remote.compute(inputs)
+            remote.submit(inputs)
+        else:
+            # Pipelined: store the worker's answer to the last tick, hand it this tick's.
+            torques, wrenches, success, solve_time, tick_time = remote.collect_views()
+            self._store(context, discrete_state, torques, wrenches, success, solve_time,
+                        tick_time)
+            remote.submit(inputs)
+            return
+        self._store(context, discrete_state, sol.torques, sol.foot_wrenches.ravel(),
+                    sol.success, sol.solve_time_s, sol.tick_time_s)
 
     def _store(self, context, discrete_state, torques, wrenches, success, solve_time,
                tick_time) -> None:

@@ -67,6 +67,16 @@ def _finite_scalar(name: str, value) -> float:
     return v
 
 
+def short_repr(value, limit: int = 120) -> str:
+    """``repr(value)`` on one line and at most ``limit`` characters, for error messages
+    (arrays are printed compactly)."""
+    if isinstance(value, np.ndarray):
+        return _short(value)
+    text = " ".join(repr(value).split())
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
 def _short(arr: np.ndarray) -> str:
-    text = np.array2string(arr, precision=4, threshold=12)
+    """``arr`` printed on one line (error messages are single lines), at most 120 chars."""
+    text = "".join(np.array2string(arr, precision=4, threshold=12).splitlines())
     return text if len(text) < 120 else text[:117] + "..."

@@ -38,7 +38,12 @@ from itertools import accumulate
 import numpy as np
 
 from loco_drake.errors import ConfigError
-from loco_drake.tools.validation import as_finite_array, check_positive
+from loco_drake.tools.validation import (
+    as_finite_array,
+    check_nonnegative,
+    check_positive,
+    short_repr,
+)
 
 #: Above this ``β = b/T`` the series form of ``s(t)`` is used (see module docstring).
 SERIES_BETA = 2.0
@@ -115,6 +120,17 @@ def shape_function(tl: float, T: float, b: float) -> float:
         return _s_series(tl, T, b, tau)
     phi = tau * tau * tau * (10.0 + tau * (-15.0 + 6.0 * tau))
     return _s_closed(b / T, tau, phi, math.exp((tl - T) / b))
+
+
+def _time(t) -> float:
+    """``t`` [s] as a float; :class:`ConfigError` for NaN or a non-number (±inf clamp)."""
+    try:
+        t = float(t)
+    except (TypeError, ValueError) as exc:
+        raise ConfigError(f"t={short_repr(t)} is not a time") from exc
+    if math.isnan(t):
+        raise ConfigError("t=nan is not a time")
+    return t
 
 
 class DcmPlan:
@@ -207,12 +223,12 @@ class DcmPlan:
     # -- queries -----------------------------------------------------------------------------
     def transition_index(self, t: float) -> int:
         """Index of the transition active at ``t`` [s] (clamped; a boundary starts the next)."""
-        i = bisect_right(self._t, t) - 1
+        i = bisect_right(self._t, _time(t)) - 1
         n = len(self._T) - 1
         return max(min(i, n), 0)
 
     def _local(self, t: float):
-        t = float(t)
+        t = _time(t)
         i = self.transition_index(t)
         T = self._T[i]
         tl = t - self._t[i]
@@ -230,7 +246,12 @@ class DcmPlan:
 
     def sample_floats(self, t: float) -> tuple[tuple, tuple, tuple]:
         """:meth:`sample` as three tuples of floats (for callers on plain floats)."""
-        t = float(t)
+        try:
+            t = float(t)
+        except (TypeError, ValueError) as exc:
+            raise ConfigError(f"t={short_repr(t)} is not a time") from exc
+        if math.isnan(t):
+            raise ConfigError("t=nan is not a time")
         ts = self._t
         i = bisect_right(ts, t) - 1
         n = len(ts) - 2
@@ -288,7 +309,12 @@ class DcmPlan:
 
     def sample_many(self, ts) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Vectorised :meth:`sample`: ``ts`` (M,) [s] → ``ξ``, ``ξ̇``, ``r_vrp`` each (M, 3)."""
-        ts = np.asarray(ts, dtype=float).reshape(-1)
+        try:
+            ts = np.asarray(ts, dtype=float).reshape(-1)
+        except (TypeError, ValueError) as exc:
+            raise ConfigError(f"ts={short_repr(ts)} is not an array of times") from exc
+        if np.isnan(ts).any():
+            raise ConfigError(f"ts={short_repr(ts)} contains NaN")
         t_arr = np.asarray(self._t)
         T_arr = np.asarray(self._T)
         n = len(self._T)
@@ -493,6 +519,8 @@ def step_adjustment_gains(plan: DcmPlan, adjustable) -> np.ndarray:
     Returns:
         (N-1,) gains ``α_i`` (the same for all three axes) [-].
     """
+    if not isinstance(plan, DcmPlan):
+        raise ConfigError(f"plan={short_repr(plan)} must be a DcmPlan")
     mask = np.asarray(adjustable)
     N = plan.ecmp_waypoints.shape[0]
     if mask.shape != (N,) or mask.dtype != bool:
@@ -514,8 +542,10 @@ def first_affected_transition(adjustable) -> int:
 
     That is the first transition ending on (or starting from) an adjustable waypoint.
     """
-    mask = np.asarray(adjustable, dtype=bool)
-    hits = np.flatnonzero(mask)
+    raw = np.asarray(adjustable)
+    if raw.ndim != 1 or raw.dtype.kind not in "biuf":
+        raise ConfigError(f"adjustable={short_repr(adjustable)} must be a 1-D bool mask")
+    hits = np.flatnonzero(raw.astype(bool))
     if hits.size == 0:
         raise ConfigError("adjustable has no True entry: no waypoint can be adjusted")
     return max(int(hits[0]) - 1, 0)
@@ -536,7 +566,13 @@ def step_adjustment_offset(dcm_error, alpha_first_affected: float, min_alpha: fl
     from loco_drake.errors import InfeasibleError
 
     err = as_finite_array("dcm_error", dcm_error, (3,))
-    a = float(alpha_first_affected)
+    min_alpha = check_nonnegative("min_alpha", min_alpha)
+    try:
+        a = float(alpha_first_affected)
+    except (TypeError, ValueError) as exc:
+        raise ConfigError(
+            f"alpha_first_affected={short_repr(alpha_first_affected)} is not a number"
+        ) from exc
     if not math.isfinite(a) or abs(a) < min_alpha:
         raise InfeasibleError(
             f"alpha_first_affected={alpha_first_affected!r} is too small (|alpha| < "

@@ -12,7 +12,7 @@ the last two footholds are the final feet, side by side.  Generators place a foo
 - :func:`turn_in_place`: a fixed frame turning; the foot on the turning side opens the turn
   and the other foot closes it, so the feet never cross.
 - :func:`stairs_walk`: one foothold per tread on stairs of the given height changes
-  (Fig. 5.12 by default), with the matching :class:`~loco_drake.scenarios.terrain.Terrain`.
+  (Fig. 5.12 by default), with the matching :class:`~loco_drake.world.terrain.Terrain`.
 - :func:`velocity_walk`: frames integrated from a walking-velocity command
   ``(v_x, v_y, ω_z)(t)`` in the walking frame, each foothold clamped to the reach.
 
@@ -28,7 +28,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from loco_drake.errors import ConfigError
-from loco_drake.tools.validation import as_finite_array, check_nonnegative, check_positive
+from loco_drake.tools.validation import (
+    as_finite_array,
+    check_nonnegative,
+    check_positive,
+    short_repr,
+)
 from loco_drake.walking.footsteps import LEFT, RIGHT, FootstepPlan
 
 #: Height differences between consecutive treads of the stairs in Fig. 5.12 [m].
@@ -82,10 +87,63 @@ def _lateral(side: str, step_width: float) -> float:
     return 0.5 * step_width if side == LEFT else -0.5 * step_width
 
 
+def _check_count(name: str, value, minimum: int) -> int:
+    """``value`` if it is an integer (not a bool) >= ``minimum``."""
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < minimum:
+        raise ConfigError(f"{name}={short_repr(value)} must be an integer >= {minimum}")
+    return int(value)
+
+
+def _check_finite(name: str, value) -> None:
+    """Raise unless ``value`` is a finite number."""
+    as_finite_array(name, value, ())
+
+
+def _check_sides(sides, count: int | None = None) -> tuple:
+    """``sides`` as a tuple of ``"left"``/``"right"`` (of length ``count`` if given)."""
+    try:
+        sides = tuple(sides)
+    except TypeError as exc:
+        raise ConfigError(
+            f"sides={short_repr(sides)} must be a sequence of 'left'/'right'"
+        ) from exc
+    if count is not None and len(sides) != count:
+        raise ConfigError(f"sides has {len(sides)} entries for {count} frames")
+    for k, side in enumerate(sides):
+        if side not in (LEFT, RIGHT):
+            raise ConfigError(f"sides[{k}]={short_repr(side)} must be 'left' or 'right'")
+    return sides
+
+
+def _check_limits(limits) -> None:
+    if not isinstance(limits, FootstepLimits):
+        raise ConfigError(f"limits={short_repr(limits)} must be a FootstepLimits")
+
+
+def _check_callable(name: str, fn) -> None:
+    if not callable(fn):
+        raise ConfigError(f"{name}={short_repr(fn)} must be callable")
+
+
+def _heights(height_fn, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """``height_fn(x, y)`` [m] as a finite (len(x),) array (a scalar is broadcast)."""
+    _check_callable("height_fn", height_fn)
+    try:
+        z = np.broadcast_to(np.asarray(height_fn(x, y), dtype=float), (len(x),))
+    except (TypeError, ValueError) as exc:
+        raise ConfigError(
+            f"height_fn must return a number or {len(x)} heights for {len(x)} points"
+        ) from exc
+    if not np.isfinite(z).all():
+        raise ConfigError(f"height_fn returned {short_repr(z)}: heights must be finite")
+    return z
+
+
 def alternating_sides(num_steps: int, first_side: str = LEFT) -> tuple:
     """``num_steps`` sides alternating from ``first_side``."""
+    _check_count("num_steps", num_steps, 0)
     if first_side not in (LEFT, RIGHT):
-        raise ConfigError(f"first_side={first_side!r} must be 'left' or 'right'")
+        raise ConfigError(f"first_side={short_repr(first_side)} must be 'left' or 'right'")
     other = RIGHT if first_side == LEFT else LEFT
     return tuple(first_side if k % 2 == 0 else other for k in range(num_steps))
 
@@ -98,10 +156,11 @@ def footholds_from_frames(frames, sides, step_width: float, height_fn=None):
     """
     frames = as_finite_array("frames", frames, (None, 3))
     check_positive("step_width", step_width)
+    sides = _check_sides(sides, len(frames))
     lat = np.array([_lateral(s, step_width) for s in sides])
     yaw = frames[:, 2]
     xy = frames[:, :2] + lat[:, None] * np.column_stack([-np.sin(yaw), np.cos(yaw)])
-    z = np.zeros(len(xy)) if height_fn is None else np.asarray(height_fn(xy[:, 0], xy[:, 1]))
+    z = np.zeros(len(xy)) if height_fn is None else _heights(height_fn, xy[:, 0], xy[:, 1])
     return np.column_stack([xy, np.broadcast_to(z, (len(xy),))]), yaw.copy()
 
 
@@ -120,9 +179,17 @@ def clamp_foothold(stance, stance_yaw: float, target, side: str, limits: Footste
     ``max_step_length``.  Only x and y change; z is kept.
     """
     # plain floats: the walking planner clamps its adjusted foothold every control tick
-    sx, sy, sz = np.asarray(stance, dtype=float).tolist()
-    tx, ty, tz = np.asarray(target, dtype=float).tolist()
-    c, s = math.cos(stance_yaw), math.sin(stance_yaw)
+    if side != LEFT and side != RIGHT:
+        raise ConfigError(f"side={short_repr(side)} must be 'left' or 'right'")
+    if not isinstance(limits, FootstepLimits):
+        _check_limits(limits)
+    try:
+        sx, sy, sz = np.asarray(stance, dtype=float).tolist()
+        tx, ty, tz = np.asarray(target, dtype=float).tolist()
+        c, s = math.cos(stance_yaw), math.sin(stance_yaw)
+    except (TypeError, ValueError) as exc:
+        _check_clamp_inputs(stance, stance_yaw, target)
+        raise ConfigError(f"stance_yaw={short_repr(stance_yaw)} is not a number") from exc
     ex, ey = tx - sx, ty - sy
     forward, lateral = c * ex + s * ey, -s * ex + c * ey  # R(ψ)ᵀ (target - stance)
     sign = 1.0 if side == LEFT else -1.0
@@ -131,7 +198,17 @@ def clamp_foothold(stance, stance_yaw: float, target, side: str, limits: Footste
     reach_sq = max(limits.max_step_length**2 - dz * dz, 0.0)
     dx_max = math.sqrt(max(reach_sq - lateral * lateral, 0.0))
     forward = min(max(forward, -dx_max), dx_max)
-    return np.array([sx + c * forward - s * lateral, sy + s * forward + c * lateral, tz])
+    x, y = sx + c * forward - s * lateral, sy + s * forward + c * lateral
+    if not math.isfinite(x + y + tz):
+        _check_clamp_inputs(stance, stance_yaw, target)
+        raise ConfigError(f"clamp_foothold overflowed for stance={stance!r}, target={target!r}")
+    return np.array([x, y, tz])
+
+
+def _check_clamp_inputs(stance, stance_yaw, target) -> None:
+    as_finite_array("stance", stance, (3,))
+    _check_finite("stance_yaw", stance_yaw)
+    as_finite_array("target", target, (3,))
 
 
 def validate_footsteps(footholds, sides, yaws=None, limits: FootstepLimits | None = None):
@@ -142,10 +219,19 @@ def validate_footsteps(footholds, sides, yaws=None, limits: FootstepLimits | Non
     foothold ``k-1`` ≤ ``max_step_length``; sides alternate.
     """
     limits = FootstepLimits() if limits is None else limits
-    F = np.asarray(footholds, dtype=float)
+    _check_limits(limits)
+    try:
+        F = np.asarray(footholds, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise ConfigError(f"footholds={short_repr(footholds)} is not an array of numbers") from exc
     if F.ndim != 2 or F.shape[1] != 3:
         raise ConfigError(f"footholds has shape {F.shape}, expected (K, 3)")
-    Y = np.zeros(len(F)) if yaws is None else np.asarray(yaws, dtype=float).reshape(-1)
+    try:
+        Y = np.zeros(len(F)) if yaws is None else np.asarray(yaws, dtype=float).reshape(-1)
+    except (TypeError, ValueError) as exc:
+        raise ConfigError(f"yaws={short_repr(yaws)} is not an array of numbers") from exc
+    if isinstance(sides, str) or not hasattr(sides, "__len__"):
+        raise ConfigError(f"sides={short_repr(sides)} must be a sequence of 'left'/'right'")
     if len(sides) != len(F) or len(Y) != len(F):
         raise ConfigError(f"{len(F)} footholds need as many sides and yaws, got "
                           f"{len(sides)} and {len(Y)}")
@@ -155,7 +241,7 @@ def validate_footsteps(footholds, sides, yaws=None, limits: FootstepLimits | Non
         if not math.isfinite(Y[k]):
             raise ConfigError(f"yaws[{k}]={Y[k]!r} is not finite")
         if sides[k] not in (LEFT, RIGHT):
-            raise ConfigError(f"sides[{k}]={sides[k]!r} must be 'left' or 'right'")
+            raise ConfigError(f"sides[{k}]={short_repr(sides[k])} must be 'left' or 'right'")
         if k == 0:
             continue
         if sides[k] == sides[k - 1]:
@@ -191,8 +277,7 @@ def make_plan(footholds, sides, yaws, step_time: float = 0.8, double_support_tim
 
 def _along(num_steps: int) -> np.ndarray:
     """Progress index per foothold: 0, 0, 1, 2, …, K-3, K-3 (side-by-side start and end)."""
-    if num_steps < 3:
-        raise ConfigError(f"num_steps={num_steps!r} must be >= 3")
+    _check_count("num_steps", num_steps, 3)
     return np.clip(np.arange(num_steps) - 1, 0, num_steps - 3).astype(float)
 
 
@@ -203,6 +288,9 @@ def straight_walk(num_steps: int = 10, step_length: float = 0.3, step_width: flo
 
     ``timing``: ``step_time``, ``double_support_time``, ``start_time`` of :func:`make_plan`.
     """
+    _check_finite("step_length", step_length)
+    _check_finite("heading", heading)
+    as_finite_array("start", start, (2,))
     s = _along(num_steps) * step_length
     fwd = np.array([math.cos(heading), math.sin(heading)])
     frames = np.column_stack([np.asarray(start) + s[:, None] * fwd,
@@ -225,8 +313,12 @@ def curved_walk(num_steps: int = 12, step_length: float = 0.25, radius: float = 
     Frames are ``step_length`` [m] of arc apart; the foot yaw is the arc's heading.  The
     foot on the inside of the turn starts.
     """
-    if not (math.isfinite(radius) and radius != 0.0):
+    _check_finite("radius", radius)
+    if radius == 0.0:
         raise ConfigError(f"radius={radius!r} must be finite and non-zero")
+    _check_finite("step_length", step_length)
+    _check_finite("heading", heading)
+    as_finite_array("start", start, (2,))
     s = _along(num_steps) * step_length
     psi = heading + s / radius
     centre = np.asarray(start, dtype=float) + radius * np.array(
@@ -245,8 +337,10 @@ def turn_in_place(num_steps: int = 10, yaw_per_step: float = math.radians(20.0),
     The foot on the turning side opens (turns by ``yaw_per_step``) and the other closes
     (same yaw), so consecutive yaws differ by at most ``|yaw_per_step|``.
     """
-    if not math.isfinite(yaw_per_step):
-        raise ConfigError(f"yaw_per_step={yaw_per_step!r} must be finite")
+    _check_count("num_steps", num_steps, 2)
+    _check_finite("yaw_per_step", yaw_per_step)
+    _check_finite("heading", heading)
+    as_finite_array("start", start, (2,))
     k = np.arange(num_steps)
     turns = np.where(k >= 2, (k - 2) // 2 + 1, 0).astype(float)
     turns[-1] = turns[-2]
@@ -265,10 +359,11 @@ def stairs_walk(height_changes=FIG_5_12_HEIGHT_CHANGES, tread_length: float = 0.
     ``Σ_{i≤j} height_changes[i-1]`` [m]; the initial feet stand at x = 0 on z = 0 and the final
     feet side by side on the last tread.  ``tread_length`` must exceed ``foot_length``.
     """
-    from loco_drake.scenarios.terrain import Terrain
+    from loco_drake.world.terrain import Terrain
 
     dh = as_finite_array("height_changes", height_changes, (None,))
     check_positive("tread_length", tread_length)
+    check_positive("foot_length", foot_length)
     if tread_length <= foot_length:
         raise ConfigError(
             f"tread_length={tread_length!r} must exceed foot_length={foot_length!r}"
@@ -331,10 +426,13 @@ def extend_with_velocity(footholds, yaws, sides, command, times, step_time: floa
     F = [np.asarray(f, dtype=float) for f in footholds]
     Y = [float(y) for y in yaws]
     K = len(sides)
+    _check_callable("command", command)
     for k in range(len(F), K):
         frame = frame_of_foothold(F[k - 1], Y[k - 1], sides[k - 1], step_width)
         if k < K - 1:
-            frame = velocity_frames_step(frame, sides[k], command(float(times[k])), step_time)
+            t = float(times[k])
+            velocity = as_finite_array(f"command({t:g})", command(t), (3,))
+            frame = velocity_frames_step(frame, sides[k], velocity, step_time)
         p, yaw = footholds_from_frames(frame[None], (sides[k],), step_width, height_fn)
         p = clamp_foothold(F[k - 1], Y[k - 1], p[0], sides[k], limits)
         if height_fn is not None:
@@ -355,6 +453,12 @@ def velocity_walk(command: VelocityCommand, num_steps: int = 12, step_width: flo
     (:func:`clamp_foothold`).  ``start`` is the initial walking frame ``(x, y, ψ)``.
     """
     limits = FootstepLimits() if limits is None else limits
+    _check_limits(limits)
+    _check_callable("command", command)
+    _check_count("num_steps", num_steps, 2)
+    check_positive("step_time", step_time)
+    check_nonnegative("double_support_time", double_support_time)
+    _check_finite("start_time", start_time)
     sides = alternating_sides(num_steps, first_side)
     frame0 = as_finite_array("start", start, (3,))
     F0, Y0 = footholds_from_frames(np.array([frame0, frame0]), sides[:2], step_width, height_fn)

@@ -15,7 +15,12 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from loco_drake.errors import ConfigError
-from loco_drake.tools.validation import as_finite_array, check_nonnegative, check_positive
+from loco_drake.tools.validation import (
+    as_finite_array,
+    check_nonnegative,
+    check_positive,
+    short_repr,
+)
 
 LEFT, RIGHT = "left", "right"
 
@@ -45,12 +50,16 @@ class FootstepPlan:
         footholds = as_finite_array("footholds", self.footholds, (None, 3))
         if footholds.shape[0] < 2:
             raise ConfigError(f"footholds has {footholds.shape[0]} rows; a plan needs at least 2")
+        if isinstance(self.sides, str) or not hasattr(self.sides, "__iter__"):
+            raise ConfigError(
+                f"sides={short_repr(self.sides)} must be a sequence of 'left'/'right'"
+            )
         sides = tuple(self.sides)
         if len(sides) != footholds.shape[0]:
             raise ConfigError(f"sides has {len(sides)} entries for {footholds.shape[0]} footholds")
         for k, side in enumerate(sides):
             if side not in (LEFT, RIGHT):
-                raise ConfigError(f"sides[{k}]={side!r} must be 'left' or 'right'")
+                raise ConfigError(f"sides[{k}]={short_repr(side)} must be 'left' or 'right'")
         check_positive("step_time", self.step_time)
         check_nonnegative("double_support_time", self.double_support_time)
         if self.double_support_time >= self.step_time:
@@ -110,9 +119,14 @@ def straight_footholds(
     Returns:
         ``(footholds (K, 3), sides)``.
     """
-    if num_steps < 2:
-        raise ConfigError(f"num_steps={num_steps!r} must be >= 2")
+    if isinstance(num_steps, bool) or not isinstance(num_steps, (int, np.integer)) or num_steps < 2:
+        raise ConfigError(f"num_steps={short_repr(num_steps)} must be an integer >= 2")
     check_positive("step_width", step_width)
+    as_finite_array("step_length", step_length, ())
+    as_finite_array("heading", heading, ())
+    as_finite_array("start", start, (2,))
+    if first_side not in (LEFT, RIGHT):
+        raise ConfigError(f"first_side={short_repr(first_side)} must be 'left' or 'right'")
     forward = np.array([np.cos(heading), np.sin(heading)])
     left_dir = np.array([-forward[1], forward[0]])
     sides, xy = [], []

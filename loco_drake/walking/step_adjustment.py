@@ -18,7 +18,12 @@ from collections.abc import Callable
 import numpy as np
 
 from loco_drake.errors import ConfigError, InfeasibleError
-from loco_drake.tools.validation import as_finite_array, check_nonnegative, check_positive
+from loco_drake.tools.validation import (
+    as_finite_array,
+    check_nonnegative,
+    check_positive,
+    short_repr,
+)
 
 
 def project_ecmp_point_foot(com, foot, ecmp_desired) -> np.ndarray:
@@ -30,15 +35,27 @@ def project_ecmp_point_foot(com, foot, ecmp_desired) -> np.ndarray:
     i.e. zero external force (free fall).
 
     Raises:
-        ConfigError: the foot coincides with the CoM.
+        ConfigError: the foot coincides with the CoM, or an input is not a finite (3,)
+            vector.
     """
-    x = np.asarray(com, dtype=float)
-    axis = np.asarray(foot, dtype=float) - x
+    try:
+        x = np.asarray(com, dtype=float)
+        p = np.asarray(foot, dtype=float)
+        r = np.asarray(ecmp_desired, dtype=float)
+        ok = x.shape == p.shape == r.shape == (3,)
+    except (TypeError, ValueError):
+        ok = False
+    if not ok:
+        _check_vectors(com=com, foot=foot, ecmp_desired=ecmp_desired)
+    axis = p - x
     length = math.sqrt(float(axis @ axis))
+    if not math.isfinite(length + float(axis @ (r - x))):
+        _check_vectors(com=com, foot=foot, ecmp_desired=ecmp_desired)
+        raise ConfigError(f"foot={foot!r} and com={com!r} are too far apart (overflow)")
     if not length > 1e-9:
         raise ConfigError(f"foot={foot!r} coincides with com={com!r}: no leg direction")
     u = axis / length
-    reach = float(u @ (np.asarray(ecmp_desired, dtype=float) - x))
+    reach = float(u @ (r - x))
     if reach <= 0.0:
         return x.copy()
     return x + reach * u
@@ -53,11 +70,18 @@ def predict_state(x, xd, ecmp, b: float, horizon: float, g: float = 9.81):
     whole horizon (on a point foot: that it lies on the leg line, see (5.87)).
     """
     horizon = check_nonnegative("horizon", horizon)
-    x, xd = np.asarray(x, dtype=float), np.asarray(xd, dtype=float)
-    r = np.asarray(ecmp, dtype=float).copy()
+    check_positive("b", b)
+    check_positive("g", g)
+    x, xd = as_finite_array("x", x, (3,)), as_finite_array("xd", xd, (3,))
+    r = as_finite_array("ecmp", ecmp, (3,)).copy()
     r[2] += b * b * g
     xi0, zeta0 = x + b * xd, x - b * xd
-    xi = r + math.exp(horizon / b) * (xi0 - r)
+    try:
+        growth = math.exp(horizon / b)
+    except OverflowError as exc:
+        raise ConfigError(f"horizon={horizon!r} is too long for b={b!r}: e^(horizon/b) "
+                          "overflows") from exc
+    xi = r + growth * (xi0 - r)
     zeta = r + math.exp(-horizon / b) * (zeta0 - r)
     return 0.5 * (xi + zeta), (xi - zeta) / (2.0 * b), xi
 
@@ -67,8 +91,14 @@ def ideal_constant_vrp(xi_ini, xi_end, step_time: float, b: float) -> np.ndarray
 
     (5.42) solved for a constant VRP: ``r = (ξ_ini - E ξ_end)/(1 - E)``, ``E = e^{-T/b}``.
     """
-    E = math.exp(-check_positive("step_time", step_time) / b)
-    xi_ini, xi_end = np.asarray(xi_ini, dtype=float), np.asarray(xi_end, dtype=float)
+    step_time = check_positive("step_time", step_time)
+    check_positive("b", b)
+    E = math.exp(-step_time / b)
+    xi_ini = as_finite_array("xi_ini", xi_ini, (3,))
+    xi_end = as_finite_array("xi_end", xi_end, (3,))
+    if E == 1.0:
+        raise ConfigError(f"step_time={step_time!r} is too short for b={b!r}: no VRP moves the "
+                          "DCM in no time")
     return (xi_ini - E * xi_end) / (1.0 - E)
 
 
@@ -103,6 +133,13 @@ def adjusted_foothold(
     """
     x0 = as_finite_array("x_ini_est", x_ini_est, (3,))
     max_reach = check_positive("max_reach", max_reach)
+    if not callable(ground_height_fn):
+        raise ConfigError(f"ground_height_fn={short_repr(ground_height_fn)} must be callable")
+    _check_count("samples", samples)
+    _check_count("max_iter", max_iter)
+    check_nonnegative("tol", tol)
+    as_finite_array("xi_ini_est", xi_ini_est, (3,))
+    as_finite_array("xi_end_ref", xi_end_ref, (3,))
     vrp = ideal_constant_vrp(xi_ini_est, xi_end_ref, step_time, b)
     ecmp = vrp - np.array([0.0, 0.0, check_positive("dz_vrp", dz_vrp)])
     direction = ecmp - x0
@@ -113,8 +150,11 @@ def adjusted_foothold(
 
     def gap(lam):
         p = x0 + np.multiply.outer(lam, u)
-        h = np.asarray(ground_height_fn(p[..., 0], p[..., 1]), dtype=float)
-        return p[..., 2] - h
+        try:
+            h = np.asarray(ground_height_fn(p[..., 0], p[..., 1]), dtype=float)
+            return p[..., 2] - h
+        except (TypeError, ValueError) as exc:
+            raise ConfigError("ground_height_fn must return numbers shaped like its input") from exc
 
     lam = np.linspace(0.0, max_reach, int(samples) + 1)
     f = gap(lam)
@@ -130,11 +170,24 @@ def adjusted_foothold(
         )
     k = int(hits[0])
     lam_star = _illinois(
-        lambda s: float(gap(np.array(s))), lam[k - 1], lam[k], f[k - 1], f[k], tol, max_iter
+        lambda s: float(gap(np.array(s))), lam[k - 1], lam[k], f[k - 1], f[k], tol, int(max_iter)
     )
     p = x0 + lam_star * u
     p[2] = float(np.asarray(ground_height_fn(np.array([p[0]]), np.array([p[1]]))).reshape(-1)[0])
     return p
+
+
+def _check_vectors(**vectors) -> None:
+    """Raise :class:`ConfigError` naming the first argument that is not a finite (3,) vector."""
+    for name, value in vectors.items():
+        as_finite_array(name, value, (3,))
+
+
+def _check_count(name: str, value) -> None:
+    """Raise unless ``value`` is a whole number >= 1 (an int, or a float without fraction)."""
+    ok = not isinstance(value, bool) and isinstance(value, (int, float, np.integer, np.floating))
+    if not (ok and math.isfinite(value) and value == int(value) and value >= 1):
+        raise ConfigError(f"{name}={short_repr(value)} must be a whole number >= 1")
 
 
 def _illinois(fn, a, b, fa, fb, tol, max_iter):

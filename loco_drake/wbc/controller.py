@@ -1,6 +1,7 @@
 """Whole-body control kernel: model terms → task blocks → QP (4.31) → joint torques.
 
-Each call of :meth:`WholeBodyControl.compute`
+Each call of :meth:`WholeBodyControl.compute` on one tick's
+:class:`~loco_drake.wbc.inputs.ControllerInputs`
 
 1. evaluates the controller-side model at ``(q, v)`` (:class:`ControllerModel`);
 2. solves ``M [Q, v̇_0] = [[B, J_c,Lᵀ E, J_c,Rᵀ E], -n]`` (4.7), so ``v̇ = Q u + v̇_0``;
@@ -28,6 +29,7 @@ import numpy as np
 
 from loco_drake.robots.config import RobotConfig
 from loco_drake.wbc.config import WbcConfig
+from loco_drake.wbc.inputs import ControllerInputs
 from loco_drake.wbc.kernels import assemble_task_qp, foot_wrenches_from_forces
 from loco_drake.wbc.layout import DecisionLayout, foot_force_basis, pyramid_edges
 from loco_drake.wbc.model import ControllerModel
@@ -162,25 +164,20 @@ class WholeBodyControl:
         return w, ub
 
     # ------------------------------------------------------------------ assembly
-    def assemble(self, q, v, contact, com_force, foot_references=None, torso_reference=None,
-                 angular_momentum_reference=None) -> bool:
+    def assemble(self, inputs: ControllerInputs) -> bool:
         """Evaluate the model and fill ``D, d, w, H, f``, the box and the ACA rows.
 
         Returns False (and leaves the QP unchanged) if ``q, v`` are not finite or the
         model's mass matrix is not positive definite at ``q``.
 
         Args:
-            q, v: Plant positions and velocities (the controller model's order).
-            contact: (2,) left/right foot in contact (truthy).
-            com_force: (3,) desired external CoM force ``F_ext,des`` [N].
-            foot_references: (2, 19) swing references (ignored for stance feet; None:
-                hold the current pose).
-            torso_reference: (7,) ``[ζ; ω]`` (None: upright with the mean yaw of the feet).
-            angular_momentum_reference: (3,) ``L_ref`` [kg m²/s] (None: 0).
+            inputs: The tick's state, contact flags, desired CoM force and references.
         """
         cfg, m = self.config, self.model
+        q, v, contact = inputs.q, inputs.v, inputs.contact
         com_force, foot_references, torso_reference, L_ref = check_references(
-            com_force, foot_references, torso_reference, angular_momentum_reference)
+            inputs.com_force, inputs.foot_references, inputs.torso_reference,
+            inputs.angular_momentum_reference)
         if not (np.isfinite(q).all() and np.isfinite(v).all()):
             return False  # a diverged state: the tick fails (Drake rejects it)
         m.update(q, v)
@@ -255,13 +252,11 @@ class WholeBodyControl:
         return np.array([math.cos(half), 0.0, 0.0, math.sin(half), 0.0, 0.0, 0.0])
 
     # ------------------------------------------------------------------ solve
-    def compute(self, q, v, contact, com_force, foot_references=None, torso_reference=None,
-                angular_momentum_reference=None) -> WbcSolution:
-        """One controller tick; arguments as for :meth:`assemble`.  Never raises on a QP
+    def compute(self, inputs: ControllerInputs) -> WbcSolution:
+        """One controller tick on ``inputs`` (as for :meth:`assemble`).  Never raises on a QP
         failure (returns the fallback torques with ``success=False``)."""
         start = time.perf_counter()
-        if self.assemble(q, v, contact, com_force, foot_references, torso_reference,
-                         angular_momentum_reference):
+        if self.assemble(inputs):
             result = self.qp.solve()
         else:
             result = QpResult(np.zeros(self.layout.size), False, "model", 0.0)

@@ -2,7 +2,7 @@
 
 :class:`RemoteWholeBodyControl` runs a :class:`~loco_drake.wbc.controller.WholeBodyControl`
 (its own model, QP and solver) in a worker process started with ``spawn``.  The caller
-``submit``\\ s one tick's inputs and later ``collect``\\ s its :class:`WbcSolution`; in between
+``submit``\\ s one tick's :class:`~loco_drake.wbc.inputs.ControllerInputs` and later ``collect``\\ s its :class:`WbcSolution`; in between
 the worker computes on the other CPU core while the caller goes on (e.g. steps the plant).
 Data cross in two shared-memory arrays; two semaphores hand the tick over and back.
 
@@ -35,19 +35,27 @@ from loco_drake.wbc.controller import (
     WbcSolution,
     WholeBodyControl,
 )
+from loco_drake.wbc.inputs import ControllerInputs
 
 #: Seconds to wait for the worker to start (imports, model, compiled kernels) or answer.
 START_TIMEOUT_S = 120.0
 TICK_TIMEOUT_S = 60.0
 
 
-class _Layout:
-    """Offsets of the input and output blocks in the shared arrays."""
+#: Entries of the ``flags`` input block: which optional input was given, and the stop request.
+_HAS_FEET, _HAS_TORSO, _HAS_MOMENTUM, _STOP = range(4)
 
-    def __init__(self, num_state: int, num_actuators: int, num_forces: int) -> None:
-        sizes_in = [("state", num_state), ("com_force", 3), ("momentum", 3), ("contact", 2),
-                    ("feet", 2 * FOOT_REFERENCE_SIZE), ("torso", TORSO_REFERENCE_SIZE),
-                    ("flags", 4)]  # has momentum, has feet, has torso, stop
+
+class _Layout:
+    """Offsets of the input and output blocks in the shared arrays; the inputs are the
+    fields of :class:`ControllerInputs` in their order, then the flags."""
+
+    def __init__(self, num_positions: int, num_velocities: int, num_actuators: int,
+                 num_forces: int) -> None:
+        sizes_in = [("q", num_positions), ("v", num_velocities), ("contact", 2),
+                    ("com_force", 3), ("foot_references", 2 * FOOT_REFERENCE_SIZE),
+                    ("torso_reference", TORSO_REFERENCE_SIZE),
+                    ("angular_momentum_reference", 3), ("flags", 4)]
         sizes_out = [("torques", num_actuators), ("forces", num_forces), ("wrenches", 12),
                      ("info", 4)]  # success, solve time, tick time, error
         self.inputs, self.num_in = self._offsets(sizes_in)
@@ -67,13 +75,13 @@ def _serve(robot, config, shared_in, shared_out, request, done, errors) -> None:
     try:
         kernel = WholeBodyControl(robot, config)
         m = kernel.model
-        nq = m.num_positions
-        lay = _Layout(nq + m.num_velocities, m.num_actuators, kernel.layout.num_forces)
+        lay = _Layout(m.num_positions, m.num_velocities, m.num_actuators,
+                      kernel.layout.num_forces)
         x_in = np.frombuffer(shared_in, dtype=np.float64)
         x_out = np.frombuffer(shared_out, dtype=np.float64)
         # Warm up the compiled kernels on the nominal state before reporting ready.
-        kernel.compute(m.q_nominal, np.zeros(m.num_velocities), (1, 1),
-                       [0.0, 0.0, m.mass * m.gravity])
+        kernel.compute(ControllerInputs(m.q_nominal, np.zeros(m.num_velocities), (1, 1),
+                                        [0.0, 0.0, m.mass * m.gravity]))
         kernel.reset_statistics()
     except Exception:  # noqa: BLE001 (reported to the parent)
         errors.put(traceback.format_exc(limit=4))
@@ -88,15 +96,15 @@ def _serve(robot, config, shared_in, shared_out, request, done, errors) -> None:
                 return
         data = x_in.copy()
         flags = data[I["flags"]]
-        if flags[3] > 0.0:
+        if flags[_STOP] > 0.0:
             return
-        state = data[I["state"]]
         try:
-            sol = kernel.compute(
-                state[:nq], state[nq:], data[I["contact"]] > 0.5, data[I["com_force"]],
-                data[I["feet"]].reshape(2, FOOT_REFERENCE_SIZE) if flags[1] > 0.0 else None,
-                data[I["torso"]] if flags[2] > 0.0 else None,
-                data[I["momentum"]] if flags[0] > 0.0 else None)
+            sol = kernel.compute(ControllerInputs(
+                data[I["q"]], data[I["v"]], data[I["contact"]] > 0.5, data[I["com_force"]],
+                data[I["foot_references"]].reshape(2, FOOT_REFERENCE_SIZE)
+                if flags[_HAS_FEET] > 0.0 else None,
+                data[I["torso_reference"]] if flags[_HAS_TORSO] > 0.0 else None,
+                data[I["angular_momentum_reference"]] if flags[_HAS_MOMENTUM] > 0.0 else None))
         except Exception:  # noqa: BLE001 (re-raised by the parent)
             errors.put(traceback.format_exc(limit=4))
             x_out[O["info"]] = (0.0, 0.0, 0.0, 1.0)
@@ -139,15 +147,19 @@ class RemoteWholeBodyControl:
         config = config if config is not None else WbcConfig()
         self.local = local = WholeBodyControl(robot, config)
         m = local.model
-        self._lay = lay = _Layout(m.num_positions + m.num_velocities, m.num_actuators,
+        self._lay = lay = _Layout(m.num_positions, m.num_velocities, m.num_actuators,
                                   local.layout.num_forces)
         ctx = mp.get_context("spawn")
         self._shared_in = ctx.RawArray("d", lay.num_in)
         self._shared_out = ctx.RawArray("d", lay.num_out)
         self._in = np.frombuffer(self._shared_in, dtype=np.float64)
         self._out = np.frombuffer(self._shared_out, dtype=np.float64)
-        self._slices = tuple(lay.inputs[name] for name in (
-            "state", "contact", "com_force", "momentum", "feet", "torso", "flags"))
+        I = lay.inputs
+        self._q, self._v, self._contact, self._com_force, self._torso, self._momentum = (
+            self._in[I[name]] for name in ("q", "v", "contact", "com_force", "torso_reference",
+                                           "angular_momentum_reference"))
+        self._feet = self._in[I["foot_references"]].reshape(2, FOOT_REFERENCE_SIZE)
+        self._flags = self._in[I["flags"]]
         self._info = lay.outputs["info"]
         self._torques = self._out[lay.outputs["torques"]]
         self._wrenches = self._out[lay.outputs["wrenches"]]
@@ -160,7 +172,7 @@ class RemoteWholeBodyControl:
         self._process.start()
         self._finalizer = weakref.finalize(
             self, _stop, self._process, self._shared_in, self._request,
-            lay.inputs["flags"].start + 3)
+            lay.inputs["flags"].start + _STOP)
         started = self._wait_done(START_TIMEOUT_S)
         if not started or not self._errors.empty():
             if not self._errors.empty():
@@ -177,38 +189,32 @@ class RemoteWholeBodyControl:
             raise ConfigError(f"the whole-body controller worker did not start: {message}")
         self.pending = False
 
-    def submit(self, q, v, contact, com_force, foot_references=None, torso_reference=None,
-               angular_momentum_reference=None) -> None:
-        """Hand one tick's inputs (as for :meth:`WholeBodyControl.compute`) to the worker."""
-        self.submit_vectors(
-            np.concatenate([np.asarray(q, dtype=float), np.asarray(v, dtype=float)]),
-            [1.0 if c else 0.0 for c in contact], com_force,
-            None if foot_references is None else np.ravel(foot_references),
-            torso_reference, angular_momentum_reference)
+    def submit(self, inputs: ControllerInputs) -> None:
+        """Hand one tick's inputs (as for :meth:`WholeBodyControl.compute`) to the worker.
 
-    def submit_vectors(self, state, contact, com_force, foot_references=None,
-                       torso_reference=None, angular_momentum_reference=None) -> None:
-        """:meth:`submit` from flat vectors, as a controller's input ports give them:
-        ``state = [q; v]``, ``contact`` two flags (> 0.5: in contact), ``foot_references``
-        the two rows of 19 one after the other (None: not given), the rest as for
-        :meth:`submit`.  Each vector is written into the shared array once."""
+        Each array is written into the shared array once (views of the shared array, made
+        at construction, are filled in place)."""
         if self.pending:
             raise RuntimeError("submit() called twice without collect()")
-        buf, s = self._in, self._slices
-        buf[s[0]] = state
-        buf[s[1]] = contact
-        buf[s[2]] = com_force
-        flags = [0.0, 0.0, 0.0, 0.0]
-        if angular_momentum_reference is not None:
-            buf[s[3]] = angular_momentum_reference
-            flags[0] = 1.0
-        if foot_references is not None:
-            buf[s[4]] = foot_references
-            flags[1] = 1.0
-        if torso_reference is not None:
-            buf[s[5]] = torso_reference
-            flags[2] = 1.0
-        buf[s[6]] = flags
+        self._q[:] = inputs.q
+        self._v[:] = inputs.v
+        contact = inputs.contact
+        self._contact[0] = 1.0 if contact[0] else 0.0
+        self._contact[1] = 1.0 if contact[1] else 0.0
+        self._com_force[:] = inputs.com_force
+        flags = self._flags
+        feet, torso, momentum = (inputs.foot_references, inputs.torso_reference,
+                                 inputs.angular_momentum_reference)
+        if feet is not None:
+            self._feet[:] = feet
+        if torso is not None:
+            self._torso[:] = torso
+        if momentum is not None:
+            self._momentum[:] = momentum
+        flags[_HAS_FEET] = 0.0 if feet is None else 1.0
+        flags[_HAS_TORSO] = 0.0 if torso is None else 1.0
+        flags[_HAS_MOMENTUM] = 0.0 if momentum is None else 1.0
+        flags[_STOP] = 0.0
         self._request.release()
         self.pending = True
 
@@ -249,9 +255,9 @@ class RemoteWholeBodyControl:
                 return False
         return True
 
-    def compute(self, *args, **kwargs) -> WbcSolution:
+    def compute(self, inputs: ControllerInputs) -> WbcSolution:
         """Synchronous tick: :meth:`submit` then :meth:`collect`."""
-        self.submit(*args, **kwargs)
+        self.submit(inputs)
         return self.collect()
 
     def close(self) -> None:

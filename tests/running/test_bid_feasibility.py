@@ -5,11 +5,12 @@ import pytest
 
 from loco_drake.errors import ConfigError, InfeasibleError
 from loco_drake.running import (
+    BidInputs,
     GaitDesignConfig,
     avoid_leg_crossover,
     design_gait,
     footholds_from_command,
-    plan_bid,
+    plan_bid_inputs,
     plan_bid_with_leg_length_limit,
     project_to_point_foot,
     reference_pose,
@@ -74,13 +75,14 @@ def test_leg_length_iteration_respects_the_limit():
         "desired_footholds": [[0.8, 0.1], [1.9, -0.1], [3.0, 0.1]],
         "terminal": "velocity",
     }
-    free = plan_bid(**case)
+    inputs = BidInputs(**case)
+    free = plan_bid_inputs(inputs)
     limit = 0.95 * touchdown_leg_lengths(free).max()
-    plan = plan_bid_with_leg_length_limit(max_touchdown_leg_length=limit, **case)
+    plan = plan_bid_with_leg_length_limit(inputs, max_touchdown_leg_length=limit)
     assert plan.leg_length_iterations >= 1
     assert np.all(touchdown_leg_lengths(plan) <= limit * (1 + 1e-6))
     assert np.all(plan.touchdown_heights <= 0.9 + 1e-12)
-    same = plan_bid_with_leg_length_limit(max_touchdown_leg_length=5.0, **case)
+    same = plan_bid_with_leg_length_limit(inputs, max_touchdown_leg_length=5.0)
     assert same.leg_length_iterations == 0
     np.testing.assert_allclose(same.coefficients, free.coefficients)
 

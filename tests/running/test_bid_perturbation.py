@@ -202,65 +202,6 @@ def test_default_terminal_is_the_mean_flight_velocity(bid):
         np.testing.assert_allclose(mean_flight, plain.takeoff_states[-1, 1, :2], atol=1e-9)
 
 
-def test_periodic_takeoff_velocity_repeats_under_a_constant_perturbation():
-    """The take-off velocity ``c_a Δ_a + c_b Δ_b + c_e e`` of
-    :func:`periodic_takeoff_perturbation_gain` belongs to a two-step cycle of the perturbed
-    stance maps and flights: propagating its touch-down state over steps Δ_a, Δ_b returns it
-    (1e-9) and reproduces the take-off velocity; its touch-down is ``d_e e`` from the one of
-    the unperturbed cycle (the lean of :func:`periodic_perturbation_response`)."""
-    from math import sqrt
-
-    from loco_drake.running.preview import horizontal_stance_maps, vertical_stance
-    from loco_drake.systems.bid_running import (
-        BidPlannerParams,
-        periodic_perturbation_response,
-        periodic_takeoff_gains,
-        periodic_takeoff_perturbation_gain,
-    )
-
-    params = BidPlannerParams(mass=70.0, stance_time=0.15, touchdown_height=0.9, apex_height=0.96)
-    fall = sqrt(2.0 * 9.81 * (params.apex_height - params.touchdown_height))
-    a, u, _ = vertical_stance(
-        params.touchdown_height, -fall, params.stance_time, params.apex_height
-    )
-    tf = (u + fall) / 9.81
-    maps = horizontal_stance_maps(params.touchdown_height, -fall, a, params.stance_time, tf, 0.0)
-    S, m, n = (
-        np.array(maps.state_map).reshape(2, 2),
-        np.array(maps.foot_map),
-        np.array(maps.accel_map),
-    )
-    c_a, c_b = periodic_takeoff_gains(params)
-    c_e = periodic_takeoff_perturbation_gain(params)
-    step_a, step_b, e = 0.5, 0.45, -2.1
-    v_to = c_a * step_a + c_b * step_b + c_e * e  # take-off from the foot before step a
-
-    # touch-down state (relative to its foot) that leaves with v_to: solve the cycle directly
-    # by shooting on the touch-down position and velocity
-    def cycle(td):
-        foot, state, out = 0.0, td.copy(), []
-        for step in (step_a, step_b):
-            to = S @ state + m * foot + n * e
-            out.append(to[1])
-            state = np.array([to[0] + tf * to[1] + 0.5 * e * tf * tf, to[1] + e * tf])
-            foot += step
-        return state - np.array([foot, 0.0]), out
-
-    base = np.zeros(2)
-    J = np.column_stack([cycle(base + d)[0] - cycle(base)[0] for d in np.eye(2)])
-    td = np.linalg.solve(np.eye(2) - J, cycle(base)[0] - J @ base)
-    end, takeoffs = cycle(td)
-    np.testing.assert_allclose(end, td, atol=1e-9)
-    assert takeoffs[0] == pytest.approx(v_to, abs=1e-9)
-    # the lean: the touch-down moves by d_e e relative to the foot against the cycle at e = 0
-    _, d_e = periodic_perturbation_response(params)
-    e_push = e
-    e = 0.0
-    J0 = np.column_stack([cycle(d)[0] - cycle(np.zeros(2))[0] for d in np.eye(2)])
-    td0 = np.linalg.solve(np.eye(2) - J0, cycle(np.zeros(2))[0])
-    assert td[0] - td0[0] == pytest.approx(d_e * e_push, abs=1e-9)
-
-
 def test_leash_expects_the_com_leaning_into_the_push():
     """With a zero leash the reference is re-anchored so that the measured CoM sits where
     the gait puts it; an expected lean moves that place, and so the new offset, by the lean."""

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from loco_drake.errors import ConfigError, InfeasibleError
-from loco_drake.running import plan_bid
+from loco_drake.running import BidInputs, plan_bid, plan_bid_inputs
 from loco_drake.running.flight import ballistic_state
 
 TOL = 1e-9
@@ -305,3 +305,40 @@ def test_invalid_inputs_are_named(change, error, text):
     with pytest.raises(error) as info:
         plan_bid(**case)
     assert text in str(info.value)
+
+
+def test_inputs_are_validated_and_normalised_once():
+    """:class:`BidInputs` checks on construction (naming field and value), stores the
+    per-stance scalars as (N,) arrays and the perturbation as a 3-tuple, re-validates on
+    ``dataclasses.replace``; planning from it equals the keyword form bit for bit."""
+    import dataclasses
+
+    case = {
+        "com_position": [0.0, 0.0, 1.0],
+        "com_velocity": [1.0, 0.0, 0.2],
+        "phase": "flight",
+        "time_in_phase": 0.05,
+        "floor_heights": [0.0, 0.02, 0.0],
+        "stance_times": 0.25,
+        "apex_heights": 1.0,
+        "touchdown_heights": 0.9,
+        "desired_footholds": [[0.5, 0.1], [1.0, -0.1], [1.5, 0.1]],
+    }
+    inputs = BidInputs(**case, terminal="velocity", perturbation_acceleration=[0.5, 0.0, 0.0],
+                       stance_perturbation_share=0.5)
+    np.testing.assert_array_equal(inputs.stance_times, [0.25, 0.25, 0.25])
+    assert inputs.perturbation_acceleration == (0.5, 0.0, 0.0)
+    assert inputs.stance_perturbation == (0.25, 0.0, 0.0)
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        inputs.phase = "stance"
+    a = plan_bid_inputs(inputs)
+    b = plan_bid(**case, terminal="velocity", perturbation_acceleration=[0.5, 0.0, 0.0],
+                 stance_perturbation_share=0.5)
+    for name in ("coefficients", "touchdown_times", "touchdown_states", "footholds"):
+        np.testing.assert_array_equal(getattr(a, name), getattr(b, name))
+    with pytest.raises(ConfigError, match=r"stance_perturbation_share=2"):
+        BidInputs(**case, stance_perturbation_share=2)
+    with pytest.raises(ConfigError, match=r"touchdown_heights\[1\]=-0.1"):
+        dataclasses.replace(inputs, touchdown_heights=[0.9, -0.1, 0.9])
+    with pytest.raises(TypeError):  # the options are keyword-only
+        BidInputs(*case.values(), "stop", None)

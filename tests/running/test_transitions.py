@@ -9,6 +9,7 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
 from loco_drake.errors import ConfigError
+from loco_drake.running.gait_phase import FLIGHT, HOLD, STANCE, GaitState, running_gait_transition
 from loco_drake.running.transitions import (
     RUN,
     WALK_IN,
@@ -17,7 +18,6 @@ from loco_drake.running.transitions import (
     walk_out_footholds,
 )
 from loco_drake.systems.gait_mode_switch import SIGNALS, GaitModeSwitch
-from loco_drake.systems.running_gait import FLIGHT, HOLD, STANCE, GaitState, running_gait_transition
 
 
 def test_modes_advance_at_launch_and_handover_and_never_return():

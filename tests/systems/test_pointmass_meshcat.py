@@ -8,8 +8,8 @@ import pytest
 from pydrake.geometry import Meshcat
 
 from loco_drake.errors import ConfigError
-from loco_drake.scenarios.terrain import Terrain
 from loco_drake.systems.pointmass_meshcat import _frame_indices, write_pointmass_replay
+from loco_drake.world.terrain import Terrain
 
 
 @pytest.fixture(scope="module")

@@ -7,6 +7,7 @@ from wbc_helpers import weight_force
 
 from loco_drake.robots.config import load_robot_config
 from loco_drake.wbc.controller import WholeBodyControl
+from loco_drake.wbc.inputs import ControllerInputs
 
 
 def test_eight_contact_points_per_foot_hold_the_weight():
@@ -19,8 +20,8 @@ def test_eight_contact_points_per_foot_hold_the_weight():
     wbc = WholeBodyControl(eight)
     assert wbc.layout.num_forces == 2 * 8 * 4
     m = wbc.model
-    solution = wbc.compute(m.q_nominal, np.zeros(m.num_velocities), (True, True),
-                           weight_force(wbc))
+    solution = wbc.compute(ControllerInputs(m.q_nominal, np.zeros(m.num_velocities), (True, True),
+                                            weight_force(wbc)))
     assert solution.success
     assert np.all(solution.forces >= -1e-9)
     assert np.all(np.abs(solution.torques) <= m.torque_limits + 1e-9)

@@ -7,6 +7,7 @@ from wbc_helpers import perturbed_state, weight_force
 from loco_drake.tools.aca import aca_bounds
 from loco_drake.wbc import kernels
 from loco_drake.wbc.controller import TASK_ROWS
+from loco_drake.wbc.inputs import ControllerInputs
 
 TOL = 1e-9
 
@@ -92,7 +93,7 @@ def test_assembly_matches_numpy_formulas(wbc, contact):
     rng = np.random.default_rng(3)
     q, v = perturbed_state(wbc, rng)
     F = weight_force(wbc) + rng.normal(0.0, 30.0, 3)
-    assert wbc.assemble(q, v, contact, F)
+    assert wbc.assemble(ControllerInputs(q, v, contact, F))
     m, lay, cfg = wbc.model, wbc.layout, wbc.config
     na, nu = lay.num_torques, lay.size
     Jc = [m.corner_jacobians[k].T @ wbc.E for k in range(2)]
@@ -136,7 +137,7 @@ def test_non_finite_state_is_a_counted_failure(wbc):
     q, v = perturbed_state(wbc, rng)
     failures = wbc.failures
     q[wbc.model.q_index[3]] = np.nan
-    sol = wbc.compute(q, v, (1, 1), weight_force(wbc))
+    sol = wbc.compute(ControllerInputs(q, v, (1, 1), weight_force(wbc)))
     assert not sol.success
     assert wbc.failures == failures + 1
     assert np.all(np.isfinite(sol.torques))

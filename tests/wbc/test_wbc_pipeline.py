@@ -7,6 +7,7 @@ from wbc_helpers import perturbed_state, weight_force
 from loco_drake.errors import ConfigError
 from loco_drake.wbc.config import WbcConfig
 from loco_drake.wbc.controller import WholeBodyControl
+from loco_drake.wbc.inputs import ControllerInputs
 from loco_drake.wbc.pipeline import RemoteWholeBodyControl
 
 
@@ -27,8 +28,8 @@ def test_worker_solution_equals_the_local_one(robot, remote):
     for contact in ((1, 1), (1, 0), (0, 1), (1, 1)):
         q, v = perturbed_state(local, rng)
         F = weight_force(local) + rng.normal(0.0, 20.0, 3)
-        a = local.compute(q, v, contact, F)
-        remote.submit(q, v, contact, F)
+        a = local.compute(ControllerInputs(q, v, contact, F))
+        remote.submit(ControllerInputs(q, v, contact, F))
         b = remote.collect()
         assert b.success and a.success
         np.testing.assert_allclose(b.torques, a.torques, atol=1e-9)
@@ -41,10 +42,11 @@ def test_worker_solution_equals_the_local_one(robot, remote):
 def test_worker_error_is_raised_with_its_message(remote):
     m = remote.local.model
     with pytest.raises(ConfigError, match="com_force_desired"):
-        remote.compute(m.q_nominal, np.zeros(m.num_velocities), (1, 1), [0.0, np.nan, 700.0])
+        remote.compute(ControllerInputs(m.q_nominal, np.zeros(m.num_velocities), (1, 1),
+                                        [0.0, np.nan, 700.0]))
     # the worker goes on serving after an error
-    sol = remote.compute(m.q_nominal, np.zeros(m.num_velocities), (1, 1),
-                         [0.0, 0.0, m.mass * m.gravity])
+    sol = remote.compute(ControllerInputs(m.q_nominal, np.zeros(m.num_velocities), (1, 1),
+                                          [0.0, 0.0, m.mass * m.gravity]))
     assert sol.success
 
 
@@ -52,9 +54,10 @@ def test_submit_and_collect_must_alternate(remote):
     m = remote.local.model
     with pytest.raises(RuntimeError, match="without submit"):
         remote.collect()
-    remote.submit(m.q_nominal, np.zeros(m.num_velocities), (1, 1), [0.0, 0.0, 690.0])
+    nominal = ControllerInputs(m.q_nominal, np.zeros(m.num_velocities), (1, 1), [0.0, 0.0, 690.0])
+    remote.submit(nominal)
     with pytest.raises(RuntimeError, match="twice"):
-        remote.submit(m.q_nominal, np.zeros(m.num_velocities), (1, 1), [0.0, 0.0, 690.0])
+        remote.submit(nominal)
     remote.collect()
 
 
@@ -71,21 +74,21 @@ def test_pipelined_stand_holds_the_robot_one_tick_behind():
     controller = built.controller
     remote = controller._remote
     submitted, collected = [], []
-    submit, collect = remote.submit_vectors, remote.collect_views
-    nq = controller.kernel.model.num_positions
+    submit, collect = remote.submit, remote.collect_views
 
-    def recording_submit(state, contact, force, *rest):
-        submitted.append((np.array(state[:nq]), np.array(state[nq:]),
-                          tuple(np.asarray(contact) > 0.5), np.array(force)))
-        submit(state, contact, force, *rest)
+    def recording_submit(inputs):
+        submitted.append(ControllerInputs(np.array(inputs.q), np.array(inputs.v),
+                                          tuple(bool(c) for c in inputs.contact),
+                                          np.array(inputs.com_force)))
+        submit(inputs)
 
     def recording_collect():
         answer = collect()
         collected.append(answer[0].copy())
         return answer
 
-    # submit() and collect() go through these two
-    remote.submit_vectors, remote.collect_views = recording_submit, recording_collect
+    # compute() and collect() go through these two
+    remote.submit, remote.collect_views = recording_submit, recording_collect
     simulator = Simulator(built.diagram)
     simulator.Initialize()
     simulator.AdvanceTo(1.0)
@@ -101,6 +104,5 @@ def test_pipelined_stand_holds_the_robot_one_tick_behind():
     # The initialization computes tick 0 synchronously and hands over its inputs again;
     # from then on the update that collects answer k hands over input k + 1.
     for k in range(40):
-        q, v, contact, force = submitted[k]
-        expected = reference.compute(q, v, contact, force).torques
+        expected = reference.compute(submitted[k]).torques
         np.testing.assert_allclose(collected[k], expected, atol=1e-6)

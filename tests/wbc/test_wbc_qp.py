@@ -10,6 +10,7 @@ from wbc_helpers import perturbed_state, weight_force
 from loco_drake.tools.pseudoinverse import damped_least_squares
 from loco_drake.wbc.config import WbcConfig
 from loco_drake.wbc.controller import TASK_ROWS, WholeBodyControl
+from loco_drake.wbc.inputs import ControllerInputs
 from loco_drake.wbc.solvers import DaqpProgramSolver, DrakeProgramSolver
 from loco_drake.wbc.tasks import contact_wrench_map, task_cost
 
@@ -30,7 +31,7 @@ def test_solution_satisfies_bounds_and_friction_cones(wbc, contact):
     lay = wbc.layout
     for _ in range(4):
         q, v = perturbed_state(wbc, rng)
-        sol = wbc.compute(q, v, contact, weight_force(wbc) + rng.normal(0, 20, 3))
+        sol = wbc.compute(ControllerInputs(q, v, contact, weight_force(wbc) + rng.normal(0, 20, 3)))
         assert sol.success
         u = _u(sol)
         assert np.all(u >= wbc.lb - BOUND_TOL) and np.all(u <= wbc.ub + BOUND_TOL)
@@ -52,7 +53,8 @@ def test_standing_wrench_and_accelerations_are_consistent(wbc):
     """At rest in the nominal posture with F_des = weight: the feet carry the weight, the
     stance feet do not accelerate (|J v̇ + J̇ v| small) and v̇ = Q u + v̇_0 holds."""
     m = wbc.model
-    sol = wbc.compute(m.q_nominal, np.zeros(m.num_velocities), (1, 1), weight_force(wbc))
+    sol = wbc.compute(ControllerInputs(m.q_nominal, np.zeros(m.num_velocities), (1, 1),
+                                       weight_force(wbc)))
     assert sol.success
     total = sol.foot_wrenches[:, 3:].sum(axis=0)
     np.testing.assert_allclose(total, weight_force(wbc), atol=0.5)
@@ -72,7 +74,7 @@ def test_single_task_equals_damped_least_squares(robot):
     rng = np.random.default_rng(3)
     q, v = perturbed_state(wbc, rng, 0.02)
     force = weight_force(wbc) + np.array([15.0, -10.0, 30.0])
-    sol = wbc.compute(q, v, (1, 1), force)
+    sol = wbc.compute(ControllerInputs(q, v, (1, 1), force))
     assert sol.success
     rows = TASK_ROWS["com"]
     D, d, w = wbc.D[rows], wbc.d[rows], wbc.w[rows]
@@ -111,7 +113,7 @@ def test_assembled_com_rows_equal_the_wrench_map(wbc):
     CoM at the current state, and the diagnostics foot wrenches sum to A p."""
     rng = np.random.default_rng(6)
     q, v = perturbed_state(wbc, rng)
-    sol = wbc.compute(q, v, (1, 1), weight_force(wbc))
+    sol = wbc.compute(ControllerInputs(q, v, (1, 1), weight_force(wbc)))
     m, na = wbc.model, wbc.layout.num_torques
     A = contact_wrench_map(m.corner_positions.reshape(-1, 3), wbc.edges, m.com)
     np.testing.assert_allclose(wbc.D[0:6, na:], A, atol=1e-12)
@@ -133,7 +135,7 @@ def test_hessian_is_the_sum_of_task_blocks_and_the_program_is_built_once(wbc):
     bindings = (wbc.qp.cost, wbc.qp.limits, wbc.qp.box)
     for _ in range(5):
         q, v = perturbed_state(wbc, rng)
-        wbc.compute(q, v, (1, 0), weight_force(wbc))
+        wbc.compute(ControllerInputs(q, v, (1, 0), weight_force(wbc)))
     rows = dict(TASK_ROWS, posture=slice(21, wbc.num_rows))
     H = np.diag(wbc.damping)
     f = np.zeros(wbc.layout.size)
@@ -156,7 +158,7 @@ def _recorded_qp(robot, solver="daqp"):
     wbc = WholeBodyControl(robot, WbcConfig(solver=solver))
     rng = np.random.default_rng(5)
     q, v = perturbed_state(wbc, rng)
-    wbc.compute(q, v, (1, 0), weight_force(wbc) + np.array([20.0, 10.0, 0.0]))
+    wbc.compute(ControllerInputs(q, v, (1, 0), weight_force(wbc) + np.array([20.0, 10.0, 0.0])))
     return wbc
 
 
@@ -194,9 +196,10 @@ def test_daqp_warm_start_reaches_the_cold_solution(robot):
     warm_solver = DaqpProgramSolver(wbc.qp.prog)
     m = wbc.model
     state = (m.q.copy(), m.v.copy())
-    wbc.compute(m.q_nominal, np.zeros(m.num_velocities), (1, 1), weight_force(wbc))
+    wbc.compute(ControllerInputs(m.q_nominal, np.zeros(m.num_velocities), (1, 1),
+                                 weight_force(wbc)))
     warm_solver.Solve()
-    wbc.assemble(*state, (1, 0), weight_force(wbc) + np.array([20.0, 10.0, 0.0]))
+    wbc.assemble(ControllerInputs(*state, (1, 0), weight_force(wbc) + np.array([20.0, 10.0, 0.0])))
     warm = warm_solver.Solve()
     assert cold.success and warm.success
     np.testing.assert_allclose(warm.x, cold.x, rtol=1e-7, atol=1e-7)
@@ -208,13 +211,14 @@ def test_infeasible_qp_falls_back_and_is_counted(robot):
     is counted and the last successful torques are returned."""
     wbc = WholeBodyControl(robot, WbcConfig())
     m = wbc.model
-    good = wbc.compute(m.q_nominal, np.zeros(m.num_velocities), (1, 1), weight_force(wbc))
+    good = wbc.compute(ControllerInputs(m.q_nominal, np.zeros(m.num_velocities), (1, 1),
+                                        weight_force(wbc)))
     assert good.success
     q, v = m.q_nominal.copy(), np.zeros(m.num_velocities)
     hip = m.joint_names.index("left_hip_pitch")
     q[m.q_index[hip]] = m.q_upper[hip] + 0.5
     v[m.v_index[hip]] = 10.0
-    bad = wbc.compute(q, v, (0, 0), weight_force(wbc))
+    bad = wbc.compute(ControllerInputs(q, v, (0, 0), weight_force(wbc)))
     assert not bad.success
     assert (wbc.solves, wbc.failures) == (2, 1)
     np.testing.assert_array_equal(bad.torques, good.torques)

@@ -8,6 +8,7 @@ from pydrake.systems.primitives import ConstantVectorSource
 
 from loco_drake.errors import ConfigError
 from loco_drake.systems.whole_body_controller import DIAGNOSTICS, WholeBodyController
+from loco_drake.wbc.inputs import ControllerInputs
 
 
 @pytest.fixture(scope="module")
@@ -57,8 +58,8 @@ def test_discrete_update_holds_qp_torques(robot):
     root = simulator.get_context()
     ctx = controller.GetMyContextFromRoot(root)
     tau = controller.GetOutputPort("actuation").Eval(ctx)
-    expected = controller.kernel.compute(m.q_nominal, np.zeros(m.num_velocities), (1, 1),
-                                         weight).torques
+    expected = controller.kernel.compute(
+        ControllerInputs(m.q_nominal, np.zeros(m.num_velocities), (1, 1), weight)).torques
     np.testing.assert_allclose(tau, expected, atol=1e-8)
     assert controller.GetOutputPort("qp_status").Eval(ctx)[0] == 1.0
     solves, failures = controller.counts(root)

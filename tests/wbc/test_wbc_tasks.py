@@ -10,6 +10,7 @@ from loco_drake.errors import ConfigError
 from loco_drake.tools.quaternions import QuaternionTrackingGains, from_axis_angle
 from loco_drake.wbc.config import WbcConfig
 from loco_drake.wbc.controller import WholeBodyControl, foot_reference
+from loco_drake.wbc.inputs import ControllerInputs
 from loco_drake.wbc.model import ControllerModel
 from loco_drake.wbc.orientation import fast_orientation_acceleration
 from loco_drake.wbc.tasks import orientation_acceleration
@@ -52,7 +53,7 @@ def test_swing_foot_task_tracks_its_reference(wbc):
     wbc.model.update(q, v)
     refs = np.array([foot_reference(m.sole_positions[k] + [0.0, 0.0, 0.02],
                                     m.sole_quaternions[k]) for k in range(2)])
-    wbc.assemble(q, v, (0, 1), weight_force(wbc), refs)
+    wbc.assemble(ControllerInputs(q, v, (0, 1), weight_force(wbc), refs))
     rows = slice(6, 12)
     a_des = wbc.d[rows] + m.sole_jacobians[0] @ wbc.vdot0 + m.sole_bias[0]
     kp, _ = wbc.config.pd_gains(wbc.config.swing_eigenvalue)
@@ -107,4 +108,4 @@ def test_nan_reference_is_a_config_error(wbc, name, kwargs):
     q, v = perturbed_state(wbc, rng)
     args = {"com_force": weight_force(wbc), **kwargs}
     with pytest.raises(ConfigError, match=name):
-        wbc.compute(q, v, (1, 1), **args)
+        wbc.compute(ControllerInputs(q, v, (1, 1), **args))

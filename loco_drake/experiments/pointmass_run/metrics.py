@@ -1,4 +1,5 @@
-"""Metrics of point-mass running runs (CONTRACT keys plus the §6.8.1 figures).
+"""The point-mass running experiment's log and metrics (CONTRACT keys plus the §6.8.1
+figures).
 
 * footholds: distance of every executed foothold after the first from the target it had at
   touch-down (``foothold_error_max_m``), apexes: highest CoM point of each flight after a
@@ -9,37 +10,102 @@
 * Fig. 6.11: foothold error one step after the force ends;
 * Fig. 6.12: deviation of the force-line/floor intersection from the stance foot
   (:func:`intersection_deviation`);
-* Fig. 6.7: the cross-over margin of every swing (:func:`crossover_margins`);
-* the bisection of the ``max-down-force`` scenario (:func:`down_force_search`).
+* Fig. 6.7: the cross-over margin of every swing (:func:`crossover_margins`).
+
+The figures of the ``max-down-force`` bisection come from
+:meth:`~loco_drake.experiments.pointmass_run.experiment.PointMassRunExperiment.prepare`.
 """
 
 from __future__ import annotations
 
-import dataclasses
-import time
+from dataclasses import dataclass
 
 import numpy as np
 
+from loco_drake.experiments.logs import read_logs
+
 FIRST_STEPS = 3  # stances counted as "first steps" (Fig. 6.12)
 STATIONARY_STEPS = 3  # last stances counted as "stationary"
+
+
+@dataclass
+class PointMassRunLog:
+    """Logged signals of a run, sampled at the same times ``t`` (T,), with the planner's
+    memory at the end and the time [s] of the fall (None: no fall)."""
+
+    t: np.ndarray
+    com: np.ndarray
+    com_velocity: np.ndarray
+    leg_force_desired: np.ndarray
+    leg_forces: np.ndarray
+    feet: np.ndarray
+    contact: np.ndarray
+    aim_points: np.ndarray
+    targets: np.ndarray
+    phase: np.ndarray
+    diagnostics: np.ndarray
+    external_force: np.ndarray
+    memory: object = None  # RunMemory of the BID planner
+    fall_time: float | None = None
+
+    @property
+    def records(self) -> list:
+        """One :class:`~loco_drake.running.run_memory.StanceRecord` per touch-down."""
+        return list(self.memory.records)
+
+    def arrays(self) -> dict:
+        """The signals as a dict of arrays (for ``save_signal_log``), with the executed and
+        target footholds and the touch-down times of the stance records."""
+        signals = {k: v for k, v in self.__dict__.items() if k not in ("memory", "fall_time")}
+        records = self.records
+        return {**signals, "footholds_executed": footholds(records, "foothold"),
+                "footholds_target": footholds(records, "target"),
+                "touchdown_times": np.array([r.time for r in records])}
+
+
+def footholds(records, kind: str) -> np.ndarray:
+    """The executed (``kind="foothold"``) or target (``"target"``) foothold of every stance
+    record [m], (K, 3)."""
+    return np.array([getattr(r, kind) for r in records]).reshape(-1, 3)
+
+
+def collect_log(built, root_context) -> PointMassRunLog:
+    """The logged signals of ``built`` at ``root_context``, the planner memory and the fall
+    time the simulator's monitor recorded."""
+    t, data = read_logs(built.logs, root_context)
+    state = data("state")
+    return PointMassRunLog(
+        t=t,
+        com=state[:, :3],
+        com_velocity=state[:, 3:],
+        leg_force_desired=data("leg_force_desired"),
+        leg_forces=data("leg_forces"),
+        feet=data("foot_positions"),
+        contact=data("contact"),
+        aim_points=data("aim_points"),
+        targets=data("targets"),
+        phase=data("phase")[:, 0],
+        diagnostics=data("diagnostics"),
+        external_force=data("external_force"),
+        memory=built.planner.memory(built.planner.GetMyContextFromRoot(root_context)),
+        fall_time=built.fall_times[0] if built.fall_times else None,
+    )
 
 
 def _norms(values) -> np.ndarray:
     return np.linalg.norm(np.asarray(values, dtype=float).reshape(-1, 3), axis=1)
 
 
-def compute_metrics(result) -> dict:
+def compute_metrics(scenario, built, log: PointMassRunLog) -> dict:
     """The CONTRACT metrics that apply to point-mass running, plus scenario figures."""
-    s, records, memory = result.scenario, result.records, result.memory
+    s, records, memory = scenario, log.records, log.memory
+    forces = s.force_intervals()
     errors = _norms([r.foothold - r.target for r in records[1:]])
     apex = np.array([r.apex - r.apex_target for r in records if np.isfinite(r.apex)])
     metrics = {
-        "command": "pointmass run",
-        "scenario": s.name,
-        "robot": "pointmass",
         "terminal": s.terminal,
-        "fell": result.fall_time is not None,
-        "fall_time_s": result.fall_time,
+        "fell": log.fall_time is not None,
+        "fall_time_s": log.fall_time,
         "steps_completed": len(records),
         "foothold_error_max_m": float(errors.max()) if errors.size else 0.0,
         "foothold_error_mean_m": float(errors.mean()) if errors.size else 0.0,
@@ -49,25 +115,26 @@ def compute_metrics(result) -> dict:
         "safeguard_ticks": int(memory.safeguard_ticks),
         "planner_failures": int(memory.failures),
     }
-    if s.forces:
-        metrics.update(_force_metrics(result, errors, apex))
-    if s.course == "joystick" and not s.forces and records:
-        metrics.update(_joystick_tracking(result))
+    if forces:
+        metrics.update(_force_metrics(s, forces, records))
+    if s.course == "joystick" and not forces and records:
+        metrics.update(_joystick_tracking(s, records))
     if not s.project_to_leg:
-        metrics.update(_deviation_metrics(result))
+        metrics.update(_deviation_metrics(s, log))
     if s.crossover_clearance is not None:
         margins = crossover_margins(records)
         metrics["crossover_margin_min_m"] = float(margins.min()) if margins.size else None
         metrics["crossover_violations"] = int(np.count_nonzero(margins <= 0.0))
     if s.course == "stones":
-        metrics["footholds_on_stones"] = bool(_on_stones(result))
+        metrics["footholds_on_stones"] = bool(_on_stones(built.terrain, records))
     return metrics
 
 
-def _force_metrics(result, errors, apex) -> dict:
-    s, records = result.scenario, result.records
-    first = min(f.start for f in s.forces)
-    last = max(f.end for f in s.forces)
+def _force_metrics(s, forces, records) -> dict:
+    """Foothold and apex errors before, one step after the ``forces`` and (joystick) the
+    return to the limit cycle (:func:`_residual`)."""
+    first = min(f.start for f in forces)
+    last = max(f.end for f in forces)
     before = [r for r in records[1:] if r.time < first]
     out = {"force_start_s": first, "force_end_s": last}
     if before:
@@ -82,27 +149,26 @@ def _force_metrics(result, errors, apex) -> dict:
             np.linalg.norm(after[1].foothold - after[1].target)
         )
     if s.course == "joystick" and last < 1e8:
-        out.update(_residual(result, first, last))
+        out.update(_residual(s, records, first, last))
     return out
 
 
-def touchdown_errors(result) -> tuple[np.ndarray, np.ndarray]:
+def touchdown_errors(scenario, records) -> tuple[np.ndarray, np.ndarray]:
     """CoM error to the joystick reference at each touch-down, ``(times (K,), e (K, 6))``:
     ``e = [x - x_js, y - y_js, ẋ - ẋ_js, ẏ - ẏ_js, z, ż]`` [m, m/s]."""
-    records = result.records
     times = np.array([r.time for r in records])
     state = np.array([r.com_state for r in records]).reshape(-1, 6)
-    pos, vel, _ = result.scenario.make_reference().pose(times)
+    pos, vel, _ = scenario.make_reference().pose(times)
     e = np.column_stack([state[:, :2] - pos, state[:, 3:5] - vel, state[:, 2], state[:, 5]])
     return times, e
 
 
-def _residual(result, first: float, last: float) -> dict:
+def _residual(scenario, records, first: float, last: float) -> dict:
     """Touch-down error 4 s after the force against the unperturbed limit cycle (same foot)."""
-    times, e = touchdown_errors(result)
+    times, e = touchdown_errors(scenario, records)
     parity = np.arange(times.size) % 2
     window_end = last + 4.0
-    window = (times > window_end - result.scenario.controller_params().stride_time) & (
+    window = (times > window_end - scenario.controller_params().stride_time) & (
         times <= window_end
     )
     out = {}
@@ -126,13 +192,13 @@ def _residual(result, first: float, last: float) -> dict:
     return out
 
 
-def _joystick_tracking(result) -> dict:
-    _, e = touchdown_errors(result)
+def _joystick_tracking(scenario, records) -> dict:
+    _, e = touchdown_errors(scenario, records)
     late = e[len(e) // 2 :]
     return {"touchdown_reference_offset_m": np.round(late[:, :2].mean(axis=0), 4).tolist()}
 
 
-def intersection_deviation(result) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def intersection_deviation(scenario, log) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Deviation of the commanded force line's floor intersection from the stance foot.
 
     For every logged stance sample the line through the *measured* CoM along the commanded
@@ -144,8 +210,7 @@ def intersection_deviation(result) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     Returns:
         ``(times (M,), deviation (M, 2) [m], stance number (M,))``.
     """
-    log = result.log
-    weight = result.scenario.mass * 9.81
+    weight = scenario.mass * 9.81
     rows_t, rows_d, rows_k = [], [], []
     stance_no = np.cumsum(np.diff(np.concatenate([[0.0], log.phase])) > 0.5)
     for side in (0, 1):
@@ -166,8 +231,8 @@ def intersection_deviation(result) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     )
 
 
-def _deviation_metrics(result) -> dict:
-    _, dev, k = intersection_deviation(result)
+def _deviation_metrics(scenario, log) -> dict:
+    _, dev, k = intersection_deviation(scenario, log)
     if not k.size:
         return {}
     stances = np.unique(k)
@@ -197,53 +262,9 @@ def crossover_margins(records) -> np.ndarray:
     return np.array(out)
 
 
-def _on_stones(result) -> bool:
-    terrain = result.built.terrain
-    feet = np.array([r.foothold for r in result.records]).reshape(-1, 3)
+def _on_stones(terrain, records) -> bool:
+    feet = np.array([r.foothold for r in records]).reshape(-1, 3)
     if not feet.size:
         return True
     heights = terrain.height(feet[:, 0], feet[:, 1])
     return bool(np.all(np.abs(np.atleast_1d(heights) - feet[:, 2]) < 1e-9))
-
-
-def down_force_search(scenario, simulate) -> tuple[dict, object]:
-    """Bisection for the strongest permanent downward force survived (thesis: -750 N).
-
-    Each trial runs ``scenario`` with a constant force ``[0, 0, -F]`` from
-    ``down_force_start`` to the end; it survives if it did not fall. The bracket
-    ``down_force_bracket`` is widened (doubled) while its upper end is survived.
-
-    Returns:
-        ``(figures, scenario_of_strongest_survived_force)``.
-    """
-    from loco_drake.scenarios.pointmass_run_run import with_down_force
-
-    start = time.perf_counter()
-    lo, hi = (float(v) for v in scenario.down_force_bracket)
-    trials = []
-
-    def survives(force):
-        result = simulate(with_down_force(scenario, force))
-        ok = result.fall_time is None
-        trials.append(
-            {
-                "force_n": -force,
-                "fell": not ok,
-                "fall_time_s": result.fall_time,
-                "safeguard_count": int(sum(r.safeguard for r in result.records)),
-            }
-        )
-        return ok
-
-    while survives(hi) and hi < 1e5:
-        lo, hi = hi, 2.0 * hi
-    while hi - lo > scenario.down_force_tolerance:
-        mid = 0.5 * (lo + hi)
-        lo, hi = (mid, hi) if survives(mid) else (lo, mid)
-    figures = {
-        "max_down_force_n": -lo,
-        "first_fatal_down_force_n": -hi,
-        "down_force_trials": trials,
-        "wall_time_search_s": time.perf_counter() - start,
-    }
-    return figures, dataclasses.replace(with_down_force(scenario, lo), name=scenario.name)

@@ -1,4 +1,4 @@
-"""Plots of point-mass running runs in the style of Figs. 6.7 and 6.10–6.12.
+"""The point-mass running experiment's plots in the style of Figs. 6.7 and 6.10–6.12.
 
 Object-oriented matplotlib only (``matplotlib.figure.Figure``), the colours and styling of
 :mod:`loco_drake.plotting`: desired signals black dashed, actual coloured, forces shaded.
@@ -12,58 +12,57 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from loco_drake import plotting
-from loco_drake.scenarios.pointmass_run_metrics import intersection_deviation
+from loco_drake.experiments.pointmass_run.metrics import intersection_deviation
 
 _SEGMENT_COLORS = ("tab:blue", "tab:red", "tab:green")
 
 
-def write_plots(out: Path, result, metrics: dict) -> list[Path]:
+def write_plots(out: Path, scenario, built, log) -> list[Path]:
     """All plots that apply to the run's scenario; returns the written paths."""
-    s, log, records = result.scenario, result.log, result.records
+    s, records = scenario, log.records
     feet = np.array([r.foothold for r in records]).reshape(-1, 3)
     targets = np.array([r.target for r in records]).reshape(-1, 3)
     paths = [
         plotting.plot_pointmass_3d(
             out / "run_3d.png",
-            result.built.terrain,
+            built.terrain,
             log.com,
             footholds_planned=targets,
             footholds_adjusted=feet,
             title=f"point-mass running: {s.name}",
         )
     ]
-    paths.append(plot_foot_tracking(out / "foot_tracking.png", result))
+    paths.append(plot_foot_tracking(out / "foot_tracking.png", s, log))
     if s.course == "joystick" and len(log.t) > 1:
-        paths.append(plot_phase(out / "phase_plots.png", result))
+        paths.append(plot_phase(out / "phase_plots.png", s, log))
     if not s.project_to_leg:
-        paths.append(plot_intersection_deviation(out / "force_intersection.png", result))
+        paths.append(plot_intersection_deviation(out / "force_intersection.png", s, log))
     if s.crossover_clearance is not None or s.yaw_rate_points:
-        paths.append(plot_top_view(out / "top_view.png", result))
+        paths.append(plot_top_view(out / "top_view.png", s, log))
     return paths
 
 
 def _shade(ax, scenario) -> None:
-    for f in scenario.forces:
+    for f in scenario.force_intervals():
         ax.axvspan(f.start, min(f.end, scenario.duration), **plotting.SHADE_STYLE)
 
 
-def _joystick_error(result):
-    log = result.log
-    pos, vel, _ = result.scenario.make_reference().pose(log.t)
+def _joystick_error(scenario, log):
+    pos, vel, _ = scenario.make_reference().pose(log.t)
     return (
         np.column_stack([log.com[:, :2] - pos, log.com[:, 2]]),
         np.column_stack([log.com_velocity[:, :2] - vel, log.com_velocity[:, 2]]),
     )
 
 
-def plot_phase(path, result) -> Path:
+def plot_phase(path, s, log) -> Path:
     """Fig. 6.10: phase plots ``(Δx, Δẋ)``, ``(Δy, Δẏ)``, ``(z, ż)`` of the CoM error to the
     joystick reference; before (blue), during (red) and after (green) the force; the star
     is the initial state."""
-    s, log = result.scenario, result.log
-    e, ed = _joystick_error(result)
-    first = min((f.start for f in s.forces), default=np.inf)
-    last = max((f.end for f in s.forces), default=np.inf)
+    e, ed = _joystick_error(s, log)
+    forces = s.force_intervals()
+    first = min((f.start for f in forces), default=np.inf)
+    last = max((f.end for f in forces), default=np.inf)
     segments = [log.t < first, (log.t >= first) & (log.t < last), log.t >= last]
     labels = ("before the force", "during the force", "after the force")
     names = ("Δx [m]", "Δy [m]", "z [m]")
@@ -91,10 +90,10 @@ def plot_phase(path, result) -> Path:
     return plotting.save_figure(fig, path)
 
 
-def plot_foot_tracking(path, result) -> Path:
+def plot_foot_tracking(path, s, log) -> Path:
     """Fig. 6.11: left, CoM (lines) and stance-foot positions (thick bars, only in stance)
     per axis; right, executed minus target foothold per step and axis."""
-    s, log, records = result.scenario, result.log, result.records
+    records = log.records
     fig = Figure(figsize=(13, 7.5), layout="constrained")
     axes = fig.subplots(3, 2, sharex="col")
     stance = np.where(
@@ -131,16 +130,16 @@ def plot_foot_tracking(path, result) -> Path:
     return plotting.save_figure(fig, path)
 
 
-def plot_intersection_deviation(path, result) -> Path:
+def plot_intersection_deviation(path, s, log) -> Path:
     """Fig. 6.12: deviation of the force-line/floor intersection from the stance foot over
     the stance phases, pieced together along the time axis."""
-    t, dev, k = intersection_deviation(result)
+    t, dev, k = intersection_deviation(s, log)
     fig = Figure(figsize=(10, 5), layout="constrained")
     axes = fig.subplots(2, 1, sharex=True)
     stance_time = np.zeros_like(t)
     for i, number in enumerate(np.unique(k)):
         sel = k == number
-        stance_time[sel] = i * result.scenario.stance_time + (t[sel] - t[sel][0])
+        stance_time[sel] = i * s.stance_time + (t[sel] - t[sel][0])
     for axis, ax in enumerate(axes):
         for number in np.unique(k):
             sel = k == number
@@ -157,11 +156,11 @@ def plot_intersection_deviation(path, result) -> Path:
     return plotting.save_figure(fig, path)
 
 
-def plot_top_view(path, result) -> Path:
+def plot_top_view(path, s, log) -> Path:
     """Fig. 6.7: top view of the CoM path, the joystick path, the targets and the executed
     footholds (left foot orange, right foot blue)."""
-    log, records = result.log, result.records
-    ref, _, _ = result.scenario.make_reference().pose(log.t)
+    records = log.records
+    ref, _, _ = s.make_reference().pose(log.t)
     fig = Figure(figsize=(8, 7), layout="constrained")
     ax = fig.subplots()
     ax.plot(ref[:, 0], ref[:, 1], **plotting.DESIRED_STYLE, label="joystick path")

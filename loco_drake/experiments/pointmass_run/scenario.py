@@ -1,38 +1,40 @@
-"""Point-mass BID running scenarios (thesis §6.8.1, Figs. 6.7, 6.10–6.12).
+"""The point-mass running experiment's config (thesis §6.8.1, Figs. 6.7, 6.10–6.12).
 
-``MakePointMassRunDiagram(scenario)`` wires the running gait state machine and the BID planner
-around the point-mass biped, with a perturbation schedule; targets come from a virtual
-joystick (``course="joystick"``) or from stepping stones (``course="stones"``).
-:func:`~loco_drake.scenarios.pointmass_run_run.run_scenario` simulates it and returns the
-metrics.
+:class:`PointMassRunScenario` holds the course (a virtual joystick on flat ground or
+stepping stones), the gait and BID planner parameters and the perturbations; with
+``down_force_search`` the run is preceded by the bisection for the strongest permanent
+downward force survived (the ``max-down-force`` preset).
+
+No ``from __future__ import annotations``: ``yaml_load_typed`` reads the field types.
 """
 
-from __future__ import annotations
-
-import dataclasses
+import math
 from dataclasses import dataclass, field
-from math import sqrt
 
 import numpy as np
-from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import LogVectorOutput
 
 from loco_drake.errors import ConfigError
-from loco_drake.running import GRAVITY, BidPlannerParams
-from loco_drake.scenarios.running_targets import (
+from loco_drake.experiments.config import check_duration, check_types
+from loco_drake.running import GRAVITY
+from loco_drake.running.bid_controller import BidPlannerParams
+from loco_drake.running.joystick_targets import (
     JoystickReference,
     JoystickTargets,
     PreplannedTargets,
 )
+from loco_drake.systems.perturbations import ForceInterval, VelocityPush
+from loco_drake.tools.validation import (
+    as_finite_array,
+    check_choice,
+    check_nonnegative,
+    check_positive,
+)
 from loco_drake.world.terrain import Terrain
-from loco_drake.systems.bid_planner import AddBidPlanner
-from loco_drake.systems.perturbations import ForceInterval, PerturbationSchedule, VelocityPush
-from loco_drake.systems.pointmass_biped import AddPointMassBiped, PointMassBipedParams
-from loco_drake.systems.running_gait import AddRunningGaitStateMachine
-from loco_drake.tools.validation import check_choice, check_nonnegative, check_positive
 
-#: Signals logged every LOG_PERIOD [s].
-LOG_PERIOD = 0.002
+#: End [s] of the permanent forces (the downward force of ``max-down-force``).
+PERMANENT_END = 1e9
+#: Start and end [s] of the lateral force ``lateral_force`` on the stepping stones.
+LATERAL_FORCE_INTERVAL = (3.0, 6.0)
 
 
 @dataclass
@@ -59,13 +61,14 @@ class SteppingStonesConfig:
     half_size: float = 0.1  # [m]
     seed: int = 3
 
-    def __post_init__(self) -> None:
-        if int(self.num_stones) != self.num_stones or self.num_stones < 4:
-            raise ConfigError(f"num_stones={self.num_stones!r} must be an integer >= 4")
-        check_positive("step_length", self.step_length)
-        check_positive("half_size", self.half_size)
+    def validate(self) -> None:
+        """Raise :class:`ConfigError` naming the first invalid field."""
+        if self.num_stones < 4:
+            raise ConfigError(f"stones.num_stones={self.num_stones!r} must be an integer >= 4")
+        check_positive("stones.step_length", self.step_length)
+        check_positive("stones.half_size", self.half_size)
         for name in ("step_width", "height_range", "lateral_jitter", "length_jitter"):
-            check_nonnegative(name, getattr(self, name))
+            check_nonnegative(f"stones.{name}", getattr(self, name))
 
     def footholds(self) -> np.ndarray:
         """Stone centres (K, 3) [m]; stance 0 is a left foot at ``y = +step_width/2``."""
@@ -80,11 +83,39 @@ class SteppingStonesConfig:
 
 
 @dataclass
+class ForceIntervalConfig:
+    """A constant unknown force ``force`` [N] (world frame) on the CoM from ``start`` to
+    ``end`` [s] (a :class:`~loco_drake.systems.perturbations.ForceInterval`)."""
+
+    start: float = 0.0
+    end: float = 1.0
+    force: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
+
+    def interval(self) -> ForceInterval:
+        """The :class:`ForceInterval` (validates the fields)."""
+        return ForceInterval(self.start, self.end, list(self.force))
+
+
+@dataclass
+class VelocityPushConfig:
+    """A sudden change ``delta_v`` [m/s] of the CoM velocity at ``time`` [s] (a
+    :class:`~loco_drake.systems.perturbations.VelocityPush`)."""
+
+    time: float = 0.0
+    delta_v: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
+
+    def push(self) -> VelocityPush:
+        """The :class:`VelocityPush` (validates the fields)."""
+        return VelocityPush(self.time, list(self.delta_v))
+
+
+@dataclass
 class PointMassRunScenario:
     """A point-mass running run: course, gait, controller options and perturbations.
 
     Attributes:
         name: scenario name (for outputs).
+        description: one line for ``loco-drake scenarios``.
         course: ``"joystick"`` (flat ground, targets from a virtual joystick) or ``"stones"``.
         mass: point mass [kg].
         stance_time: T_s [s].
@@ -96,22 +127,32 @@ class PointMassRunScenario:
         project_to_leg: command the point-foot projection (6.46) of the desired force.
         max_touchdown_leg_length: enable the touch-down height reduction (6.53) [m].
         speed: joystick forward speed [m/s] (stones: initial CoM speed).
-        start_speed: joystick speed at t = 0 [m/s]; it ramps linearly to ``speed`` over
-            ``ramp_time`` [s] (and the CoM starts with ``start_speed``).
+        start_speed: joystick speed at t = 0 [m/s] (None: ``speed``); it ramps linearly to
+            ``speed`` over ``ramp_time`` [s] (and the CoM starts with ``start_speed``).
         ramp_time: duration of the ramp [s].
-        yaw_rate_points: joystick yaw rate, piecewise constant ``[(t_start, ω [rad/s]), …]``.
+        yaw_rate_points: joystick yaw rate, piecewise constant, rows ``[t_start s, ω rad/s]``.
         step_width: lateral distance between left and right targets [m].
         crossover_clearance: leg cross-over avoidance (Fig. 6.7) margin [m], or None (off).
         stones: stepping-stone course (``course="stones"``).
         forces: unknown perturbation forces.
         pushes: sudden CoM velocity changes.
+        lateral_force: stones only: a lateral force [N] along y from 3 s to 6 s (Fig. 6.11).
         duration: simulated time [s].
         control_period: planner and gait-state-machine period [s].
         fall_height: CoM height above the floor of the current stance under which the point
             mass counts as fallen [m].
+        down_force_search: before the run, bisect the strongest permanent downward force
+            survived; the run is then the one at that force.
+        down_force_start: start of the permanent downward force [s].
+        down_force_bracket: ``[low, high]`` [N]: the search starts at ``high`` and doubles
+            it while survived.
+        down_force_tolerance: the search stops when the bracket is narrower [N].
+        down_force: a permanent downward force [N] (> 0 pushes down) from
+            ``down_force_start`` to the end (None: none).
     """
 
     name: str = "flat"
+    description: str = ""
     course: str = "joystick"
     mass: float = 50.0  # [kg]
     stance_time: float = 0.25  # [s]
@@ -124,37 +165,66 @@ class PointMassRunScenario:
     speed: float = 2.0  # [m/s]
     start_speed: float | None = None  # [m/s], None: equal to speed
     ramp_time: float = 0.0  # [s]
-    yaw_rate_points: list = field(default_factory=list)
+    yaw_rate_points: list[list[float]] = field(default_factory=list)
     step_width: float = 0.2  # [m]
     crossover_clearance: float | None = None  # [m]
     stones: SteppingStonesConfig = field(default_factory=SteppingStonesConfig)
-    forces: list[ForceInterval] = field(default_factory=list)
-    pushes: list[VelocityPush] = field(default_factory=list)
+    forces: list[ForceIntervalConfig] = field(default_factory=list)
+    pushes: list[VelocityPushConfig] = field(default_factory=list)
+    lateral_force: float = 0.0  # [N]
     duration: float = 12.0  # [s]
     control_period: float = 1e-3  # [s]
     fall_height: float = 0.3  # [m]
     down_force_search: bool = False
     down_force_start: float = 2.0  # [s]
-    down_force_bracket: tuple = (0.0, 2000.0)  # [N]
+    down_force_bracket: list[float] = field(default_factory=lambda: [0.0, 2000.0])  # [N]
     down_force_tolerance: float = 10.0  # [N]
+    down_force: float | None = None  # [N]
 
     def __post_init__(self) -> None:
+        self.validate()
+
+    def validate(self) -> None:
+        """Raise :class:`ConfigError` naming the first invalid field."""
+        check_types(self)
         check_choice("course", self.course, {"joystick", "stones"})
-        for name in ("duration", "fall_height"):
-            check_positive(name, getattr(self, name))
-        check_nonnegative("speed", self.speed)
-        check_nonnegative("ramp_time", self.ramp_time)
-        if self.start_speed is not None:
-            check_nonnegative("start_speed", self.start_speed)
-        check_nonnegative("step_width", self.step_width)
-        check_nonnegative("down_force_start", self.down_force_start)
+        check_duration("duration", self.duration)
+        check_positive("fall_height", self.fall_height)
+        for name in ("speed", "ramp_time", "step_width", "down_force_start"):
+            check_nonnegative(name, getattr(self, name))
+        for name in ("start_speed", "down_force"):
+            if getattr(self, name) is not None:
+                check_nonnegative(name, getattr(self, name))
+        if self.crossover_clearance is not None and not math.isfinite(
+                self.crossover_clearance):
+            raise ConfigError(f"crossover_clearance={self.crossover_clearance!r} must be "
+                              "finite or null")
         check_positive("down_force_tolerance", self.down_force_tolerance)
-        lo, hi = (float(v) for v in self.down_force_bracket)
-        if not 0.0 <= lo < hi:
-            raise ConfigError(
-                f"down_force_bracket={self.down_force_bracket!r} must be 0 <= lo < hi"
-            )
+        self._validate_perturbations()
+        self.stones.validate()
         self.controller_params()  # validates the gait fields
+
+    def _validate_perturbations(self) -> None:
+        if len(self.down_force_bracket) != 2 or not (
+                0.0 <= self.down_force_bracket[0] < self.down_force_bracket[1] < math.inf):
+            raise ConfigError(f"down_force_bracket={self.down_force_bracket!r} must be "
+                              "[lo, hi] with 0 <= lo < hi")
+        as_finite_array("lateral_force", self.lateral_force, ())
+        if self.lateral_force and self.course != "stones":
+            raise ConfigError(f"lateral_force={self.lateral_force!r} applies to the stones "
+                              f"course only (course={self.course!r})")
+        as_finite_array("yaw_rate_points", np.reshape(self.yaw_rate_points, (-1, 2)),
+                        (None, 2))
+        for i, force in enumerate(self.forces):
+            try:
+                force.interval()
+            except ConfigError as exc:
+                raise ConfigError(f"forces[{i}]: {exc}") from exc
+        for i, push in enumerate(self.pushes):
+            try:
+                push.push()
+            except ConfigError as exc:
+                raise ConfigError(f"pushes[{i}]: {exc}") from exc
 
     def controller_params(self) -> BidPlannerParams:
         """The BID planner's parameters."""
@@ -169,6 +239,21 @@ class PointMassRunScenario:
             max_touchdown_leg_length=self.max_touchdown_leg_length,
             period=self.control_period,
         )
+
+    def force_intervals(self) -> list[ForceInterval]:
+        """Every unknown force of the run: ``forces``, the lateral force and the permanent
+        downward force (in that order)."""
+        out = [f.interval() for f in self.forces]
+        if self.lateral_force:
+            out.append(ForceInterval(*LATERAL_FORCE_INTERVAL, [0.0, self.lateral_force, 0.0]))
+        if self.down_force is not None:
+            out.append(ForceInterval(self.down_force_start, PERMANENT_END,
+                                     [0.0, 0.0, -float(self.down_force)]))
+        return out
+
+    def velocity_pushes(self) -> list[VelocityPush]:
+        """The sudden CoM velocity changes."""
+        return [p.push() for p in self.pushes]
 
     @property
     def initial_speed(self) -> float:
@@ -187,8 +272,8 @@ class PointMassRunScenario:
         """The virtual joystick's nominal CoM path (``x_joystick`` of Fig. 6.10)."""
         points = [(0.0, self.initial_speed), (self.ramp_time, self.speed)]
         return JoystickReference(
-            speed_points=points, yaw_rate_points=self.yaw_rate_points, horizon=self.duration + 5.0
-        )
+            speed_points=points, yaw_rate_points=[tuple(r) for r in self.yaw_rate_points],
+            horizon=self.duration + 5.0)
 
     def make_targets(self):
         """The target source of the planner."""
@@ -207,7 +292,7 @@ class PointMassRunScenario:
         Joystick: at the reference start (origin); stones: one flight before stone 0.
         """
         v = self.initial_speed
-        fall = sqrt(2.0 * (self.apex_height - self.touchdown_height) / GRAVITY)
+        fall = math.sqrt(2.0 * (self.apex_height - self.touchdown_height) / GRAVITY)
         if self.course == "stones":
             first = self.stones.footholds()[0]
             lead = 0.5 * self.stance_time
@@ -222,156 +307,3 @@ class PointMassRunScenario:
         floor = self.stones.footholds()[0, 2] if self.course == "stones" else 0.0
         w = 0.5 * self.step_width
         return np.array([[x0[0], w, floor], [x0[0], -w, floor]])
-
-
-#: The stance time the thesis states for Fig. 6.12 (0.16 s), used by ``focus`` and
-#: ``max-down-force``; the other scenarios use the default 0.25 s.
-SHORT_STANCE_TIME = 0.16
-
-
-def _perturbed(axis: int) -> PointMassRunScenario:
-    force = [0.0, 0.0, 0.0]
-    force[axis] = -50.0
-    return PointMassRunScenario(
-        name=f"perturb-{'xyz'[axis]}", forces=[ForceInterval(4.0, 8.0, force)]
-    )
-
-
-def _stones(lateral_force: float = 0.0) -> PointMassRunScenario:
-    forces = [ForceInterval(3.0, 6.0, [0.0, lateral_force, 0.0])] if lateral_force else []
-    return PointMassRunScenario(
-        name="stones" if not lateral_force else "stones-perturbed",
-        course="stones",
-        speed=1.5,
-        duration=10.0,
-        forces=forces,
-    )
-
-
-SCENARIOS = {
-    "flat": (
-        lambda: PointMassRunScenario(name="flat", duration=6.0),
-        "running at 2 m/s on flat ground, no perturbation",
-    ),
-    "perturb-x": (lambda: _perturbed(0), "Fig. 6.10: -50 N along x from 4 s to 8 s"),
-    "perturb-y": (lambda: _perturbed(1), "Fig. 6.10: -50 N along y from 4 s to 8 s"),
-    "perturb-z": (lambda: _perturbed(2), "Fig. 6.10: -50 N along z from 4 s to 8 s"),
-    "stones": (_stones, "Fig. 6.11: running over 3D stepping stones"),
-    "stones-perturbed": (
-        lambda: _stones(3.0),
-        "Fig. 6.11: stepping stones with a 3 N lateral force 3-6 s",
-    ),
-    "focus": (
-        lambda: PointMassRunScenario(
-            name="focus",
-            project_to_leg=False,
-            start_speed=0.0,
-            ramp_time=2.0,
-            duration=6.0,
-            stance_time=SHORT_STANCE_TIME,
-        ),
-        "Fig. 6.12: unprojected forces, from rest to 2 m/s",
-    ),
-    "turn": (
-        lambda: PointMassRunScenario(
-            name="turn",
-            speed=1.5,
-            crossover_clearance=0.05,
-            duration=10.0,
-            yaw_rate_points=[(2.0, 1.5), (4.0, 0.0), (5.0, -1.5), (7.0, 0.0)],
-        ),
-        "Fig. 6.7: sharp turns with leg cross-over avoidance",
-    ),
-    "max-down-force": (
-        lambda: PointMassRunScenario(
-            name="max-down-force",
-            duration=6.0,
-            stance_time=SHORT_STANCE_TIME,
-            down_force_search=True,
-        ),
-        "bisection for the strongest permanent downward force survived",
-    ),
-}
-
-
-def make_scenario(name: str, **overrides) -> PointMassRunScenario:
-    """A named scenario, with fields overridden (e.g. ``terminal="stop"``).
-
-    ``lateral_force`` [N] is accepted for ``stones``: a lateral force from 3 s to 6 s.
-    """
-    check_choice("scenario", name, SCENARIOS.keys())
-    lateral = overrides.pop("lateral_force", None)
-    if lateral is not None:
-        if name not in ("stones", "stones-perturbed"):
-            raise ConfigError(f"lateral_force={lateral!r} applies to the stones scenarios only")
-        scenario = _stones(float(lateral))
-    else:
-        scenario = SCENARIOS[name][0]()
-    return dataclasses.replace(scenario, **overrides) if overrides else scenario
-
-
-@dataclass
-class PointMassRunDiagram:
-    """The built diagram and the systems a run needs to read."""
-
-    diagram: object
-    plant: object
-    gait: object
-    planner: object
-    perturbations: object
-    targets: object
-    terrain: Terrain
-    logs: dict
-
-
-def MakePointMassRunDiagram(scenario: PointMassRunScenario, meshcat=None) -> PointMassRunDiagram:
-    """Build the point-mass running diagram of ``scenario``.
-
-    ``meshcat`` is accepted for symmetry with the whole-body builders; the replay is drawn
-    from the logs after the run.
-    """
-    terrain = scenario.make_terrain()
-    targets = scenario.make_targets()
-    params = scenario.controller_params()
-    x0 = scenario.initial_state()
-    builder = DiagramBuilder()
-    plant = AddPointMassBiped(builder, PointMassBipedParams(mass=scenario.mass), x0)
-    gait = AddRunningGaitStateMachine(builder, scenario.control_period)
-    planner = AddBidPlanner(builder, params, targets, x0, scenario.initial_feet())
-    perturbations = builder.AddSystem(PerturbationSchedule(scenario.forces, scenario.pushes))
-    perturbations.set_name("perturbations")
-    builder.Connect(plant.GetOutputPort("state"), gait.GetInputPort("com_state"))
-    builder.Connect(plant.GetOutputPort("state"), planner.GetInputPort("com_state"))
-    builder.Connect(planner.GetOutputPort("gait_timing"), gait.GetInputPort("gait_timing"))
-    builder.Connect(gait.GetOutputPort("gait_state"), planner.GetInputPort("gait_state"))
-    for name in ("leg_force_desired", "foot_positions", "contact"):
-        builder.Connect(planner.GetOutputPort(name), plant.GetInputPort(name))
-    for name in ("external_force", "velocity_change"):
-        builder.Connect(perturbations.GetOutputPort(name), plant.GetInputPort(name))
-    logs = {
-        name: LogVectorOutput(planner.GetOutputPort(name), builder, LOG_PERIOD)
-        for name in (
-            "leg_force_desired",
-            "foot_positions",
-            "contact",
-            "aim_points",
-            "targets",
-            "phase",
-            "diagnostics",
-        )
-    }
-    logs["state"] = LogVectorOutput(plant.GetOutputPort("state"), builder, LOG_PERIOD)
-    logs["leg_forces"] = LogVectorOutput(plant.GetOutputPort("leg_forces"), builder, LOG_PERIOD)
-    logs["external_force"] = LogVectorOutput(
-        perturbations.GetOutputPort("external_force"), builder, LOG_PERIOD
-    )
-    for name, sink in logs.items():
-        sink.set_name(f"log_{name}")
-    diagram = builder.Build()
-    diagram.set_name("pointmass_run")
-    return PointMassRunDiagram(diagram, plant, gait, planner, perturbations, targets, terrain, logs)
-
-
-def pointmass_run_diagram():
-    """The built point-mass running diagram of the ``perturb-x`` scenario (for rendering)."""
-    return MakePointMassRunDiagram(make_scenario("perturb-x")).diagram

@@ -1,34 +1,27 @@
-"""Run a whole-body running scenario: metrics, thesis-style plots, replay, signal log.
+"""The whole-body running experiment's log and metrics.
 
-``run_run(scenario, out_dir, html, progress) -> metrics``. Besides the CONTRACT keys the
-metrics hold ``speed_steady_mps`` (mean forward CoM speed over the steady window, from the
-end of the speed ramp + 1 s to the end), ``flight_fraction`` (mean over the steady strides
-of the time with both soles off the ground per stride, touch-down to touch-down),
-``foothold_error_max_m`` (distance of each landed sole from the BID aim point it was sent
-to), ``target_deviation_max_m`` (landed sole from the joystick target), and
-``arm_swing_amplitude_rad`` (half the peak-to-peak shoulder pitch in the steady window),
-and the figures of the torque-limited stance (:func:`stance_limit_metrics`): how often the
-leg joints sit at their torque limit in stance, how much of the desired vertical stance
-force the QP delivers, and how high the landing sole still is when the stance begins.
+Besides the CONTRACT keys the metrics hold ``speed_steady_mps`` (mean forward CoM speed over
+the steady window, from the end of the speed ramp + 1 s to the end), ``flight_fraction``
+(mean over the steady strides of the time with both soles off the ground per stride,
+touch-down to touch-down), ``foothold_error_max_m`` (distance of each landed sole from the
+BID aim point it was sent to), ``target_deviation_max_m`` (landed sole from the joystick
+target), and ``arm_swing_amplitude_rad`` (half the peak-to-peak shoulder pitch in the steady
+window), and the figures of the torque-limited stance (:func:`stance_limit_metrics`): how
+often the leg joints sit at their torque limit in stance, how much of the desired vertical
+stance force the QP delivers, and how high the landing sole still is when the stance begins.
 """
 
 from __future__ import annotations
 
 import itertools
-import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
-from pydrake.systems.analysis import Simulator
 
-from loco_drake.scenarios.output import (
-    controller_metrics,
-    fall_detected,
-    replay_meshcat,
-    timing_metrics,
-    write_run_outputs,
-)
-from loco_drake.scenarios.run import MakeRunningDiagram, RunDiagram, RunScenario
+from loco_drake.experiments.logs import read_logs
+from loco_drake.experiments.metrics import controller_metrics, fall_detected
+from loco_drake.experiments.run.diagram import RunDiagram
+from loco_drake.experiments.run.scenario import RunScenario
 from loco_drake.systems.running_controller import DIAGNOSTICS
 
 #: A sole higher than this above the floor is off the ground [m].
@@ -58,10 +51,11 @@ class RunLog:
     soles: np.ndarray  # (T, 2, 3)
     shoulder_pitch: np.ndarray  # (T, 2) left, right [rad]
     mode: np.ndarray  # (T,) gait mode: 0 walk in, 1 run, 2 walk out (1 without walking)
+    records: list = field(default_factory=list)  # StanceRecord per running touch-down
 
     def arrays(self) -> dict:
-        """The signals as a dict (for ``save_signal_log``)."""
-        return dict(self.__dict__)
+        """The signals as a dict (for ``save_signal_log``; without ``records``)."""
+        return {k: v for k, v in self.__dict__.items() if k != "records"}
 
 
 def sole_positions(built: RunDiagram, state: np.ndarray) -> np.ndarray:
@@ -85,46 +79,10 @@ def _kinematics(built: RunDiagram, state: np.ndarray):
     return p_pelvis, soles
 
 
-def simulate_run(scenario: RunScenario, meshcat=None, progress: bool = True):
-    """Simulate ``scenario``; return ``(built, log, wall_time_s, root_context)``.
-
-    Stops early (with a short tail) once the pelvis is below the fall height.
-    """
-    built = MakeRunningDiagram(scenario, meshcat)
-    simulator = Simulator(built.diagram)
-    simulator.Initialize()
-    context = simulator.get_context()
-    plant_context = built.plant.GetMyContextFromRoot(context)
-    nq_base = 6  # floating base z index in q
-    start = time.perf_counter()
-    t, chunk = 0.0, 0.25
-    bar = None
-    if progress:
-        from loco_drake.scenarios.output import ProgressBar
-
-        bar = ProgressBar(scenario.duration, f"run {scenario.name}")
-    while t < scenario.duration - 1e-9:
-        t = min(t + chunk, scenario.duration)
-        simulator.AdvanceTo(t)
-        if bar is not None:
-            bar.update(t)
-        q = built.plant.GetPositions(plant_context, built.robot_instance)
-        if q[nq_base] < 0.5 * scenario.fall_height:
-            break
-    if bar is not None:
-        bar.close()
-    wall = time.perf_counter() - start
-    return built, _collect_log(built, context), wall, context
-
-
-def _collect_log(built: RunDiagram, root_context) -> RunLog:
-    data = {k: v.FindLog(root_context) for k, v in built.logs.items()}
-    t = data["state"].sample_times()
-    n = t.size
-
-    def rows(name):
-        return data[name].data().T[:n]
-
+def collect_log(built: RunDiagram, root_context) -> RunLog:
+    """The logged signals of ``built`` at ``root_context``, the pelvis and sole positions
+    computed from the logged states, and the planner's stance records."""
+    t, rows = read_logs(built.logs, root_context)
     state = rows("state")
     pelvis, soles = _kinematics(built, state)
     plant, instance = built.plant, built.robot_instance
@@ -144,9 +102,10 @@ def _collect_log(built: RunDiagram, root_context) -> RunLog:
         phase=rows("phase")[:, 0], foot_wrenches=rows("foot_wrenches"),
         foot_references=rows("foot_references"), aim_points=rows("aim_points"),
         actuation=rows("actuation"), qp_success=rows("qp_diagnostics")[:, 0],
-        perturbation=rows("perturbation"), reference=reference, joystick=joystick, pelvis=pelvis, soles=soles,
-        shoulder_pitch=np.stack(shoulder, axis=1),
-        mode=rows("mode")[:, 0] if "mode" in data else np.ones(n))
+        perturbation=rows("perturbation"), reference=reference, joystick=joystick,
+        pelvis=pelvis, soles=soles, shoulder_pitch=np.stack(shoulder, axis=1),
+        mode=rows("mode")[:, 0] if "mode" in built.logs else np.ones(t.size),
+        records=built.planner.stance_records(built.planner.GetMyContextFromRoot(root_context)))
 
 
 def _first_position(plant, instance) -> int:
@@ -173,57 +132,66 @@ def stride_flight_fractions(log: RunLog, t_from: float, t_to: float) -> np.ndarr
     return np.array(out)
 
 
-def compute_metrics(scenario: RunScenario, built: RunDiagram, log: RunLog, wall: float,
+def compute_metrics(scenario: RunScenario, built: RunDiagram, log: RunLog,
                     root_context) -> dict:
     """The CONTRACT metrics of a running run plus its own figures."""
     fell, fall_time = fall_detected(log.t, log.pelvis[:, 2], scenario.fall_height)
     t_end = fall_time if fell else float(log.t[-1])
-    t_steady = min(steady_window(scenario), max(t_end - 2.0, 0.0))
-    steady = (log.t >= t_steady) & (log.t <= t_end)
     kernel = built.controller.kernel
-    planner_context = built.planner.GetMyContextFromRoot(root_context)
-    records = built.planner.stance_records(planner_context)
-    memory = built.planner.memory(planner_context)
-    aim_errors = _aim_errors(log, records)
-    target_dev = np.array([np.linalg.norm(r.foothold[:2] - r.target[:2]) for r in records[2:]])
-    fractions = stride_flight_fractions(log, t_steady, t_end)
-    speed = _steady_speed(log, steady)
-    arms = log.shoulder_pitch[steady]
-    arm_amp = float(np.max(np.ptp(arms, axis=0)) / 2.0) if arms.size else 0.0
+    memory = built.planner.memory(built.planner.GetMyContextFromRoot(root_context))
     return {
-        "command": "run",
-        "scenario": scenario.name,
-        "robot": built.robot_config.name,
         "torque_limits": scenario.torque_limits,
         "speed_target_mps": scenario.speed,
         "fell": fell,
         "fall_time_s": fall_time,
-        "steps_completed": len(records),
+        "steps_completed": len(log.records),
+        **stride_metrics(scenario, log, t_end),
+        **com_error_metrics(scenario, log, t_end),
+        "stance_limits": stance_limit_metrics(log, kernel.model.joint_names,
+                                              kernel.model.torque_limits, t_end),
+        **transition_metrics(built, log, root_context),
+        "gait": gait_metrics(scenario, built),
+        "planner_failures": int(memory.bid.failures),
+        "safeguard_ticks": int(memory.bid.safeguard_ticks),
+        **controller_metrics(built.controller, root_context, scenario.wbc.solver),
+        "torque_ratio_max": float(np.max(np.abs(log.actuation) / kernel.model.torque_limits)),
+    }
+
+
+def stride_metrics(scenario: RunScenario, log: RunLog, t_end: float) -> dict:
+    """Figures of the steady window (from :func:`steady_window`, at least the last 2 s
+    before ``t_end``, to ``t_end`` [s]): speed, flight fraction per stride, foothold and
+    target errors of the landed soles and the arm swing."""
+    t_steady = min(steady_window(scenario), max(t_end - 2.0, 0.0))
+    steady = (log.t >= t_steady) & (log.t <= t_end)
+    records = log.records
+    aim_errors = _aim_errors(log, records)
+    target_dev = np.array([np.linalg.norm(r.foothold[:2] - r.target[:2]) for r in records[2:]])
+    fractions = stride_flight_fractions(log, t_steady, t_end)
+    arms = log.shoulder_pitch[steady]
+    arm_amp = float(np.max(np.ptp(arms, axis=0)) / 2.0) if arms.size else 0.0
+    return {
         "steady_window_s": [float(t_steady), float(t_end)],
-        "speed_steady_mps": speed,
+        "speed_steady_mps": _steady_speed(log, steady),
         "flight_fraction": float(np.mean(fractions)) if fractions.size else 0.0,
         "flight_fraction_min": float(np.min(fractions)) if fractions.size else 0.0,
         "strides_measured": int(fractions.size),
         "foothold_error_max_m": float(np.max(aim_errors)) if aim_errors.size else None,
         "target_deviation_max_m": float(np.max(target_dev)) if target_dev.size else None,
         "arm_swing_amplitude_rad": arm_amp,
-        **com_error_metrics(scenario, log, t_end),
-        "stance_limits": stance_limit_metrics(log, kernel.model.joint_names,
-                                              kernel.model.torque_limits, t_end),
-        **transition_metrics(built, log, root_context),
-        "gait": {"stance_time_s": built.gait.stance_time,
-                 "flight_time_s": built.gait.flight_time,
-                 "touchdown_height_m": built.gait.touchdown_height,
-                 "apex_height_m": built.gait.apex_height,
-                 "flight_fraction_design": scenario.flight_fraction,
-                 "max_touchdown_leg_length_m": built.design.max_touchdown_leg_length,
-                 "max_stride_m": built.design.max_stride},
-        "planner_failures": int(memory.bid.failures),
-        "safeguard_ticks": int(memory.bid.safeguard_ticks),
-        **controller_metrics(built.controller, root_context, scenario.wbc.solver),
-        "torque_ratio_max": float(np.max(np.abs(log.actuation) / kernel.model.torque_limits)),
-        **timing_metrics(float(log.t[-1]), wall),
     }
+
+
+def gait_metrics(scenario: RunScenario, built: RunDiagram) -> dict:
+    """The designed gait (6.49)-(6.53): stance and flight time [s], touch-down and apex
+    height [m], flight fraction [-], longest touch-down leg and stride [m]."""
+    return {"stance_time_s": built.gait.stance_time,
+            "flight_time_s": built.gait.flight_time,
+            "touchdown_height_m": built.gait.touchdown_height,
+            "apex_height_m": built.gait.apex_height,
+            "flight_fraction_design": scenario.flight_fraction,
+            "max_touchdown_leg_length_m": built.design.max_touchdown_leg_length,
+            "max_stride_m": built.design.max_stride}
 
 
 #: A joint at or above this share of its torque limit is saturated [-].
@@ -339,23 +307,3 @@ def _steady_speed(log: RunLog, steady: np.ndarray) -> float:
     heading = log.reference[steady, 4]
     forward = v[:, 0] * np.cos(heading) + v[:, 1] * np.sin(heading)
     return float(np.mean(forward))
-
-
-# ---------------------------------------------------------------------------- driver
-def run_run(scenario: RunScenario, out_dir=None, html: bool = True,
-            progress: bool = True) -> dict:
-    """Simulate ``scenario``; with ``out_dir`` write metrics, plots, replay and log.
-
-    Returns:
-        The metrics dict (CONTRACT keys plus the running figures).
-    """
-    meshcat = replay_meshcat(html, out_dir)
-    built, log, wall, context = simulate_run(scenario, meshcat, progress)
-    metrics = compute_metrics(scenario, built, log, wall, context)
-    if out_dir is not None:
-        from loco_drake.scenarios.run_plots import write_plots
-
-        records = built.planner.stance_records(built.planner.GetMyContextFromRoot(context))
-        write_run_outputs(out_dir, metrics, lambda out: write_plots(out, scenario, log, records),
-                          log.arrays(), built.visualizer, meshcat)
-    return metrics

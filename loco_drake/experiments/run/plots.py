@@ -1,4 +1,5 @@
-"""Plots of whole-body running in the style of the thesis (Figs. 6.2/6.17, 6.14, 6.15)."""
+"""The whole-body running experiment's plots in the style of the thesis (Figs. 6.2/6.17,
+6.14, 6.15)."""
 
 from __future__ import annotations
 
@@ -117,8 +118,9 @@ def plot_stance_forces(path, log, records, title: str = "") -> Path:
     return save_figure(fig, path)
 
 
-def write_plots(out: Path, scenario, log, records) -> list:
-    """All running plots of a run into ``out``; returns their paths."""
+def write_plots(out: Path, scenario, log) -> list:
+    """All running plots of a run into ``out`` (stance forces per ``log.records``);
+    returns their paths."""
     shaded = [(r[0], r[1], "push" if i == 0 else None) for i, r in enumerate(scenario.forces)]
     running = np.flatnonzero(log.mode == 1)
     if scenario.walk_steps and running.size:  # walk → run → walk: the run shaded
@@ -127,6 +129,6 @@ def write_plots(out: Path, scenario, log, records) -> list:
         plot_com_path(out / "com_path.png", log, f"whole-body running: {scenario.name}"),
         plot_com_error(out / "com_error.png", log, shaded,
                        f"CoM error ({scenario.name})"),
-        plot_stance_forces(out / "stance_forces.png", log, records,
+        plot_stance_forces(out / "stance_forces.png", log, log.records,
                            f"ground reaction forces per stance ({scenario.name})"),
     ]

@@ -79,7 +79,8 @@ class WalkDiagram:
 
 def make_footstep_plan(scenario: WalkScenario, step_width: float, limits):
     """The scenario's footstep plan and terrain (for ``"velocity"``: the initial plan)."""
-    timing = dict(step_time=scenario.step_time, double_support_time=scenario.double_support_time)
+    timing = {"step_time": scenario.step_time,
+              "double_support_time": scenario.double_support_time}
     kind, n = scenario.footsteps, scenario.num_steps
     if kind == "stairs":
         return steps.stairs_walk(scenario.stair_heights, scenario.tread_length, step_width,

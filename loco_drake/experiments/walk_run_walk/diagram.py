@@ -1,8 +1,9 @@
 """Walk → run → walk: DCM walking, BID running and DCM walking in one diagram.
 
 ``MakeWalkRunWalkDiagram(scenario)`` (called by
-:func:`~loco_drake.scenarios.run.MakeRunningDiagram` for a :class:`RunScenario` with
-``walk_steps``) wires three reference chains and one whole-body QP::
+:func:`~loco_drake.experiments.run.diagram.MakeRunningDiagram` for a
+:class:`~loco_drake.experiments.run.scenario.RunScenario` with ``walk_steps``) wires three
+reference chains and one whole-body QP::
 
     walk-in plan ─► gait state machine, DCM walking planner, swing-foot planner ──┐
     running gait ⇄ whole-body running planner (BID, joystick) ────────────────────┤
@@ -23,22 +24,22 @@
   (:class:`~loco_drake.systems.run_to_walk.RunToWalkFootsteps`) a walking plan begins with a
   single support on the landed foot, its next step taken from the measured DCM, and the
   walk ends standing.
-
-No ``from __future__ import annotations`` (consistency with the scenario modules).
 """
+
+from __future__ import annotations
 
 import numpy as np
 
-from loco_drake.robots.model import nominal_positions
-from loco_drake.running.gait_phase import HOLD, GaitState
-from loco_drake.scenarios.run import (
+from loco_drake.experiments.run.diagram import (
     RunDiagram,
-    RunScenario,
     add_logs,
     add_perturbation,
     add_running_chain,
     running_setup,
 )
+from loco_drake.experiments.run.scenario import RunScenario
+from loco_drake.robots.model import nominal_positions
+from loco_drake.running.gait_phase import HOLD, GaitState
 from loco_drake.systems.com_state import AddCenterOfMassState
 from loco_drake.systems.footstep_source import AddFootstepSource
 from loco_drake.systems.gait_mode_switch import SIGNALS, AddGaitModeSwitch
@@ -112,7 +113,7 @@ def MakeWalkRunWalkDiagram(scenario: RunScenario, meshcat=None) -> RunDiagram:
     com0 = np.concatenate([com0_p, np.zeros(3)])
     params = walking_params(scenario, dz_vrp, stance_offset, robot)
     limits = steps.FootstepLimits.from_robot(robot)
-    period = scenario.controller_period
+    period = scenario.simulation.controller_period
     k_launch = int(scenario.walk_steps)
     walk_in = steps.straight_walk(k_launch + 3, scenario.walk_step_length, width, limits=limits,
                                   step_time=scenario.walk_step_time,
@@ -130,15 +131,8 @@ def MakeWalkRunWalkDiagram(scenario: RunScenario, meshcat=None) -> RunDiagram:
         builder, scenario, plant, instance, robot, design, gait, mass, com0, soles0,
         reference, com_state, first_side=launch_side,
         initial_gait_state=GaitState(HOLD, 0.0, 0))
-    handover = builder.AddSystem(RunToWalkFootsteps(
-        plant, instance, robot, launch_side, scenario.handover_after, scenario.walk_step_time,
-        scenario.walk_double_support, width, float(np.sqrt(dz_vrp / params.gravity)),
-        scenario.walk_max_step, scenario.handover_delay, period=period))
-    handover.set_name("run_to_walk_footsteps")
-    builder.Connect(running_gait.GetOutputPort("gait_state"),
-                    handover.GetInputPort("running_gait_state"))
-    builder.Connect(plant.get_state_output_port(instance), handover.GetInputPort("plant_state"))
-    builder.Connect(com_state.get_output_port(), handover.GetInputPort("com_state"))
+    handover = _add_handover(builder, scenario, plant, instance, robot, launch_side, width,
+                             float(np.sqrt(dz_vrp / params.gravity)), running_gait, com_state)
     model = handover.GetOutputPort("footstep_plan").Allocate().get_value()
     relay = builder.AddSystem(WalkOutFootholds(model))
     relay.set_name("walk_out_footholds")
@@ -146,9 +140,51 @@ def MakeWalkRunWalkDiagram(scenario: RunScenario, meshcat=None) -> RunDiagram:
         builder, "walk_out", handover.GetOutputPort("footstep_plan"), model, params, mass, com_state,
         period, 0.08, relay)
 
-    switch = AddGaitModeSwitch(builder, scenario.launch_time, period, HANDOVER_LAG)
     chains = {"walk_in": walk_in_ports, "walk_out": walk_out_ports,
               "run": {name: planner.GetOutputPort(name) for name, _ in SIGNALS}}
+    switch = _add_mode_switch(builder, scenario, chains, handover, running_gait, controller)
+    perturbation = add_perturbation(builder, scenario, plant, robot, instance)
+
+    visualizer = None
+    if meshcat is not None:
+        from loco_drake.systems.replay import AddReplayVisualizer, set_replay_camera
+
+        visualizer = AddReplayVisualizer(builder, scene_graph, meshcat)
+        set_replay_camera(meshcat, (0.5 * scenario.speed * scenario.duration, 0.0, 0.8),
+                          distance=4.0 + 0.2 * scenario.speed * scenario.duration)
+    logs = add_logs(builder, _log_ports(plant, instance, com_state, running_gait, controller,
+                                        perturbation, switch, planner))
+    diagram = builder.Build()
+    diagram.set_name("walk_run_walk")
+    return RunDiagram(diagram, plant, scene_graph, instance, robot, controller, planner, gait,
+                      design, running_gait, reference, terrain, logs, visualizer, mass, x0,
+                      mode_switch=switch, handover=handover,
+                      walk_chains={"walk_in": walk_in_planner, "walk_out": walk_out_planner})
+
+
+def _add_handover(builder, scenario: RunScenario, plant, instance, robot, launch_side: int,
+                  width: float, time_constant: float, running_gait, com_state):
+    """The run-to-walk footstep source: at the first running touch-down after
+    ``handover_after`` a walking plan from the measured DCM (``time_constant`` [s] of the
+    walking DCM, ``width`` [m] the nominal sole distance)."""
+    handover = builder.AddSystem(RunToWalkFootsteps(
+        plant, instance, robot, launch_side, scenario.handover_after, scenario.walk_step_time,
+        scenario.walk_double_support, width, time_constant, scenario.walk_max_step,
+        scenario.handover_delay, period=scenario.simulation.controller_period))
+    handover.set_name("run_to_walk_footsteps")
+    builder.Connect(running_gait.GetOutputPort("gait_state"),
+                    handover.GetInputPort("running_gait_state"))
+    builder.Connect(plant.get_state_output_port(instance), handover.GetInputPort("plant_state"))
+    builder.Connect(com_state.get_output_port(), handover.GetInputPort("com_state"))
+    return handover
+
+
+def _add_mode_switch(builder, scenario: RunScenario, chains: dict, handover, running_gait,
+                     controller):
+    """The gait mode switch between the ``chains`` (walk in, run, walk out) into the QP;
+    it switches the running gait on at the launch."""
+    period = scenario.simulation.controller_period
+    switch = AddGaitModeSwitch(builder, scenario.launch_time, period, HANDOVER_LAG)
     for chain, ports in chains.items():
         for name, _ in SIGNALS:
             builder.Connect(ports[name], switch.GetInputPort(f"{chain}_{name}"))
@@ -156,15 +192,13 @@ def MakeWalkRunWalkDiagram(scenario: RunScenario, meshcat=None) -> RunDiagram:
     builder.Connect(switch.GetOutputPort("running_enabled"), running_gait.GetInputPort("enabled"))
     for name, _ in SIGNALS:
         builder.Connect(switch.GetOutputPort(name), controller.GetInputPort(name))
-    perturbation = add_perturbation(builder, scenario, plant, robot, instance)
+    return switch
 
-    visualizer = None
-    if meshcat is not None:
-        from loco_drake.scenarios.replay import AddReplayVisualizer, set_replay_camera
 
-        visualizer = AddReplayVisualizer(builder, scene_graph, meshcat)
-        set_replay_camera(meshcat, (0.5 * scenario.speed * scenario.duration, 0.0, 0.8),
-                          distance=4.0 + 0.2 * scenario.speed * scenario.duration)
+def _log_ports(plant, instance, com_state, running_gait, controller, perturbation, switch,
+               planner) -> dict:
+    """The logged ports: the signals of :class:`~loco_drake.experiments.run.metrics.RunLog`
+    with the QP's inputs taken after the mode switch, and the mode."""
     ports = {
         "state": plant.get_state_output_port(instance),
         "com_state": com_state.get_output_port(),
@@ -179,10 +213,4 @@ def MakeWalkRunWalkDiagram(scenario: RunScenario, meshcat=None) -> RunDiagram:
         ports[name] = switch.GetOutputPort(name)  # what the QP was given
     for name in ("aim_points", "targets", "phase", "diagnostics"):
         ports[name] = planner.GetOutputPort(name)
-    logs = add_logs(builder, ports)
-    diagram = builder.Build()
-    diagram.set_name("walk_run_walk")
-    return RunDiagram(diagram, plant, scene_graph, instance, robot, controller, planner, gait,
-                      design, running_gait, reference, terrain, logs, visualizer, mass, x0,
-                      mode_switch=switch, handover=handover,
-                      walk_chains={"walk_in": walk_in_planner, "walk_out": walk_out_planner})
+    return ports

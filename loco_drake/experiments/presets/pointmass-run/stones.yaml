@@ -1,0 +1,4 @@
+description: "Fig. 6.11: running over 3D stepping stones"
+course: stones
+speed: 1.5
+duration: 10.0

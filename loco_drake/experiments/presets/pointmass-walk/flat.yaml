@@ -1,0 +1,1 @@
+description: 16 steps on flat ground, no perturbation

@@ -1,0 +1,3 @@
+description: running in place (hopping from foot to foot)
+speed: 0.0
+duration: 4.0

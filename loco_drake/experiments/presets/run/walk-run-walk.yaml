@@ -1,0 +1,15 @@
+description: >-
+  DCM walking (0.3 m steps of 0.8 s) from standing; the single support of step 3 launches
+  the first BID stance (2.6 s); the run accelerates to 2 m/s, holds it and slows to running
+  in place; at the first touch-down after 8.2 s DCM walking takes over from the measured DCM
+  and stops
+duration: 10.5
+walk_steps: 3
+reference_leash: [0.0, 0.0]
+speed_points:
+  - [0.0, 0.375]
+  - [2.6, 0.375]
+  - [4.1, 2.0]
+  - [5.6, 2.0]
+  - [7.6, 0.0]
+handover_after: 8.2

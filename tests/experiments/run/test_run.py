@@ -1,0 +1,208 @@
+"""Whole-body BID running: scenario validation, diagram contract, a short closed-loop run."""
+
+import pytest
+
+from loco_drake.errors import ConfigError, InfeasibleError
+from loco_drake.experiments import run_experiment
+from loco_drake.experiments.run.diagram import MakeRunningDiagram
+from loco_drake.experiments.run.experiment import RUN
+from loco_drake.experiments.run.scenario import RunScenario
+
+
+def test_bad_speeds_name_the_limit():
+    """A negative speed is a ConfigError naming the field; an unreachable one an
+    InfeasibleError naming the gait-design limit."""
+    with pytest.raises(ConfigError, match="speed=-1.0"):
+        RUN.make_config("flat", speed=-1.0)
+    with pytest.raises(InfeasibleError, match="max_stride"):
+        RUN.make_config("flat", speed=40.0)
+    with pytest.raises(ConfigError, match="torque_limits"):
+        RunScenario(torque_limits="none")
+    with pytest.raises(ConfigError, match="scenario"):
+        RUN.make_config("moonwalk")
+    with pytest.raises(ConfigError, match="reference_leash"):
+        RunScenario(reference_leash=[0.1, -0.1])
+    with pytest.raises(ConfigError, match="reference_leash"):
+        RunScenario(reference_leash=[0.1])
+    with pytest.raises(ConfigError, match="observer_stance_share=1.5"):
+        RunScenario(observer_stance_share=1.5)
+
+
+def test_bad_types_and_nested_fields_are_named_config_errors(tmp_path):
+    """NaN, a string gain and an unknown contact approximation are ConfigErrors naming the
+    field; a user's YAML file names the file and the field."""
+    import dataclasses
+
+    from pydrake.multibody.plant import MultibodyPlantConfig
+
+    from loco_drake.experiments.config import SimulationConfig
+
+    with pytest.raises(ConfigError, match="speed=nan"):
+        RUN.make_config("flat", speed=float("nan"))
+    with pytest.raises(ConfigError, match="observer_gain='10'"):
+        RUN.make_config("flat", observer_gain="10")
+    plant = MultibodyPlantConfig(time_step=1e-3, discrete_contact_approximation="magic")
+    with pytest.raises(ConfigError, match="simulation.plant.discrete_contact_approximation"):
+        RUN.make_config("flat", simulation=SimulationConfig(plant=plant))
+    config = RUN.make_config("flat")
+    with pytest.raises(ConfigError, match="simulation.controller_period"):
+        dataclasses.replace(config, simulation=dataclasses.replace(config.simulation,
+                                                                   controller_period=-1.0))
+    path = tmp_path / "mine.yaml"
+    path.write_text("speed: 1.0\nwalk_steps: two\n")
+    with pytest.raises(ConfigError, match=r"mine\.yaml.*walk_steps"):
+        RUN.load_config(path)
+    path.write_text("simulation:\n  plant:\n    discrete_contact_approximation: magic\n")
+    with pytest.raises(ConfigError, match="simulation.plant.discrete_contact_approximation"):
+        RUN.load_config(path)
+    path.write_text("speed: 1.0\n")
+    assert RUN.load_config(path).name == "mine" and RUN.load_config(path).speed == 1.0
+
+
+def test_every_named_scenario_validates():
+    """Each preset builds a valid, feasible configuration."""
+    for name in RUN.presets():
+        assert RUN.make_config(name).name == name
+
+
+def test_planner_and_controller_have_no_direct_feedthrough():
+    """The running planner and the QP controller publish from state only (no algebraic
+    loop through the plant)."""
+    built = MakeRunningDiagram(RUN.make_config("hop", duration=1.0))
+    for system in (built.planner, built.controller):
+        assert not system.HasAnyDirectFeedthrough(), system.get_name()
+
+
+def test_walk_run_walk_validates_and_launches_in_a_walking_single_support():
+    """The transition fields are checked; the launch is the single support of the walking
+    step ``walk_steps``; the diagram holds the mode switch and both walking chains."""
+    with pytest.raises(ConfigError, match="walk_steps"):
+        RUN.make_config("walk-run-walk", walk_steps=1)
+    with pytest.raises(ConfigError, match="handover_after"):
+        RUN.make_config("walk-run-walk", handover_after=1.0)
+    scenario = RUN.make_config("walk-run-walk")
+    assert scenario.launch_time == pytest.approx(
+        scenario.walk_steps * scenario.walk_step_time + scenario.walk_double_support)
+    built = MakeRunningDiagram(scenario)
+    assert built.mode_switch.launch_time == scenario.launch_time
+    assert set(built.walk_chains) == {"walk_in", "walk_out"}
+    assert not built.planner.HasAnyDirectFeedthrough()
+
+
+@pytest.mark.slow
+def test_walk_run_walk_launches_runs_and_walks_to_a_stop():
+    """Walking, a launch into BID running that reaches at least 1.8 m/s, the hand-over at a
+    running touch-down and DCM walking to a stop: no fall, no QP failure, standing still in
+    the walking-out mode at the end."""
+
+    metrics = run_experiment(RUN, RUN.make_config("walk-run-walk"), html=False,
+                             progress=False).metrics
+    assert metrics["fell"] is False
+    assert metrics["qp"]["failures"] == 0
+    tr = metrics["transition"]
+    assert tr["running_stances"] >= 10
+    assert tr["peak_speed_mps"] >= 1.8
+    assert tr["handover_time_s"] is not None and tr["handover_time_s"] >= 8.2
+    assert tr["final_mode"] == "walk_out"
+    assert tr["walked_after_handover_s"] >= 1.0
+    assert tr["final_speed_mps"] < 0.2
+
+
+@pytest.mark.slow
+def test_short_run_keeps_flight_phases_without_qp_failures():
+    """A 4.5 s run (ramp to 2 m/s in 1.5 s, then steady; ≥ 8 strides, a stride being one
+    stance plus its flight as in f_flight = T_f / (T_s + T_f)): no fall, no QP failure, at
+    least 30 % of each steady stride in flight, steady speed near the target."""
+
+    scenario = RUN.make_config("flat", duration=4.5, ramp_time=1.5, torque_limits="off")
+    metrics = run_experiment(RUN, scenario, html=False, progress=False).metrics
+    assert metrics["fell"] is False
+    assert metrics["qp"]["failures"] == 0
+    assert metrics["steps_completed"] >= 8
+    assert metrics["strides_measured"] >= 3
+    assert metrics["flight_fraction_min"] >= 0.3
+    assert abs(metrics["speed_steady_mps"] - 2.0) < 0.2
+    assert metrics["foothold_error_max_m"] < 0.05
+
+
+def test_stance_force_leaves_the_estimated_perturbation_to_it():
+    """With an observer the push scenario connects the estimate to the planner; in stance
+    the commanded leg force is the frozen profile's m(ẍ - g) minus the estimate F̂, in
+    flight zero."""
+    import numpy as np
+
+    from loco_drake.running.gait_phase import FLIGHT, STANCE, GaitState
+    from loco_drake.running.run_memory import stance_leg_force
+    from loco_drake.systems.running_controller import WholeBodyRunMemory
+
+    built = MakeRunningDiagram(RUN.make_config("push", duration=1.0, observer=True))
+    planner = built.planner
+    assert planner.GetInputPort("perturbation_estimate").HasValue(
+        planner.GetMyContextFromRoot(built.diagram.CreateDefaultContext()))
+    ctrl = planner.controller
+    com = np.array([0.0, 0.0, 0.95, 1.0, 0.0, 0.0])
+    memory = ctrl.initial_memory(com, [[0, 0.08, 0], [0, -0.08, 0]])
+    memory = ctrl.step(memory, 0.0, com, GaitState(FLIGHT, 0.0, 0))
+    t_td = memory.plan.time_to_touchdown
+    td = memory.plan.touchdown_states[0].ravel()
+    stance = ctrl.step(memory, t_td, td, GaitState(STANCE, t_td, 1))
+    context = planner.CreateDefaultContext()
+    f_hat = np.array([-150.0, 20.0, 5.0])
+    old = planner.memory(context)
+    context.SetTime(t_td + 0.05)
+    for bid, expected in ((stance, stance_leg_force(stance, t_td + 0.05, ctrl.params.mass,
+                                                    False) - f_hat),
+                          (memory, np.zeros(3))):
+        context.get_mutable_abstract_state(0).set_value(WholeBodyRunMemory(bid, old.feet, f_hat))
+        np.testing.assert_allclose(
+            planner.GetOutputPort("com_force_desired").Eval(context), expected, atol=1e-9)
+    assert np.linalg.norm(expected) == 0.0 and stance.contact.any()
+
+
+@pytest.mark.slow
+def test_push_recovery_keeps_the_com_near_the_reanchored_reference():
+    """The Fig. 6.15 pushes (-150 N backwards for 1.5 s, 80 N sideways for 1 s) at 2 m/s with
+    the observer's estimate left to the push in stance: no fall, no QP failure, the CoM within
+    0.5 m behind and 0.2 m beside the reference the targets follow, which the pushes set back
+    (the time-anchored joystick runs away)."""
+
+    metrics = run_experiment(RUN, RUN.make_config("push"), html=False,
+                             progress=False).metrics
+    assert metrics["fell"] is False
+    assert metrics["qp"]["failures"] == 0
+    err = metrics["com_error"]
+    assert err["reference"]["x_min"] > -0.5
+    assert err["reference"]["y_abs_max"] < 0.2
+    assert err["joystick"]["x_min"] < err["reference"]["x_min"] - 0.2
+
+
+def test_stance_limit_metrics_count_saturation_force_ratio_and_landing_height():
+    """Saturation is counted over the stance ticks only, the vertical force ratio is the
+    QP's foot force over the desired one, and the landing sole height is read at the first
+    stance tick of each foot."""
+    from types import SimpleNamespace
+
+    import numpy as np
+
+    from loco_drake.experiments.run.metrics import stance_limit_metrics
+
+    t = np.arange(6) * 0.002
+    contact = np.array([[0, 0], [1, 0], [1, 0], [0, 0], [0, 1], [0, 1]], dtype=float)
+    actuation = np.array([[200, 0], [200, 50], [100, 100], [200, 0], [0, 100], [0, 0]],
+                         dtype=float)
+    wrenches = np.zeros((6, 12))
+    wrenches[[1, 2], 5] = 500.0
+    wrenches[[4, 5], 11] = 250.0
+    desired = np.zeros((6, 3))
+    desired[[1, 2, 4, 5], 2] = 1000.0
+    soles = np.zeros((6, 2, 3))
+    soles[1, 0, 2] = 0.02
+    soles[4, 1, 2] = 0.01
+    log = SimpleNamespace(t=t, contact_state=contact, actuation=actuation,
+                          foot_wrenches=wrenches, com_force_desired=desired, soles=soles)
+    out = stance_limit_metrics(log, ["left_knee", "left_ankle_pitch"], [200.0, 100.0], 1.0)
+    assert out["saturated_in_stance"]["knee"] == pytest.approx(1 / 4)
+    assert out["saturated_in_stance"]["ankle_pitch"] == pytest.approx(2 / 4)
+    assert out["vertical_force_ratio"] == pytest.approx(0.375)
+    assert out["touchdown_sole_height_mm"]["max"] == pytest.approx(20.0)
+    assert out["touchdown_sole_height_mm"]["median"] == pytest.approx(15.0)

@@ -1,0 +1,123 @@
+"""Per-tick BID running control: the frozen stance profile, the leg force, the parameters
+and the re-anchored (leashed) reference."""
+
+import numpy as np
+import pytest
+
+from loco_drake.errors import ConfigError
+from loco_drake.running.bid_controller import BidPlannerParams, BidRunningController
+from loco_drake.running.gait_phase import FLIGHT, STANCE, GaitState
+from loco_drake.running.joystick_targets import (
+    JoystickReference,
+    JoystickTargets,
+    PreplannedTargets,
+)
+from loco_drake.running.run_memory import stance_leg_force
+
+G = 9.81
+
+
+def _controller(terminal="periodic"):
+    params = BidPlannerParams(terminal=terminal)
+    ref = JoystickReference(speed_points=[(0.0, 2.0)], horizon=10.0)
+    return params, BidRunningController(params, JoystickTargets(ref, 0.2))
+
+
+def test_kernel_freezes_the_stance_profile_and_force_is_leg_directed():
+    """At touch-down the kernel freezes the profile (the stance foot is its mean force-line
+    intersection, the previous aim point); later stance ticks keep it; the commanded force is
+    the projection (6.46) of m(ẍ - g) onto the leg, zero at touch-down and take-off."""
+    params, ctrl = _controller()
+    com = np.array([0.0, 0.0, 1.0, 2.0, 0.0, 0.0])
+    memory = ctrl.initial_memory(com, [[0, 0.1, 0], [0, -0.1, 0]])
+    memory = ctrl.step(memory, 0.0, com, GaitState(FLIGHT, 0.0, 0))
+    aim = memory.aim[0].copy()
+    t_td = memory.plan.time_to_touchdown
+    td = memory.plan.touchdown_states[0].ravel()
+    memory = ctrl.step(memory, t_td, td, GaitState(STANCE, t_td, 1))
+    np.testing.assert_allclose(memory.stance_foot[:2], aim[:2], atol=1e-12)
+    frozen = memory.frozen.copy()
+    assert memory.contact.tolist() == [1.0, 0.0]
+    later = ctrl.step(
+        memory,
+        t_td + 0.1,
+        np.concatenate([memory.plan.position(0.1), memory.plan.velocity(0.1)]),
+        GaitState(STANCE, t_td, 1),
+    )
+    np.testing.assert_array_equal(later.frozen, frozen)
+    for tau in (0.0, params.stance_time):
+        np.testing.assert_allclose(stance_leg_force(later, t_td + tau, 50.0, True), 0.0, atol=1e-9)
+    tau = 0.1
+    force = stance_leg_force(later, t_td + tau, 50.0, True)
+    raw = stance_leg_force(later, t_td + tau, 50.0, False)
+    leg = later.stance_foot - later.plan.position(tau)
+    assert np.linalg.norm(np.cross(force, leg)) < 1e-9 * np.linalg.norm(force)
+    assert force @ raw == pytest.approx(force @ force, rel=1e-9)  # orthogonal projection
+    assert raw[2] > 50.0 * G  # mid-stance the leg pushes up by more than the weight
+
+
+def test_bad_planner_parameters_raise():
+    """Bad parameters raise ConfigError naming field and value."""
+    with pytest.raises(ConfigError, match="terminal='halt'"):
+        BidPlannerParams(terminal="halt")
+    with pytest.raises(ConfigError, match="apex_height=0.91"):
+        BidPlannerParams(apex_height=0.91)
+    with pytest.raises(ConfigError, match="num_stances=1"):
+        BidPlannerParams(num_stances=1)
+
+
+def test_leash_moves_the_reference_by_the_excess_deviation_only():
+    """The re-anchored reference keeps the CoM within the leash of its nominal touch-down
+    place (half a stance behind the foot on the reference); inside the leash it stays; the
+    excess is measured in the heading frame; zero limits re-anchor on the CoM."""
+    from loco_drake.running import leash_reference_offset
+
+    r, v, ts = np.array([3.0, 0.2]), np.array([2.0, 0.0]), 0.2
+    nominal = r - 0.5 * ts * v
+    # inside the leash: unchanged
+    o = leash_reference_offset([0.1, 0.0], nominal + [0.1 + 0.05, 0.02], r, v, 0.0, ts,
+                               [0.1, 0.05])
+    np.testing.assert_allclose(o, [0.1, 0.0])
+    # 0.5 m behind (a backward push): the reference comes back by 0.4 m
+    o = leash_reference_offset([0.0, 0.0], nominal - [0.5, 0.0], r, v, 0.0, ts, [0.1, 0.05])
+    np.testing.assert_allclose(o, [-0.4, 0.0], atol=1e-12)
+    # heading 90°: "along" is +y, so a 0.3 m deviation along y is cut to 0.1 m
+    o = leash_reference_offset([0.0, 0.0], r + [0.0, 0.3], r, [0.0, 0.0], np.pi / 2, ts,
+                               [0.1, 0.05])
+    np.testing.assert_allclose(o, [0.0, 0.2], atol=1e-12)
+    # zero limits: the nominal touch-down place is the measured CoM
+    com = np.array([1.0, -0.4])
+    o = leash_reference_offset([0.0, 0.0], com, r, v, 0.3, ts, [0.0, 0.0])
+    np.testing.assert_allclose(r + o - 0.5 * ts * v, com, atol=1e-12)
+    with pytest.raises(ConfigError, match="limits"):
+        leash_reference_offset([0, 0], com, r, v, 0.0, ts, [-0.1, 0.0])
+
+
+def test_kernel_reanchors_the_targets_at_touchdown():
+    """With a leash the kernel re-anchors at a touch-down: a CoM far behind the
+    reference pulls the next targets back to within the leash; without one the targets stay
+    on the time-anchored reference. A leash needs a joystick target source."""
+    ref = JoystickReference(speed_points=[(0.0, 2.0)], horizon=10.0)
+    out = {}
+    for leash in (None, (0.0, 0.0)):
+        params = BidPlannerParams(terminal="periodic", reference_leash=leash)
+        ctrl = BidRunningController(params, JoystickTargets(ref, 0.2))
+        com = np.array([0.0, 0.0, 1.0, 2.0, 0.0, 0.0])
+        memory = ctrl.initial_memory(com, [[0, 0.1, 0], [0, -0.1, 0]])
+        memory = ctrl.step(memory, 0.0, com, GaitState(FLIGHT, 0.0, 0))
+        t_td = memory.plan.time_to_touchdown
+        td = memory.plan.touchdown_states[0].ravel().copy()
+        td[0] -= 1.0  # a push set the robot 1 m back
+        memory = ctrl.step(memory, t_td, td, GaitState(STANCE, t_td, 1))
+        out[leash] = memory
+    np.testing.assert_array_equal(out[None].reference_offset, [0.0, 0.0])
+    x, y, vx, vy, _ = ref.pose_row(t_td)
+    expected = td[:2] - (np.array([x, y]) - 0.5 * params.stance_time * np.array([vx, vy]))
+    np.testing.assert_allclose(out[(0.0, 0.0)].reference_offset, expected, atol=1e-9)
+    shift = out[(0.0, 0.0)].targets[1:, :2] - out[None].targets[1:, :2]
+    assert np.all(shift[:, 0] < -0.5)  # the next targets came back with the robot
+    with pytest.raises(ConfigError, match="reference_leash"):
+        BidRunningController(BidPlannerParams(reference_leash=(0.1, 0.1)),
+                             PreplannedTargets([[0, 0.1, 0], [1, -0.1, 0], [2, 0.1, 0]]))
+    with pytest.raises(ConfigError, match="reference_leash"):
+        BidPlannerParams(reference_leash=(0.1,))
