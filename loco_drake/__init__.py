@@ -3,7 +3,8 @@
 The mathematics lives in pure-numpy cores (:mod:`loco_drake.tools`,
 :mod:`loco_drake.walking`, :mod:`loco_drake.running`, :mod:`loco_drake.wbc`);
 :mod:`loco_drake.systems` wraps them as Drake ``LeafSystem`` s and
-:mod:`loco_drake.scenarios` wires them into diagrams.
+:mod:`loco_drake.experiments` wires them into diagrams around a ``MultibodyPlant``, runs
+them and writes their results (:func:`loco_drake.experiments.run_experiment`).
 """
 
 from loco_drake.errors import ConfigError, InfeasibleError, LocoDrakeError

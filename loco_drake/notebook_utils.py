@@ -1,6 +1,6 @@
 """Small helpers for the Jupyter notebooks in ``notebooks/``: test mode and inline display.
 
-The notebooks stay thin: they call the package's planners, controllers and scenario runners
+The notebooks stay thin: they call the package's planners, controllers and experiments
 and use these helpers only to pick shorter settings under test and to show results inline.
 
 - :func:`in_test_mode` reads ``LOCO_DRAKE_NOTEBOOK_TEST`` (set by ``tests/test_notebooks.py``)
@@ -9,7 +9,7 @@ and use these helpers only to pick shorter settings under test and to show resul
   on a ``matplotlib.figure.Figure``; :func:`show_figure` shows any figure inline as PNG, so
   nothing depends on pyplot's global state or on the matplotlib backend (``Agg`` under test).
 - :func:`show_images`, :func:`show_svg` and :func:`show_diagram` show PNG files, SVG text and
-  the rendered system diagrams of :mod:`loco_drake.scenarios.diagrams`.
+  the rendered system diagrams of :mod:`loco_drake.experiments.diagrams`.
 
 IPython is imported only when something is displayed, so the module imports without it.
 """

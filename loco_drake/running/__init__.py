@@ -11,8 +11,9 @@ control of the point-foot biped: the gait phases (:mod:`.gait_phase`), the contr
 gait of its terminal constraint (:mod:`.periodic_gait`).
 """
 
-from loco_drake.running.bid_controller import BidPlannerParams, BidRunningController
+from loco_drake.running.bid_controller import BidRunningController
 from loco_drake.running.bid_inputs import BidInputs
+from loco_drake.running.bid_params import BidPlannerParams
 from loco_drake.running.bid_plan import BidPlan, plan_bid, plan_bid_inputs
 from loco_drake.running.feasibility import (
     GaitDesignConfig,

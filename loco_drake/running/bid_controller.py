@@ -7,7 +7,8 @@ target source for the previewed footholds, re-plans with
 :func:`~loco_drake.running.bid_plan.plan_bid_inputs` (flight: first foothold free; stance: the
 profile frozen at touch-down and the second foothold free, (6.42)–(6.43)) and returns a new
 immutable :class:`~loco_drake.running.run_memory.RunMemory` holding the plan, the feet, and the
-per-stance records. :class:`BidPlannerParams` are its parameters.
+per-stance records. :class:`~loco_drake.running.bid_params.BidPlannerParams` are its
+parameters.
 
 The commanded stance force is the frozen profile (6.44)–(6.45) evaluated at the current time
 (:func:`~loco_drake.running.run_memory.stance_leg_force`), optionally projected onto the leg
@@ -19,13 +20,13 @@ velocity of the periodic gait (:mod:`loco_drake.running.periodic_gait`).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from math import sqrt
 
 import numpy as np
 
 from loco_drake.errors import ConfigError, LocoDrakeError
 from loco_drake.running.bid_inputs import BidInputs
+from loco_drake.running.bid_params import BidPlannerParams
 from loco_drake.running.bid_plan import plan_bid_inputs
 from loco_drake.running.feasibility import plan_bid_with_leg_length_limit
 from loco_drake.running.flight import GRAVITY
@@ -36,104 +37,6 @@ from loco_drake.running.periodic_gait import (
     periodic_takeoff_gains,
 )
 from loco_drake.running.run_memory import RunMemory, StanceRecord
-from loco_drake.tools.validation import check_choice, check_fraction, check_positive
-
-TERMINALS = ("stop", "velocity", "periodic")
-
-
-@dataclass
-class BidPlannerParams:
-    """Parameters of the point-mass BID running controller.
-
-    Attributes:
-        mass: CoM mass m [kg].
-        stance_time: T_s [s].
-        touchdown_height: Δz_TD, CoM height above the floor at touch-down [m].
-        apex_height: Δz_apex, apex height above the floor of the next stance [m].
-        num_stances: previewed stance phases N (≥ 2).
-        terminal: terminal constraint of the preview: ``"stop"`` (the thesis' full stop),
-            ``"velocity"`` (take-off velocity from the targets' spacing, see
-            :class:`~loco_drake.running.bid_inputs.BidInputs`) or ``"periodic"`` (the
-            take-off velocity of the periodic gait through the targets,
-            :func:`~loco_drake.running.periodic_gait.periodic_takeoff_gains`).
-        min_apex_above_touchdown: safeguard margin Δz_apex,TD,min of (6.8) [m].
-        project_to_leg: command the point-foot projection (6.46) instead of F_ext,des.
-        max_touchdown_leg_length: if set, the touch-down height reduction (6.53) [m].
-        propagate_velocity_error: stance-feedback variant of (6.43).
-        period: control period [s].
-        swing_height: height of the swing-foot arc [m] (visual only).
-        preview_perturbation: plan with an estimate of the perturbation force passed to
-            :meth:`BidRunningController.step` as a known force, constant over the preview
-            (``perturbation_acceleration`` of :class:`~loco_drake.running.bid_inputs.BidInputs`);
-            False: the estimate is ignored by the plan.
-        preview_stance_share: share in [0, 1] of that estimate the stance profiles lean
-            into (``stance_perturbation_share`` of
-            :class:`~loco_drake.running.bid_inputs.BidInputs`; the rest is left to the sole's
-            centre of pressure); the flights use all of it.
-        reference_leash: if set, ``(along, across)`` [m]: at every touch-down the joystick
-            reference is moved so that the measured CoM stays within these distances of
-            where the nominal gait puts it (:func:`~loco_drake.running.leash_reference_offset`);
-            the target source must have a ``reference`` (a
-            :class:`~loco_drake.running.joystick_targets.JoystickReference`). None: the
-            time-anchored reference of §6.8.2.
-    """
-
-    mass: float = 50.0  # [kg]
-    stance_time: float = 0.25  # [s]
-    touchdown_height: float = 0.9  # [m]
-    apex_height: float = 1.0  # [m]
-    num_stances: int = 3
-    terminal: str = "periodic"
-    min_apex_above_touchdown: float = 0.02  # [m]
-    project_to_leg: bool = True
-    max_touchdown_leg_length: float | None = None  # [m]
-    propagate_velocity_error: bool = False
-    period: float = 1e-3  # [s]
-    swing_height: float = 0.1  # [m]
-    preview_perturbation: bool = True
-    preview_stance_share: float = 1.0
-    reference_leash: tuple | None = None  # [m] (along, across)
-
-    def __post_init__(self) -> None:
-        for name in (
-            "mass",
-            "stance_time",
-            "touchdown_height",
-            "apex_height",
-            "min_apex_above_touchdown",
-            "period",
-        ):
-            check_positive(name, getattr(self, name))
-        check_choice("terminal", self.terminal, TERMINALS)
-        check_fraction("preview_stance_share", self.preview_stance_share)
-        if int(self.num_stances) != self.num_stances or self.num_stances < 2:
-            raise ConfigError(f"num_stances={self.num_stances!r} must be an integer >= 2")
-        if not self.apex_height - self.touchdown_height > self.min_apex_above_touchdown:
-            raise ConfigError(
-                f"apex_height={self.apex_height!r} must exceed touchdown_height="
-                f"{self.touchdown_height!r} by more than min_apex_above_touchdown"
-            )
-        if self.max_touchdown_leg_length is not None:
-            check_positive("max_touchdown_leg_length", self.max_touchdown_leg_length)
-        if self.reference_leash is not None:
-            leash = tuple(self.reference_leash)
-            if len(leash) != 2 or not all(
-                isinstance(v, (int, float)) and v >= 0.0 for v in leash
-            ):
-                raise ConfigError(
-                    f"reference_leash={self.reference_leash!r} must be None or two numbers "
-                    ">= 0 (along, across) [m]"
-                )
-
-    @property
-    def flight_time(self) -> float:
-        """Nominal flight time on flat ground, ``2 sqrt(2 (Δz_apex - Δz_TD) / g)`` [s] (6.47)."""
-        return 2.0 * sqrt(2.0 * (self.apex_height - self.touchdown_height) / GRAVITY)
-
-    @property
-    def stride_time(self) -> float:
-        """Nominal T_s + T_f [s]."""
-        return self.stance_time + self.flight_time
 
 
 def _swing(start, start_time, goal, goal_time, time, height) -> np.ndarray:

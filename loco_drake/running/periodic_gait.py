@@ -13,15 +13,12 @@ touch-down into it). The nominal stance is the one of
 from __future__ import annotations
 
 from math import sqrt
-from typing import TYPE_CHECKING
 
 import numpy as np
 
+from loco_drake.running.bid_params import BidPlannerParams
 from loco_drake.running.flight import GRAVITY
 from loco_drake.running.preview import horizontal_stance_maps, vertical_stance
-
-if TYPE_CHECKING:
-    from loco_drake.running.bid_controller import BidPlannerParams
 
 
 def _nominal_stance_maps(params: BidPlannerParams) -> tuple[np.ndarray, np.ndarray, float]:

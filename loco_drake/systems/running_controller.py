@@ -32,7 +32,8 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from loco_drake.running.bid_controller import BidPlannerParams, BidRunningController
+from loco_drake.running.bid_controller import BidRunningController
+from loco_drake.running.bid_params import BidPlannerParams
 from loco_drake.running.gait_phase import HOLD, STANCE, GaitState
 from loco_drake.running.run_memory import RunMemory, stance_leg_force
 from loco_drake.running.wb_swing import FootSwingState, RunningSwingParams, swing_step

@@ -5,7 +5,8 @@ import numpy as np
 import pytest
 
 from loco_drake.errors import ConfigError
-from loco_drake.running.bid_controller import BidPlannerParams, BidRunningController
+from loco_drake.running.bid_controller import BidRunningController
+from loco_drake.running.bid_params import BidPlannerParams
 from loco_drake.running.gait_phase import FLIGHT, STANCE, GaitState
 from loco_drake.running.joystick_targets import (
     JoystickReference,

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from loco_drake.running import plan_bid
-from loco_drake.running.bid_controller import BidPlannerParams
+from loco_drake.running.bid_params import BidPlannerParams
 from loco_drake.running.periodic_gait import (
     periodic_perturbation_response,
     periodic_takeoff_gains,

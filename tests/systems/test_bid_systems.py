@@ -5,7 +5,7 @@ from pydrake.systems.framework import DiagramBuilder
 
 from loco_drake.experiments import make_config
 from loco_drake.experiments.pointmass_run.diagram import MakePointMassRunDiagram
-from loco_drake.running.bid_controller import BidPlannerParams
+from loco_drake.running.bid_params import BidPlannerParams
 from loco_drake.running.gait_phase import FLIGHT, STANCE, GaitState
 from loco_drake.running.joystick_targets import (
     JoystickReference,

@@ -147,7 +147,7 @@ def test_optional_inputs_and_required_inputs():
     diagram, plant, sim = _build(np.zeros(6), [0, 0], np.zeros(6), np.r_[0, 0, 1.0, 0, 0, 0])
     sim.AdvanceTo(0.01)  # no error with the optional ports open
     builder = DiagramBuilder()
-    plant = AddPointMassBiped(builder)
+    AddPointMassBiped(builder)
     diagram = builder.Build()
     with pytest.raises(RuntimeError, match="foot_positions|not connected|input port"):
         Simulator(diagram).AdvanceTo(0.01)
