@@ -3,7 +3,7 @@
 Scenarios at the project's default rates (plant 1 ms discrete SAP with the ``lagged``
 approximation, whole-body QP and planners at 1 kHz, DAQP):
 
-- **stand**: ``StandScenario`` (both feet, DCM regulator), no push;
+- **stand**: the ``stand`` experiment's ``still`` preset (both feet, DCM regulator), no push;
 - **walk**: the ``flat`` walking scenario (DCM planner, swing planner, gait state machine,
   disturbance observer) from the start;
 - **run**: the ``flat`` running scenario (BID planner and running gait) from the start.
@@ -55,7 +55,6 @@ def _project_systems() -> list[type]:
     """The ``LeafSystem`` subclasses defined in the project."""
     modules = [f"loco_drake.systems.{m.name}"
                for m in pkgutil.iter_modules(loco_drake.systems.__path__)]
-    modules += ["loco_drake.scenarios.stand"]
     classes = []
     for name in modules:
         module = importlib.import_module(name)
@@ -121,24 +120,15 @@ def _build(kind: str, duration: float, robot: str, pipelined: bool = False):
     """``(diagram, controller system)`` of scenario ``kind``."""
     if pipelined and kind not in ("stand", "walk"):
         raise ValueError(f"pipelined={pipelined!r} is available for stand and walk")
-    if kind == "stand":
-        from loco_drake.scenarios.stand import MakeStandDiagram, StandScenario
-
-        built = MakeStandDiagram(StandScenario(robot=robot, duration=duration,
-                                               pipelined_controller=pipelined))
-    elif kind == "walk":
-        from loco_drake.experiments.walk.diagram import MakeWalkingDiagram
-        from loco_drake.experiments.walk.experiment import WALK
-
-        built = MakeWalkingDiagram(WALK.make_config("flat", robot=robot, duration=duration,
-                                                    pipelined_controller=pipelined))
-    elif kind == "run":
-        from loco_drake.experiments.run.diagram import MakeRunningDiagram
-        from loco_drake.experiments.run.experiment import RUN
-
-        built = MakeRunningDiagram(RUN.make_config("flat", robot=robot, duration=duration))
-    else:
+    if kind not in ("stand", "walk", "run"):
         raise ValueError(f"kind={kind!r} must be 'stand', 'walk' or 'run'")
+    from loco_drake.experiments import get_experiment
+
+    experiment = get_experiment(kind)  # the default preset: still, flat, flat
+    overrides = {"robot": robot, "duration": duration}
+    if pipelined:
+        overrides["pipelined_controller"] = True
+    built = experiment.build(experiment.make_config(None, **overrides))
     return built.diagram, built.controller
 
 

@@ -27,8 +27,9 @@ import time
 import numpy as np
 from pydrake.systems.analysis import Simulator
 
+from loco_drake.experiments import get_experiment
+from loco_drake.experiments.config import PushConfig
 from loco_drake.robots.config import load_robot_config
-from loco_drake.scenarios.stand import MakeStandDiagram, StandScenario
 from loco_drake.wbc.config import WbcConfig
 from loco_drake.wbc.controller import WholeBodyControl
 from loco_drake.wbc.inputs import ControllerInputs
@@ -39,9 +40,10 @@ TARGET_RTF = 1.5
 
 def record_states(duration: float = 1.5) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(q, v, F_des) samples of a standing run with a 100 N push at 0.5 s."""
-    scenario = StandScenario(duration=duration, push_force=100.0, push_time=0.5,
-                             log_period=0.005)
-    built = MakeStandDiagram(scenario)
+    stand = get_experiment("stand")
+    push = PushConfig(force=100.0, direction="x", start=0.5, duration=0.1, height=0.25)
+    built = stand.build(stand.make_config("push", duration=duration, push=push,
+                                          log_period=0.005))
     simulator = Simulator(built.diagram)
     simulator.Initialize()
     simulator.AdvanceTo(duration)
@@ -86,8 +88,8 @@ def bench_ticks(solver: str, states, ticks: int) -> dict:
 
 def bench_stand(duration: float) -> dict:
     """Real-time factor of the standing simulation (controller at 1 kHz, DAQP)."""
-    scenario = StandScenario(duration=duration)
-    built = MakeStandDiagram(scenario)
+    stand = get_experiment("stand")
+    built = stand.build(stand.make_config("still", duration=duration))
     simulator = Simulator(built.diagram)
     simulator.Initialize()
     start = time.perf_counter()

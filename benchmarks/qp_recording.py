@@ -15,9 +15,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from pydrake.systems.analysis import Simulator
 
-from loco_drake.experiments.walk.diagram import MakeWalkingDiagram
-from loco_drake.experiments.walk.experiment import WALK
-from loco_drake.scenarios.stand import MakeStandDiagram, StandScenario
+from loco_drake.experiments import get_experiment
+from loco_drake.experiments.config import PushConfig
 from loco_drake.wbc.inputs import ControllerInputs
 
 
@@ -83,11 +82,14 @@ def record(kind: str, start: float, stop: float, stride: int = 1,
         robot: bundled robot name.
     """
     if kind == "stand":
-        built = MakeStandDiagram(StandScenario(robot=robot, duration=stop, push_force=100.0,
-                                               push_time=0.5, log_period=0.05))
+        stand = get_experiment("stand")
+        push = PushConfig(force=100.0, direction="x", start=0.5, duration=0.1, height=0.25)
+        built = stand.build(stand.make_config("push", robot=robot, duration=stop, push=push,
+                                              log_period=0.05))
         period = built.controller.period
     elif kind == "walk":
-        built = MakeWalkingDiagram(WALK.make_config("flat", robot=robot, duration=stop))
+        walk = get_experiment("walk")
+        built = walk.build(walk.make_config("flat", robot=robot, duration=stop))
         period = built.controller.period
     else:
         raise ValueError(f"kind={kind!r} must be 'stand' or 'walk'")

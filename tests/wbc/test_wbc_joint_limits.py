@@ -3,7 +3,8 @@
 import numpy as np
 from pydrake.systems.analysis import Simulator
 
-from loco_drake.scenarios.stand import MakeStandDiagram, StandScenario
+from loco_drake.experiments.stand.diagram import MakeStandDiagram
+from loco_drake.experiments.stand.scenario import StandScenario
 from loco_drake.wbc.config import WbcConfig
 
 

@@ -68,7 +68,8 @@ def test_pipelined_stand_holds_the_robot_one_tick_behind():
     the last collected torques."""
     from pydrake.systems.analysis import Simulator
 
-    from loco_drake.scenarios.stand import MakeStandDiagram, StandScenario
+    from loco_drake.experiments.stand.diagram import MakeStandDiagram
+    from loco_drake.experiments.stand.scenario import StandScenario
 
     built = MakeStandDiagram(StandScenario(duration=1.0, pipelined_controller=True))
     controller = built.controller
