@@ -16,7 +16,7 @@ import numpy as np
 from loco_drake.errors import ConfigError
 from loco_drake.experiments.config import check_duration, check_types
 from loco_drake.running import GRAVITY
-from loco_drake.running.bid_controller import BidPlannerParams
+from loco_drake.running.bid_params import BidPlannerParams
 from loco_drake.running.joystick_targets import (
     JoystickReference,
     JoystickTargets,

@@ -38,7 +38,7 @@ from pydrake.systems.primitives import LogVectorOutput
 
 from loco_drake.experiments.run.scenario import RunScenario
 from loco_drake.robots.model import AddHumanoid, nominal_positions
-from loco_drake.running.bid_controller import BidPlannerParams
+from loco_drake.running.bid_params import BidPlannerParams
 from loco_drake.running.joystick_targets import JoystickReference, JoystickTargets
 from loco_drake.running.wb_swing import RunningSwingParams
 from loco_drake.systems.com_state import AddCenterOfMassState

@@ -112,20 +112,15 @@ def MakeWalkRunWalkDiagram(scenario: RunScenario, meshcat=None) -> RunDiagram:
     mass = plant.CalcTotalMass(plant.CreateDefaultContext(), [instance])
     com0 = np.concatenate([com0_p, np.zeros(3)])
     params = walking_params(scenario, dz_vrp, stance_offset, robot)
-    limits = steps.FootstepLimits.from_robot(robot)
     period = scenario.simulation.controller_period
-    k_launch = int(scenario.walk_steps)
-    walk_in = steps.straight_walk(k_launch + 3, scenario.walk_step_length, width, limits=limits,
-                                  step_time=scenario.walk_step_time,
-                                  double_support_time=scenario.walk_double_support)
-    launch_side = 1 if walk_in.sides[k_launch] == "left" else -1
+    walk_in, launch_side = _walk_in_plan(scenario, robot, width)
 
     controller = AddWholeBodyController(builder, plant, instance, robot, scenario.wbc, period)
     com_state = AddCenterOfMassState(builder, plant, instance)
     source = AddFootstepSource(builder, walk_in)
     walk_in_ports, walk_in_planner, _ = _add_walking_chain(
-        builder, "walk_in", source.GetOutputPort("footstep_plan"), walk_in, params, mass, com_state,
-        period, 0.08)
+        builder, "walk_in", source.GetOutputPort("footstep_plan"), walk_in, params, mass,
+        com_state, period, 0.08)
     reference = scenario.make_reference(com0[:2])
     planner, running_gait = add_running_chain(
         builder, scenario, plant, instance, robot, design, gait, mass, com0, soles0,
@@ -133,12 +128,8 @@ def MakeWalkRunWalkDiagram(scenario: RunScenario, meshcat=None) -> RunDiagram:
         initial_gait_state=GaitState(HOLD, 0.0, 0))
     handover = _add_handover(builder, scenario, plant, instance, robot, launch_side, width,
                              float(np.sqrt(dz_vrp / params.gravity)), running_gait, com_state)
-    model = handover.GetOutputPort("footstep_plan").Allocate().get_value()
-    relay = builder.AddSystem(WalkOutFootholds(model))
-    relay.set_name("walk_out_footholds")
-    walk_out_ports, walk_out_planner, _ = _add_walking_chain(
-        builder, "walk_out", handover.GetOutputPort("footstep_plan"), model, params, mass, com_state,
-        period, 0.08, relay)
+    walk_out_ports, walk_out_planner = _add_walk_out(builder, handover, params, mass,
+                                                     com_state, period)
 
     chains = {"walk_in": walk_in_ports, "walk_out": walk_out_ports,
               "run": {name: planner.GetOutputPort(name) for name, _ in SIGNALS}}
@@ -160,6 +151,29 @@ def MakeWalkRunWalkDiagram(scenario: RunScenario, meshcat=None) -> RunDiagram:
                       design, running_gait, reference, terrain, logs, visualizer, mass, x0,
                       mode_switch=switch, handover=handover,
                       walk_chains={"walk_in": walk_in_planner, "walk_out": walk_out_planner})
+
+
+def _walk_in_plan(scenario: RunScenario, robot, width: float):
+    """The straight walk from standing (``walk_steps`` + 3 steps, ``width`` [m] apart) and
+    the side (+1 left) of its launch step ``walk_steps``."""
+    limits = steps.FootstepLimits.from_robot(robot)
+    k_launch = int(scenario.walk_steps)
+    walk_in = steps.straight_walk(k_launch + 3, scenario.walk_step_length, width, limits=limits,
+                                  step_time=scenario.walk_step_time,
+                                  double_support_time=scenario.walk_double_support)
+    return walk_in, 1 if walk_in.sides[k_launch] == "left" else -1
+
+
+def _add_walk_out(builder, handover, params, mass: float, com_state, period: float):
+    """The walking-out chain on the hand-over's footstep plan (its footholds relayed by
+    :class:`WalkOutFootholds`); returns its controller signals' ports and its planner."""
+    model = handover.GetOutputPort("footstep_plan").Allocate().get_value()
+    relay = builder.AddSystem(WalkOutFootholds(model))
+    relay.set_name("walk_out_footholds")
+    ports, planner, _ = _add_walking_chain(
+        builder, "walk_out", handover.GetOutputPort("footstep_plan"), model, params, mass,
+        com_state, period, 0.08, relay)
+    return ports, planner
 
 
 def _add_handover(builder, scenario: RunScenario, plant, instance, robot, launch_side: int,
