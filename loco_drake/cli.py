@@ -235,7 +235,7 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
         return 130
-    except Exception as exc:  # noqa: BLE001 (one line; the traceback on request)
+    except Exception as exc:  # one line; the traceback on request
         if os.environ.get(DEBUG_VARIABLE):
             raise
         text = " ".join(str(exc).split())

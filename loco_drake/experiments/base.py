@@ -321,7 +321,7 @@ def _metrics(experiment, config, built, log, root, wall, failure, t_fail,
     (at least the shared keys)."""
     try:
         metrics = experiment.metrics(config, built, log, root)
-    except Exception as exc:  # noqa: BLE001 (only after a failure: the log may be short)
+    except Exception as exc:
         if failure is None:
             raise
         metrics = {"metrics_error": _one_line(exc)}

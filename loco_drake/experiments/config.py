@@ -148,7 +148,7 @@ def load_config_text(schema, text: str, source: str = "<yaml>", defaults=None):
         config = yaml_load_typed(schema=schema, data=text, defaults=defaults)
     except ConfigError as exc:
         raise ConfigError(f"{where}: {exc}") from exc
-    except Exception as exc:  # noqa: BLE001 (Drake raises several types; located below)
+    except Exception as exc:
         raise ConfigError(f"{where}: {_locate(schema, defaults, document, exc)}") from exc
     try:
         check_types(config)

@@ -56,7 +56,7 @@ class ResultDirectory:
         self.path: Path | None = None
         self.committed = False
 
-    def __enter__(self) -> ResultDirectory:
+    def __enter__(self):
         self.path = _make_temporary_dir(self.out)
         return self
 

@@ -82,7 +82,7 @@ class ProgressBar:
             self._bar.close()
         self._closed = True
 
-    def __enter__(self) -> ProgressBar:
+    def __enter__(self):
         return self
 
     def __exit__(self, *exc) -> None:
@@ -98,7 +98,7 @@ class NoProgress:
     def close(self) -> None:
         """Nothing to finish."""
 
-    def __enter__(self) -> NoProgress:
+    def __enter__(self):
         return self
 
     def __exit__(self, *exc) -> None:

@@ -18,7 +18,7 @@ from functools import lru_cache
 import numpy as np
 
 from loco_drake.errors import ConfigError
-from loco_drake.tools.validation import as_finite_array
+from loco_drake.tools.validation import as_finite_array, check_positive, short_repr
 
 #: Largest accepted condition number of the column-equilibrated condition matrix.
 MAX_CONDITION = 1e12
@@ -71,18 +71,23 @@ def time_row(t: float, order: int, derivative: int = 0) -> np.ndarray:
     """
     order = _check_order(order)
     d = _check_derivative(derivative)
+    t = float(as_finite_array("t", t, ()))
     factors, exponents = _derivative_tables(order, d)
-    return factors[d] * float(t) ** exponents[d]
+    return factors[d] * t ** exponents[d]
 
 
 def condition_matrix(times, derivatives, order: int) -> np.ndarray:
     """Stack the rows ``t^(d_i)(t_i)ᵀ`` into ``T_c`` of (3.3); shape ``(len(times), order+1)``."""
     order = _check_order(order)
-    times = np.asarray(times, dtype=float)
+    times = as_finite_array("times", times, (None,))
     derivatives = np.asarray(derivatives)
     integral = np.issubdtype(derivatives.dtype, np.integer)
-    if derivatives.size and (not integral or derivatives.min() < 0):
-        raise ConfigError(f"derivatives={derivatives.tolist()!r} must be integers >= 0")
+    if derivatives.shape not in ((), times.shape) or (
+        derivatives.size and (not integral or derivatives.min() < 0)
+    ):
+        raise ConfigError(
+            f"derivatives={short_repr(derivatives.tolist())} must be {times.size} integers >= 0"
+        )
     max_d = int(derivatives.max()) if derivatives.size else 0
     factors, exponents = _derivative_tables(order, max_d)
     return factors[derivatives] * times[:, None] ** exponents[derivatives]
@@ -109,6 +114,12 @@ def solve_polynomial(conditions: Sequence[tuple], order: int) -> np.ndarray:
             conditions, or more derivative conditions than the order supports).
     """
     order = _check_order(order)
+    try:
+        len(conditions)
+    except TypeError as exc:
+        raise ConfigError(
+            f"conditions={short_repr(conditions)} must be a list of (t, derivative, value)"
+        ) from exc
     if len(conditions) != order + 1:
         raise ConfigError(
             f"len(conditions)={len(conditions)} must equal order + 1 = {order + 1}"
@@ -119,15 +130,17 @@ def solve_polynomial(conditions: Sequence[tuple], order: int) -> np.ndarray:
         rhs = np.array([c[2] for c in conditions], dtype=float)
     except (TypeError, ValueError, IndexError) as exc:
         raise ConfigError(
-            f"conditions={conditions!r} must be (t, derivative, value) tuples "
+            f"conditions={short_repr(conditions)} must be (t, derivative, value) tuples "
             "with values of one common shape"
         ) from exc
     for d in derivatives:
         _check_derivative(d)
+    if times.ndim != 1:
+        raise ConfigError(f"condition times have shape {times.shape[1:]}, expected scalars")
     if rhs.ndim > 2:
         raise ConfigError(f"condition values have shape {rhs.shape[1:]}, expected scalar or vector")
     if not (np.isfinite(times.sum()) and np.isfinite(rhs.sum())):
-        raise ConfigError(f"conditions={conditions!r} contain NaN or inf")
+        raise ConfigError(f"conditions={short_repr(conditions)} contain NaN or inf")
     factors, exponents = _derivative_tables(order, max(derivatives))
     matrix = factors[derivatives] * times[:, None] ** exponents[derivatives]
     return _solve(matrix, rhs, conditions)
@@ -173,15 +186,40 @@ def polyval(coeffs, t, derivative: int = 0) -> np.ndarray | float:
 
     Returns:
         For scalar ``t``: a float or ``(dim,)``; for ``(k,)`` times: ``(k,)`` or ``(k, dim)``.
+
+    Raises:
+        ConfigError: coefficients that are not an ``(n + 1,)`` / ``(n + 1, dim)`` array of
+            numbers, a time that is not a number, or a non-finite result (NaN/inf in the
+            coefficients or times, or an overflow).
     """
-    coeffs = np.asarray(coeffs, dtype=float)
+    return _evaluate(coeffs, t, derivative, "t")
+
+
+def _evaluate(coeffs, t, derivative, t_name: str):
+    """:func:`polyval`; ``t_name`` names the time argument in error messages."""
+    try:
+        coeffs = np.asarray(coeffs, dtype=float)
+        t_arr = np.asarray(t, dtype=float)
+    except (TypeError, ValueError) as exc:
+        _check_numbers(coeffs, t, t_name)
+        raise ConfigError(f"{t_name}={short_repr(t)} is not a number") from exc
+    if coeffs.ndim not in (1, 2) or coeffs.shape[0] == 0:
+        raise ConfigError(f"coeffs has shape {coeffs.shape}, expected (n+1,) or (n+1, dim)")
     d = _check_derivative(derivative)
     order = coeffs.shape[0] - 1
     factors, exponents = _derivative_tables(order, d)
-    t_arr = np.asarray(t, dtype=float)
     rows = factors[d] * t_arr[..., None] ** exponents[d]
     out = rows @ coeffs
+    if not np.isfinite(out).all():
+        as_finite_array("coeffs", coeffs)
+        as_finite_array(t_name, t_arr)
+        raise ConfigError(f"{t_name}={short_repr(t)} is too large: the polynomial overflows")
     return float(out) if out.ndim == 0 else out
+
+
+def _check_numbers(coeffs, t, t_name: str) -> None:
+    as_finite_array("coeffs", coeffs)
+    as_finite_array(t_name, t)
 
 
 class Polynomial:
@@ -223,14 +261,13 @@ def quintic_blend(tau, derivative: int = 0):
     ``φ(0) = 0``, ``φ(1) = 1`` and the first two derivatives vanish at both ends.
     ``tau`` is not clipped: callers that need a held end value clip it to ``[0, 1]``.
     """
-    return polyval(QUINTIC_BLEND_COEFFS, tau, derivative)
+    return _evaluate(QUINTIC_BLEND_COEFFS, tau, derivative, "tau")
 
 
 def quintic_blend_time(t, duration: float, derivative: int = 0):
     """Time derivative ``d^k/dt^k φ(t/T) = T^-k φ^(k)(t/T)`` of a blend of length ``T`` [s]."""
-    if not duration > 0.0:
-        raise ConfigError(f"duration={duration!r} must be > 0")
-    tau = np.asarray(t, dtype=float) / duration
+    check_positive("duration", duration)
+    tau = as_finite_array("t", t) / duration
     return quintic_blend(tau, derivative) / duration**derivative
 
 

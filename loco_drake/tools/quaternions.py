@@ -19,7 +19,7 @@ import numpy as np
 
 from loco_drake.errors import ConfigError
 from loco_drake.tools.polynomials import polyval, solve_polynomial
-from loco_drake.tools.validation import as_finite_array, check_positive
+from loco_drake.tools.validation import as_finite_array, check_positive, short_repr
 
 #: Below this norm a non-unit quaternion cannot be projected onto the unit sphere.
 _MIN_NORM = 1e-9
@@ -34,6 +34,7 @@ def skew(v) -> np.ndarray:
 def from_axis_angle(axis, angle: float) -> np.ndarray:
     """``ζ = [cos(θ/2); sin(θ/2) u]`` (3.16) for a rotation by ``angle`` [rad] about ``axis``."""
     axis = as_finite_array("axis", axis, (3,))
+    angle = as_finite_array("angle", angle, ())
     norm = np.linalg.norm(axis)
     if norm == 0.0:
         raise ConfigError(f"axis={axis.tolist()!r} must be non-zero")
@@ -42,11 +43,14 @@ def from_axis_angle(axis, angle: float) -> np.ndarray:
 
 
 def normalize(q) -> np.ndarray:
-    """``q / ‖q‖`` along the last axis; raises ConfigError for a (near) zero quaternion."""
-    q = np.asarray(q, dtype=float)
+    """``q / ‖q‖`` along the last axis (``(4,)`` or ``(..., 4)``); raises ConfigError for a
+    (near) zero, non-finite or misshaped quaternion."""
+    q = as_finite_array("q", q)
+    if q.ndim == 0 or q.shape[-1] != 4:
+        raise ConfigError(f"q has shape {q.shape}, expected (4,) or (..., 4)")
     n = np.linalg.norm(q, axis=-1, keepdims=True)
     if np.any(n < _MIN_NORM):
-        raise ConfigError(f"quaternion={q.tolist()!r} has (near) zero norm")
+        raise ConfigError(f"q={short_repr(q)} has (near) zero norm")
     return q / n
 
 
@@ -100,10 +104,21 @@ def project_to_unit(q_nu, qd_nu, qdd_nu) -> tuple[np.ndarray, np.ndarray, np.nda
     derivative ``ζ̈ = -(ζ̇ᵀζ̇) ζ - 2 ζ̇ (ζᵀ ζ̇_NU)/n + (I - ζζᵀ) ζ̈_NU / n`` (the printed
     (3.30) lacks the middle term).  Works on ``(4,)`` or batched ``(..., 4)`` arrays.
     """
-    q_nu, qd_nu, qdd_nu = (np.asarray(a, dtype=float) for a in (q_nu, qd_nu, qdd_nu))
+    q_nu, qd_nu, qdd_nu = (
+        as_finite_array(name, value)
+        for name, value in (("q_nu", q_nu), ("qd_nu", qd_nu), ("qdd_nu", qdd_nu))
+    )
+    if q_nu.ndim == 0 or q_nu.shape[-1] != 4:
+        raise ConfigError(f"q_nu has shape {q_nu.shape}, expected (4,) or (..., 4)")
+    for name, value in (("qd_nu", qd_nu), ("qdd_nu", qdd_nu)):
+        if value.shape != q_nu.shape:
+            raise ConfigError(f"{name} has shape {value.shape}, expected {q_nu.shape} like q_nu")
     n = np.linalg.norm(q_nu, axis=-1, keepdims=True)
     if np.any(n < _MIN_NORM):
-        raise ConfigError("non-unit quaternion path passes through the origin; cannot project")
+        raise ConfigError(
+            f"q_nu={short_repr(q_nu)}: the non-unit quaternion path passes through the origin "
+            "(near-zero norm); cannot project"
+        )
     q = q_nu / n
     radial_rate = np.sum(q * qd_nu, axis=-1, keepdims=True)
     qd = (qd_nu - q * radial_rate) / n
@@ -135,6 +150,10 @@ class QuaternionTrajectory:
             raise ConfigError(f"times={times.tolist()!r} needs at least 2 waypoints")
         if np.any(np.diff(times) <= 0.0):
             raise ConfigError(f"times={times.tolist()!r} must be strictly increasing")
+        small = np.flatnonzero(np.linalg.norm(waypoints, axis=1) < _MIN_NORM)
+        if small.size:
+            i = int(small[0])
+            raise ConfigError(f"waypoints[{i}]={waypoints[i].tolist()!r} has (near) zero norm")
         self._t0, self._duration = float(times[0]), float(times[-1] - times[0])
         self.waypoints = unflip_waypoints(normalize(waypoints))
         self.times = times
@@ -156,8 +175,18 @@ class QuaternionTrajectory:
         return self._t0 + self._duration
 
     def non_unit(self, t) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Euclidean (non-unit) interpolant ``ζ_NU, ζ̇_NU, ζ̈_NU`` at scalar or ``(k,)`` times."""
-        tau = (np.asarray(t, dtype=float) - self._t0) / self._duration
+        """Euclidean (non-unit) interpolant ``ζ_NU, ζ̇_NU, ζ̈_NU`` at scalar or ``(k,)`` times.
+
+        Times outside ``[start_time, end_time]`` (also ±inf) hold the end orientations; NaN
+        or non-numeric times raise :class:`ConfigError`.
+        """
+        try:
+            t_arr = np.asarray(t, dtype=float)
+        except (TypeError, ValueError) as exc:
+            raise ConfigError(f"t={short_repr(t)} is not a time") from exc
+        if np.isnan(t_arr).any():
+            raise ConfigError(f"t={short_repr(t)} contains NaN")
+        tau = (t_arr - self._t0) / self._duration
         inside = ((tau >= 0.0) & (tau <= 1.0))[..., None]
         tau = np.clip(tau, 0.0, 1.0)
         d = self._duration
@@ -188,7 +217,8 @@ class QuaternionTrackingGains:
     def __post_init__(self) -> None:
         check_positive("kp", self.kp)
         check_positive("kd", self.kd)
-        if not 0.0 < self.delta_sq < 1.0:
+        number = isinstance(self.delta_sq, (int, float, np.floating))
+        if not number or isinstance(self.delta_sq, bool) or not 0.0 < self.delta_sq < 1.0:
             raise ConfigError(f"delta_sq={self.delta_sq!r} must lie in (0, 1)")
 
     @classmethod

@@ -29,7 +29,7 @@ def as_finite_array(name: str, value, shape: tuple | None = None) -> np.ndarray:
 
 
 def check_positive(name: str, value: float) -> float:
-    """Return ``value`` as float if it is finite and > 0."""
+    """Return ``value`` as float if it is a finite number (not a bool or a string) > 0."""
     v = _finite_scalar(name, value)
     if not v > 0.0:
         raise ConfigError(f"{name}={value!r} must be > 0")
@@ -37,7 +37,7 @@ def check_positive(name: str, value: float) -> float:
 
 
 def check_nonnegative(name: str, value: float) -> float:
-    """Return ``value`` as float if it is finite and >= 0."""
+    """Return ``value`` as float if it is a finite number (not a bool or a string) >= 0."""
     v = _finite_scalar(name, value)
     if v < 0.0:
         raise ConfigError(f"{name}={value!r} must be >= 0")
@@ -58,6 +58,8 @@ def check_fraction(name: str, value) -> float:
 
 
 def _finite_scalar(name: str, value) -> float:
+    if isinstance(value, (bool, np.bool_, str, bytes)):  # float() would accept these
+        raise ConfigError(f"{name}={value!r} is not a number")
     try:
         v = float(value)
     except (TypeError, ValueError) as exc:

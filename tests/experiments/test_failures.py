@@ -19,13 +19,14 @@ STAND = ["stand", "--no-html"]
 
 
 def _cli(*argv, timeout=300):
-    return subprocess.run([*PYTHON, *argv], capture_output=True, text=True, timeout=timeout)
+    return subprocess.run([*PYTHON, *argv], capture_output=True, text=True, timeout=timeout,
+                          check=False)
 
 
 def _python(code: str, timeout=300):
     """Run ``code`` (which ends in the CLI's ``main``) in a fresh interpreter."""
     return subprocess.run([sys.executable, "-c", textwrap.dedent(code)], capture_output=True,
-                          text=True, timeout=timeout)
+                          text=True, timeout=timeout, check=False)
 
 
 def _one_error_line(proc, prefix="loco-drake: error:"):

@@ -14,7 +14,7 @@ def test_cli_prints_the_meshcat_address_and_writes_the_replay(tmp_path):
     out = tmp_path / "stand"
     proc = subprocess.run([sys.executable, "-m", "loco_drake.cli", "stand", "--meshcat",
                            "--duration", "0.05", "--out", str(out)],
-                          capture_output=True, text=True, timeout=300)
+                          capture_output=True, text=True, timeout=300, check=False)
     assert proc.returncode == 0, proc.stderr
     assert "Meshcat: http://" in proc.stderr
     metrics = json.loads((out / "metrics.json").read_text())

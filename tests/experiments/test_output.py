@@ -91,10 +91,9 @@ def test_result_directory_without_commit_leaves_out_untouched(tmp_path):
     out = tmp_path / "result"
     out.mkdir()
     (out / "metrics.json").write_text("previous")
-    with pytest.raises(RuntimeError, match="simulated"):
-        with ResultDirectory(out) as result:
-            (result.path / "metrics.json").write_text("half")
-            raise RuntimeError("simulated failure")
+    with pytest.raises(RuntimeError, match="simulated"), ResultDirectory(out) as result:
+        (result.path / "metrics.json").write_text("half")
+        raise RuntimeError("simulated failure")
     assert (out / "metrics.json").read_text() == "previous"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["result"]
 

@@ -271,7 +271,8 @@ def test_stand_and_walk_builders_report_the_name_first(robot_dir):
     plants) fail with the closest-candidates ConfigError for an unknown pelvis_body."""
     from loco_drake.experiments.walk.diagram import MakeWalkingDiagram
     from loco_drake.experiments.walk.experiment import WALK
-    from loco_drake.scenarios.stand import MakeStandDiagram, StandScenario
+    from loco_drake.experiments.stand.diagram import MakeStandDiagram
+    from loco_drake.experiments.stand.scenario import StandScenario
 
     path = str(write_yaml(robot_dir, edited("pelvis_body: pelvis ", "pelvis_body: pelvsi ")))
     for build in (lambda: MakeStandDiagram(StandScenario(robot=path, duration=0.01)),

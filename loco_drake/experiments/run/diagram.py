@@ -23,8 +23,9 @@ Options: the joystick reference re-anchored to the measured CoM at each touch-do
 force leaves to the perturbation (``observer``) and the BID preview may plan with as a known
 force (``observer_preview``); swing references that land early and a
 touch-down that waits for the landing sole (``swing_arrival_lead``,
-``touchdown_sole_height``). With ``walk_steps`` the diagram is the walk → run → walk of
-:mod:`loco_drake.experiments.walk_run_walk.diagram`.
+``touchdown_sole_height``). A config with ``walk_steps`` is the walk → run → walk of
+:mod:`loco_drake.experiments.walk_run_walk.diagram`, built from the parts defined here
+(the ``run`` experiment picks the builder).
 """
 
 from __future__ import annotations
@@ -36,6 +37,7 @@ from pydrake.multibody.plant import AddMultibodyPlant
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput
 
+from loco_drake.errors import ConfigError
 from loco_drake.experiments.run.scenario import RunScenario
 from loco_drake.robots.model import AddHumanoid, nominal_positions
 from loco_drake.running.bid_params import BidPlannerParams
@@ -107,14 +109,16 @@ def running_setup(scenario: RunScenario):
 
 
 def MakeRunningDiagram(scenario: RunScenario, meshcat=None) -> RunDiagram:
-    """Build the whole-body running diagram of ``scenario`` (recorded into ``meshcat``);
-    with ``walk_steps`` the walk → run → walk diagram
-    (:func:`~loco_drake.experiments.walk_run_walk.diagram.MakeWalkRunWalkDiagram`)."""
+    """Build the whole-body running diagram of ``scenario`` (recorded into ``meshcat``).
+
+    Raises:
+        ConfigError: ``scenario.walk_steps`` > 0: that is the walk → run → walk diagram
+            (:func:`~loco_drake.experiments.walk_run_walk.diagram.MakeWalkRunWalkDiagram`).
+    """
     scenario.validate()
     if scenario.walk_steps:
-        from loco_drake.experiments.walk_run_walk.diagram import MakeWalkRunWalkDiagram
-
-        return MakeWalkRunWalkDiagram(scenario, meshcat)
+        raise ConfigError(f"walk_steps={scenario.walk_steps!r}: build the walk → run → walk "
+                          "with MakeWalkRunWalkDiagram (or the run experiment)")
     robot, design, gait, builder, plant, scene_graph, instance, terrain = running_setup(scenario)
     x0 = initial_state(plant, instance, robot, gait.apex_height, scenario.start_speed)
     mass, com0, soles0 = _start(plant, instance, robot, x0)

@@ -7,6 +7,7 @@ from loco_drake.experiments.run import metrics as run_metrics
 from loco_drake.experiments.run.diagram import MakeRunningDiagram
 from loco_drake.experiments.run.plots import write_plots
 from loco_drake.experiments.run.scenario import RunScenario
+from loco_drake.experiments.walk_run_walk.diagram import MakeWalkRunWalkDiagram
 
 #: Index of the floating base's z in the robot's positions ``[qw qx qy qz x y z ...]``.
 BASE_Z = 6
@@ -26,6 +27,8 @@ class RunExperiment(Experiment):
     check_interval = 0.25
 
     def build(self, config, meshcat=None):
+        if config.walk_steps:
+            return MakeWalkRunWalkDiagram(config, meshcat)
         return MakeRunningDiagram(config, meshcat)
 
     def should_stop(self, config, built, root_context) -> bool:

@@ -1,1 +1,0 @@
-"""Diagram builders and named scenarios."""
