@@ -182,6 +182,17 @@ class Experiment:
         return f"{self.command} {config.name}"
 
 
+class PointMassExperiment(Experiment):
+    """An experiment of the point-mass biped: no robot model (``robot`` is
+    ``"pointmass"``), the replay is drawn from the log by :meth:`write_replay`."""
+
+    def robot_name(self, config, built) -> str:
+        return "pointmass"
+
+    def wants_meshcat(self) -> bool:
+        return False
+
+
 @dataclass
 class RunResult:
     """What :func:`run_experiment` produced.

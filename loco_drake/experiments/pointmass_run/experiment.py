@@ -13,7 +13,7 @@ from __future__ import annotations
 import dataclasses
 import time
 
-from loco_drake.experiments.base import Experiment, run_experiment
+from loco_drake.experiments.base import PointMassExperiment, run_experiment
 from loco_drake.experiments.pointmass_run import metrics as pm_metrics
 from loco_drake.experiments.pointmass_run.diagram import MakePointMassRunDiagram
 from loco_drake.experiments.pointmass_run.plots import write_plots
@@ -24,7 +24,7 @@ from loco_drake.experiments.search import SearchResult, bisect_boundary
 MAX_DOWN_FORCE = 1e5
 
 
-class PointMassRunExperiment(Experiment):
+class PointMassRunExperiment(PointMassExperiment):
     """BID running of a point mass on point feet (joystick or stepping stones)."""
 
     name = "pointmass-run"
@@ -107,12 +107,6 @@ class PointMassRunExperiment(Experiment):
 
     def plots(self, out, config, built, log, metrics) -> list:
         return write_plots(out, config, built, log)
-
-    def robot_name(self, config, built) -> str:
-        return "pointmass"
-
-    def wants_meshcat(self) -> bool:
-        return False
 
     def write_replay(self, path, config, built, log, meshcat):
         """The replay drawn from the log: CoM, feet and the planned and executed

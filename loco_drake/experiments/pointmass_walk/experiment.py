@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pydrake.systems.analysis import ApplySimulatorConfig, SimulatorConfig
 
-from loco_drake.experiments.base import Experiment
+from loco_drake.experiments.base import PointMassExperiment
 from loco_drake.experiments.pointmass_walk import metrics as pm_metrics
 from loco_drake.experiments.pointmass_walk.diagram import MakePointMassWalkDiagram
 from loco_drake.experiments.pointmass_walk.plots import write_plots, write_replay
@@ -15,7 +15,7 @@ from loco_drake.experiments.pointmass_walk.scenario import PointMassWalkScenario
 SIMULATOR_CONFIG = SimulatorConfig(integration_scheme="runge_kutta2", max_step_size=1e-3)
 
 
-class PointMassWalkExperiment(Experiment):
+class PointMassWalkExperiment(PointMassExperiment):
     """DCM walking of a point mass on point feet with step adjustment and leaning."""
 
     name = "pointmass-walk"
@@ -41,12 +41,6 @@ class PointMassWalkExperiment(Experiment):
 
     def plots(self, out, config, built, log, metrics) -> list:
         return write_plots(out, config, built, log)
-
-    def robot_name(self, config, built) -> str:
-        return "pointmass"
-
-    def wants_meshcat(self) -> bool:
-        return False
 
     def write_replay(self, path, config, built, log, meshcat):
         return write_replay(path, built, log)

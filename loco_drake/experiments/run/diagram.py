@@ -33,13 +33,16 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-from pydrake.multibody.plant import AddMultibodyPlant
-from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput
 
 from loco_drake.errors import ConfigError
 from loco_drake.experiments.run.scenario import RunScenario
-from loco_drake.robots.model import AddHumanoid, nominal_positions
+from loco_drake.experiments.whole_body import (
+    AddObserverIfEnabled,
+    AddRobotPlant,
+    WholeBodyDiagram,
+)
+from loco_drake.robots.model import nominal_positions
 from loco_drake.running.bid_params import BidPlannerParams
 from loco_drake.running.joystick_targets import JoystickReference, JoystickTargets
 from loco_drake.running.wb_swing import RunningSwingParams
@@ -56,15 +59,9 @@ LOG_PERIOD = 0.002
 
 
 @dataclass
-class RunDiagram:
+class RunDiagram(WholeBodyDiagram):
     """The built running diagram and handles to its parts."""
 
-    diagram: object
-    plant: object
-    scene_graph: object
-    robot_instance: object
-    robot_config: object
-    controller: object
     planner: object
     gait: object
     design: object
@@ -99,9 +96,7 @@ def running_setup(scenario: RunScenario):
     robot on flat ground in a finalized discrete plant."""
     robot = scenario.robot_config()
     design, gait = scenario.gait_design(robot)
-    builder = DiagramBuilder()
-    plant, scene_graph = AddMultibodyPlant(scenario.simulation.plant, builder)
-    instance = AddHumanoid(plant, robot)
+    builder, plant, scene_graph, instance = AddRobotPlant(scenario.simulation, robot)
     terrain = Terrain.flat()
     AddTerrain(plant, robot, terrain)
     plant.Finalize()
@@ -131,21 +126,15 @@ def MakeRunningDiagram(scenario: RunScenario, meshcat=None) -> RunDiagram:
     for name in ("com_force_desired", "contact_state", "foot_references", "torso_reference"):
         builder.Connect(planner.GetOutputPort(name), controller.GetInputPort(name))
     perturbation = add_perturbation(builder, scenario, plant, robot, instance)
-    observer = add_observer(builder, scenario, plant, instance, mass, com_state, planner)
+    observer = AddObserverIfEnabled(builder, scenario, plant, instance, mass, com_state,
+                                    planner.GetInputPort("perturbation_estimate"))
 
     visualizer = None
     if meshcat is not None:
         visualizer = _add_visualization(builder, scene_graph, meshcat, plant, instance, robot,
                                         scenario, planner, controller, com_state)
-    ports = {
-        "state": plant.get_state_output_port(instance),
-        "com_state": com_state.get_output_port(),
-        "gait_state": running_gait.GetOutputPort("gait_state"),
-        "foot_wrenches": controller.GetOutputPort("foot_wrenches"),
-        "actuation": controller.GetOutputPort("actuation"),
-        "qp_diagnostics": controller.GetOutputPort("qp_diagnostics"),
-        "perturbation": perturbation.GetOutputPort("force"),
-    }
+    ports = running_log_ports(plant, instance, com_state, running_gait, controller,
+                              perturbation)
     for name in ("com_force_desired", "contact_state", "foot_references", "aim_points",
                  "targets", "phase", "diagnostics"):
         ports[name] = planner.GetOutputPort(name)
@@ -174,6 +163,21 @@ def _start(plant, instance, robot, x0: np.ndarray):
     return mass, com0, soles0
 
 
+def running_log_ports(plant, instance, com_state, running_gait, controller,
+                      perturbation) -> dict:
+    """The logged ports every running diagram has: plant state, CoM state, gait state, the
+    QP's foot wrenches, actuation and diagnostics, and the applied perturbation."""
+    return {
+        "state": plant.get_state_output_port(instance),
+        "com_state": com_state.get_output_port(),
+        "gait_state": running_gait.GetOutputPort("gait_state"),
+        "foot_wrenches": controller.GetOutputPort("foot_wrenches"),
+        "actuation": controller.GetOutputPort("actuation"),
+        "qp_diagnostics": controller.GetOutputPort("qp_diagnostics"),
+        "perturbation": perturbation.GetOutputPort("force"),
+    }
+
+
 def add_logs(builder, ports: dict) -> dict:
     """A ``LogVectorOutput`` of every port, named ``log_<name>``."""
     logs = {}
@@ -181,20 +185,6 @@ def add_logs(builder, ports: dict) -> dict:
         logs[name] = LogVectorOutput(port, builder, LOG_PERIOD)
         logs[name].set_name(f"log_{name}")
     return logs
-
-
-def add_observer(builder, scenario: RunScenario, plant, instance, mass: float, com_state,
-                 planner):
-    """With ``scenario.observer``: the disturbance observer (5.68)–(5.76) on the measured
-    contact force, feeding the running planner's ``perturbation_estimate``."""
-    if not scenario.observer:
-        return None
-    from loco_drake.systems.disturbance_observer import AddMeasuredForceObserver
-
-    return AddMeasuredForceObserver(builder, plant, instance, mass, scenario.observer_gain,
-                                    scenario.simulation.controller_period,
-                                    com_state.get_output_port(),
-                                    planner.GetInputPort("perturbation_estimate"))
 
 
 def add_perturbation(builder, scenario: RunScenario, plant, robot, instance):

@@ -22,6 +22,7 @@ from loco_drake.experiments.logs import read_logs
 from loco_drake.experiments.metrics import controller_metrics, fall_detected
 from loco_drake.experiments.run.diagram import RunDiagram
 from loco_drake.experiments.run.scenario import RunScenario
+from loco_drake.experiments.whole_body import pelvis_and_sole_positions
 from loco_drake.systems.running_controller import DIAGNOSTICS
 
 #: A sole higher than this above the floor is off the ground [m].
@@ -58,33 +59,12 @@ class RunLog:
         return {k: v for k, v in self.__dict__.items() if k != "records"}
 
 
-def sole_positions(built: RunDiagram, state: np.ndarray) -> np.ndarray:
-    """Sole-frame positions (T, 2, 3) [m] over a state log (T, n)."""
-    return _kinematics(built, state)[1]
-
-
-def _kinematics(built: RunDiagram, state: np.ndarray):
-    plant, instance, robot = built.plant, built.robot_instance, built.robot_config
-    context = plant.CreateDefaultContext()
-    nq = plant.num_positions(instance)
-    frames = [plant.GetFrameByName(f, instance) for f in robot.sole_frames]
-    pelvis = plant.GetBodyByName(robot.pelvis_body, instance)
-    p_pelvis = np.empty((len(state), 3))
-    soles = np.empty((len(state), 2, 3))
-    for i, x in enumerate(state):
-        plant.SetPositions(context, instance, x[:nq])
-        p_pelvis[i] = plant.EvalBodyPoseInWorld(context, pelvis).translation()
-        for k, frame in enumerate(frames):
-            soles[i, k] = frame.CalcPoseInWorld(context).translation()
-    return p_pelvis, soles
-
-
 def collect_log(built: RunDiagram, root_context) -> RunLog:
     """The logged signals of ``built`` at ``root_context``, the pelvis and sole positions
     computed from the logged states, and the planner's stance records."""
     t, rows = read_logs(built.logs, root_context)
     state = rows("state")
-    pelvis, soles = _kinematics(built, state)
+    pelvis, soles = pelvis_and_sole_positions(built, state)
     plant, instance = built.plant, built.robot_instance
     shoulder = []
     for side in ("left", "right"):

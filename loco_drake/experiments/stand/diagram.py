@@ -11,28 +11,21 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from pydrake.multibody.plant import AddMultibodyPlant
-from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
 
 from loco_drake.experiments.stand.scenario import StandScenario
+from loco_drake.experiments.whole_body import AddRobotPlant, WholeBodyDiagram
 from loco_drake.robots.config import load_robot_config
-from loco_drake.robots.model import AddGround, AddHumanoid, nominal_positions
+from loco_drake.robots.model import AddGround, nominal_positions
 from loco_drake.systems.dcm_standing_regulator import DcmStandingRegulator
 from loco_drake.systems.torso_push import TorsoPush
 from loco_drake.systems.whole_body_controller import AddWholeBodyController
 
 
 @dataclass
-class StandDiagram:
+class StandDiagram(WholeBodyDiagram):
     """The built standing diagram and handles to its parts."""
 
-    diagram: object
-    plant: object
-    scene_graph: object
-    robot_instance: object
-    robot_config: object
-    controller: object
     regulator: object
     push: object
     logs: dict
@@ -45,9 +38,7 @@ def MakeStandDiagram(scenario: StandScenario, meshcat=None) -> StandDiagram:
     """Build the standing diagram of ``scenario`` (Meshcat recording when given)."""
     scenario.validate()
     robot = load_robot_config(scenario.robot)
-    builder = DiagramBuilder()
-    plant, scene_graph = AddMultibodyPlant(scenario.simulation.plant, builder)
-    instance = AddHumanoid(plant, robot)
+    builder, plant, scene_graph, instance = AddRobotPlant(scenario.simulation, robot)
     AddGround(plant, robot)
     if not scenario.sim_joint_limits:
         for index in plant.GetJointIndices(instance):

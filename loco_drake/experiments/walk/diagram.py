@@ -21,16 +21,18 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from pydrake.multibody.plant import AddMultibodyPlant
-from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput
 
 from loco_drake.experiments.walk.scenario import WalkScenario
+from loco_drake.experiments.whole_body import (
+    AddObserverIfEnabled,
+    AddRobotPlant,
+    WholeBodyDiagram,
+)
 from loco_drake.robots.config import load_robot_config
 from loco_drake.robots.model import AddHumanoid, nominal_positions
 from loco_drake.systems.com_state import AddCenterOfMassState
 from loco_drake.systems.command_source import TimeFunctionSource
-from loco_drake.systems.disturbance_observer import AddMeasuredForceObserver
 from loco_drake.systems.footstep_source import AddFootstepSource
 from loco_drake.systems.gait_state_machine import AddGaitStateMachine
 from loco_drake.systems.perturbations import BodyForceSchedule, ForceInterval
@@ -49,15 +51,9 @@ LOG_PERIOD = 0.005
 
 
 @dataclass
-class WalkDiagram:
+class WalkDiagram(WholeBodyDiagram):
     """The built walking diagram and handles to its parts."""
 
-    diagram: object
-    plant: object
-    scene_graph: object
-    robot_instance: object
-    robot_config: object
-    controller: object
     planner: object
     observer: object
     plan: FootstepPlan
@@ -118,9 +114,7 @@ def MakeWalkingDiagram(scenario: WalkScenario, meshcat=None) -> WalkDiagram:
     """Build the whole-body walking diagram of ``scenario`` (recorded into ``meshcat``)."""
     scenario.validate()
     robot = load_robot_config(scenario.robot)
-    builder = DiagramBuilder()
-    plant, scene_graph = AddMultibodyPlant(scenario.simulation.plant, builder)
-    instance = AddHumanoid(plant, robot)
+    builder, plant, scene_graph, instance = AddRobotPlant(scenario.simulation, robot)
     limits = steps.FootstepLimits.from_robot(robot)
     scratch = _ScratchPlant(robot)
     q0, step_width, dz_nominal, stance_offset = _nominal_stance(scratch.plant, robot,
@@ -140,7 +134,8 @@ def MakeWalkingDiagram(scenario: WalkScenario, meshcat=None) -> WalkDiagram:
     source = _add_footstep_source(builder, scenario, plan, step_width, limits, terrain)
     gait, planner = _add_walking_chain(builder, scenario, params, mass, plan, terrain,
                                        source, com_state, controller)
-    observer = _add_observer(builder, scenario, mass, plant, instance, com_state, planner)
+    observer = AddObserverIfEnabled(builder, scenario, plant, instance, mass, com_state,
+                                    planner.GetInputPort("perturbation_estimate"))
     perturbation = _add_perturbation(builder, scenario, plant, robot, instance)
 
     visualizer = None
@@ -204,16 +199,6 @@ def _add_footstep_source(builder, scenario, plan, step_width, limits, terrain):
     command_source.set_name("velocity_command")
     builder.Connect(command_source.get_output_port(), source.GetInputPort("velocity_command"))
     return source
-
-
-def _add_observer(builder, scenario, mass, plant, instance, com_state, planner):
-    """Observer on the measured contact force (known) and the CoM velocity (5.68–5.76)."""
-    if not scenario.observer:
-        return None
-    return AddMeasuredForceObserver(builder, plant, instance, mass, scenario.observer_gain,
-                                    scenario.simulation.controller_period,
-                                    com_state.get_output_port(),
-                                    planner.GetInputPort("perturbation_estimate"))
 
 
 def _add_perturbation(builder, scenario, plant, robot, instance):

@@ -8,6 +8,7 @@ import numpy as np
 
 from loco_drake.experiments.logs import read_logs
 from loco_drake.experiments.metrics import controller_metrics, fall_detected
+from loco_drake.experiments.whole_body import pelvis_and_sole_positions
 from loco_drake.walking.gait import touchdown_time
 
 
@@ -44,7 +45,7 @@ def collect_log(built, root_context) -> WalkLog:
     positions by forward kinematics."""
     t, rows = read_logs(built.logs, root_context)
     state = rows("state")
-    pelvis, soles = _kinematics(built, state)
+    pelvis, soles = pelvis_and_sole_positions(built, state)
     com_state = rows("com_state")
     return WalkLog(
         t=t, state=state, com=com_state[:, :3], com_velocity=com_state[:, 3:],
@@ -55,24 +56,6 @@ def collect_log(built, root_context) -> WalkLog:
         actuation=rows("actuation"), qp_success=rows("qp_diagnostics")[:, 0],
         perturbation=rows("perturbation"),
         perturbation_estimate=rows("perturbation_estimate"), pelvis=pelvis, soles=soles)
-
-
-def _kinematics(built, state: np.ndarray):
-    """Pelvis position and sole centres over the log, by forward kinematics."""
-    plant, instance, robot = built.plant, built.robot_instance, built.robot_config
-    context = plant.CreateDefaultContext()
-    nq = plant.num_positions(instance)
-    pelvis_body = plant.GetBodyByName(robot.pelvis_body, instance)
-    frames = [plant.GetFrameByName(f, instance)
-              for f in (robot.left_sole_frame, robot.right_sole_frame)]
-    pelvis = np.empty((len(state), 3))
-    soles = np.empty((len(state), 2, 3))
-    for i, x in enumerate(state):
-        plant.SetPositions(context, instance, x[:nq])
-        pelvis[i] = plant.EvalBodyPoseInWorld(context, pelvis_body).translation()
-        for j, frame in enumerate(frames):
-            soles[i, j] = frame.CalcPoseInWorld(context).translation()
-    return pelvis, soles
 
 
 def _touchdown_errors(plan, log: WalkLog, executed: np.ndarray, t_end: float):

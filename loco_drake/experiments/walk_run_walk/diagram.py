@@ -35,6 +35,7 @@ from loco_drake.experiments.run.diagram import (
     add_logs,
     add_perturbation,
     add_running_chain,
+    running_log_ports,
     running_setup,
 )
 from loco_drake.experiments.run.scenario import RunScenario
@@ -213,16 +214,9 @@ def _log_ports(plant, instance, com_state, running_gait, controller, perturbatio
                planner) -> dict:
     """The logged ports: the signals of :class:`~loco_drake.experiments.run.metrics.RunLog`
     with the QP's inputs taken after the mode switch, and the mode."""
-    ports = {
-        "state": plant.get_state_output_port(instance),
-        "com_state": com_state.get_output_port(),
-        "gait_state": running_gait.GetOutputPort("gait_state"),
-        "foot_wrenches": controller.GetOutputPort("foot_wrenches"),
-        "actuation": controller.GetOutputPort("actuation"),
-        "qp_diagnostics": controller.GetOutputPort("qp_diagnostics"),
-        "perturbation": perturbation.GetOutputPort("force"),
-        "mode": switch.GetOutputPort("mode"),
-    }
+    ports = running_log_ports(plant, instance, com_state, running_gait, controller,
+                              perturbation)
+    ports["mode"] = switch.GetOutputPort("mode")
     for name, _ in SIGNALS:
         ports[name] = switch.GetOutputPort(name)  # what the QP was given
     for name in ("aim_points", "targets", "phase", "diagnostics"):

@@ -83,7 +83,7 @@ def test_walk_run_walk_validates_and_launches_in_a_walking_single_support():
     scenario = RUN.make_config("walk-run-walk")
     assert scenario.launch_time == pytest.approx(
         scenario.walk_steps * scenario.walk_step_time + scenario.walk_double_support)
-    built = MakeRunningDiagram(scenario)
+    built = RUN.build(scenario)  # the walk → run → walk builder
     assert built.mode_switch.launch_time == scenario.launch_time
     assert set(built.walk_chains) == {"walk_in", "walk_out"}
     assert not built.planner.HasAnyDirectFeedthrough()
