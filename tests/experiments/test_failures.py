@@ -170,10 +170,16 @@ def test_killed_controller_worker_is_one_line(tmp_path):
     out = tmp_path / "stand"
     proc = _python(f"""
         import multiprocessing, os, signal, sys, threading, time
+        import loco_drake.experiments.progress as progress
+        simulating = threading.Event()
+        real_update = progress.ProgressBar.update
+        def update(self, value):                                 # the first chunk is done:
+            simulating.set()                                     # the worker has answered
+            real_update(self, value)
+        progress.ProgressBar.update = update
         def kill_worker():
-            while not multiprocessing.active_children():
-                time.sleep(0.05)
-            time.sleep(3.0)                                      # mid-run
+            simulating.wait()
+            time.sleep(1.0)                                      # mid-run
             for child in multiprocessing.active_children():
                 os.kill(child.pid, signal.SIGKILL)
         threading.Thread(target=kill_worker, daemon=True).start()

@@ -10,6 +10,7 @@ No ``from __future__ import annotations``: ``yaml_load_typed`` reads the field t
 """
 
 import dataclasses
+import functools
 import math
 from dataclasses import dataclass, field
 
@@ -196,7 +197,8 @@ class RunScenario:
     def check_feasible(self) -> None:
         """Raise :class:`~loco_drake.errors.InfeasibleError` (naming the gait-design limit)
         unless the gait design of the robot is feasible at :attr:`gait_speed`."""
-        self.gait_design(load_robot_config(self.robot))
+        design = scaled_gait_design(_straight_leg_length_of(self.robot), self.scaling)
+        running_gait_for_speed(design, self.gait_speed)
 
     @property
     def scaling(self) -> GaitScaling:
@@ -245,6 +247,13 @@ class RunScenario:
         return JoystickReference(start_position=start_position, speed_points=points,
                                  yaw_rate_points=[tuple(r) for r in self.yaw_rate_points],
                                  horizon=self.duration + 5.0)
+
+
+@functools.lru_cache(maxsize=8)
+def _straight_leg_length_of(robot: str) -> float:
+    """:func:`straight_leg_length` of the robot config ``robot`` (a bundled name or a path),
+    computed once per process: every validation checks the gait's feasibility."""
+    return straight_leg_length(load_robot_config(robot))
 
 
 def straight_leg_length(robot) -> float:
