@@ -18,6 +18,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from pydrake.multibody.plant import MultibodyPlantConfig
+from pydrake.visualization import VisualizationConfig
 
 from loco_drake.errors import ConfigError
 from loco_drake.tools.validation import check_choice, check_positive
@@ -32,6 +33,12 @@ def _plant_config() -> MultibodyPlantConfig:
     return MultibodyPlantConfig(time_step=1e-3, discrete_contact_approximation="lagged")
 
 
+def _visualization_config() -> VisualizationConfig:
+    from loco_drake.systems.replay import replay_visualization_config
+
+    return replay_visualization_config()
+
+
 @dataclass
 class SimulationConfig:
     """How a whole-body experiment is simulated.
@@ -40,10 +47,15 @@ class SimulationConfig:
         plant: Drake's plant config; ``time_step`` [s] > 0 (a discrete plant) and
             ``discrete_contact_approximation`` are the fields the experiments set.
         controller_period: [s] whole-body QP period (1e-3 = 1 kHz).
+        visualization: Drake's visualization config of the Meshcat replay (and of
+            ``--meshcat``): ``publish_period`` [s], ``default_illustration_color``,
+            ``enable_alpha_sliders``, ``delete_on_initialization_event``; the replay draws
+            the illustration geometry only.
     """
 
     plant: MultibodyPlantConfig = field(default_factory=_plant_config)
     controller_period: float = 1e-3
+    visualization: VisualizationConfig = field(default_factory=_visualization_config)
 
     def validate(self) -> None:
         """Raise :class:`ConfigError` naming the first invalid field."""
@@ -51,6 +63,9 @@ class SimulationConfig:
         check_choice("simulation.plant.discrete_contact_approximation",
                      self.plant.discrete_contact_approximation, CONTACT_APPROXIMATIONS)
         check_positive("simulation.controller_period", self.controller_period)
+        from loco_drake.systems.replay import check_replay_visualization
+
+        check_replay_visualization(self.visualization, "simulation.visualization")
 
 
 def check_duration(name: str, value, allow_zero: bool = False) -> float:

@@ -16,23 +16,54 @@ from __future__ import annotations
 from pathlib import Path
 
 from pydrake.geometry import Meshcat, MeshcatVisualizer, MeshcatVisualizerParams, Role
+from pydrake.visualization import VisualizationConfig
 
+from loco_drake.errors import ConfigError
 from loco_drake.tools.validation import check_positive
 
 #: Default animation frame period [s] (64 frames per second).
 REPLAY_PERIOD = 1.0 / 64.0
 
 
+def replay_visualization_config() -> VisualizationConfig:
+    """Drake's ``VisualizationConfig`` of the replays: the illustration geometry at 64
+    frames per second, nothing else (no proximity geometry, contacts or inertia)."""
+    return VisualizationConfig(publish_period=REPLAY_PERIOD, publish_proximity=False,
+                               publish_contacts=False, publish_inertia=False)
+
+
+def check_replay_visualization(config: VisualizationConfig, name: str = "visualization"):
+    """Raise :class:`ConfigError` unless ``config`` is one the replay can record: a
+    positive ``publish_period`` and the illustration geometry only."""
+    check_positive(f"{name}.publish_period", config.publish_period)
+    if not config.publish_illustration:
+        raise ConfigError(f"{name}.publish_illustration=False: the replay draws the "
+                          "illustration geometry")
+    for field in ("publish_proximity", "publish_contacts", "publish_inertia"):
+        if getattr(config, field):
+            raise ConfigError(f"{name}.{field}=True is not recorded in the replay (the "
+                              "replay draws the illustration geometry; contact forces are "
+                              "drawn by the experiments' own markers)")
+
+
 def AddReplayVisualizer(builder, scene_graph, meshcat: Meshcat,
-                        publish_period: float = REPLAY_PERIOD,
+                        config: VisualizationConfig | None = None,
                         prefix: str = "scene") -> MeshcatVisualizer:
     """Add an illustration-role ``MeshcatVisualizer`` that records while simulating.
 
-    Recording starts immediately (frames are stored, not streamed); call
-    :func:`save_replay_html` after the simulation.
+    ``config`` (Drake's ``VisualizationConfig``, default
+    :func:`replay_visualization_config`) sets the frame period, the default colour, the
+    alpha slider and whether the scene is cleared on initialization. Recording starts
+    immediately (frames are stored, not streamed); call :func:`save_replay_html` after the
+    simulation.
     """
+    config = replay_visualization_config() if config is None else config
+    check_replay_visualization(config)
     params = MeshcatVisualizerParams()
-    params.publish_period = check_positive("publish_period", publish_period)
+    params.publish_period = config.publish_period
+    params.default_color = config.default_illustration_color
+    params.delete_on_initialization_event = config.delete_on_initialization_event
+    params.enable_alpha_slider = config.enable_alpha_sliders
     params.role = Role.kIllustration
     params.prefix = prefix
     visualizer = MeshcatVisualizer.AddToBuilder(builder, scene_graph, meshcat, params)

@@ -246,7 +246,8 @@ def _add_visualization(builder, scene_graph, meshcat, plant, instance, robot, sc
     from loco_drake.systems.replay import AddReplayVisualizer, set_replay_camera
     from loco_drake.systems.running_markers import RunningMarkers
 
-    visualizer = AddReplayVisualizer(builder, scene_graph, meshcat)
+    visualizer = AddReplayVisualizer(builder, scene_graph, meshcat,
+                                     scenario.simulation.visualization)
     set_replay_camera(meshcat, (0.5 * scenario.speed * scenario.duration, 0.0, 0.8),
                       distance=4.0 + 0.3 * scenario.speed * scenario.duration)
     markers = builder.AddSystem(RunningMarkers(meshcat, plant, instance, robot))

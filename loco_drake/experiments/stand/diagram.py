@@ -74,7 +74,8 @@ def MakeStandDiagram(scenario: StandScenario, meshcat=None) -> StandDiagram:
     if meshcat is not None:
         from loco_drake.systems.replay import AddReplayVisualizer, set_replay_camera
 
-        visualizer = AddReplayVisualizer(builder, scene_graph, meshcat)
+        visualizer = AddReplayVisualizer(builder, scene_graph, meshcat,
+                                     scenario.simulation.visualization)
         set_replay_camera(meshcat, com_reference)
     period = scenario.log_period
     ports = {

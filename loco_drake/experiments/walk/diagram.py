@@ -140,7 +140,8 @@ def MakeWalkingDiagram(scenario: WalkScenario, meshcat=None) -> WalkDiagram:
 
     visualizer = None
     if meshcat is not None:
-        visualizer = _add_visualization(builder, scene_graph, meshcat, plant, instance, robot,
+        visualizer = _add_visualization(builder, scene_graph, meshcat,
+                                        scenario.simulation.visualization, plant, instance, robot,
                                         plan, dz_vrp, com_state, planner, controller)
     logs = _add_logs(builder, scenario, plant, instance, com_state, planner, controller,
                      gait, observer, perturbation)
@@ -218,12 +219,12 @@ def _add_perturbation(builder, scenario, plant, robot, instance):
     return schedule
 
 
-def _add_visualization(builder, scene_graph, meshcat, plant, instance, robot, plan, dz_vrp,
-                       com_state, planner, controller):
+def _add_visualization(builder, scene_graph, meshcat, visualization, plant, instance, robot,
+                       plan, dz_vrp, com_state, planner, controller):
     from loco_drake.systems.replay import AddReplayVisualizer, set_replay_camera
     from loco_drake.systems.walking_markers import WalkingMarkers
 
-    visualizer = AddReplayVisualizer(builder, scene_graph, meshcat)
+    visualizer = AddReplayVisualizer(builder, scene_graph, meshcat, visualization)
     centre = np.mean(plan.footholds, axis=0)
     set_replay_camera(meshcat, centre + [0.0, 0.0, 0.5], distance=3.0)
     markers = builder.AddSystem(WalkingMarkers(meshcat, plant, instance, robot,

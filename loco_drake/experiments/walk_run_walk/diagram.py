@@ -141,7 +141,8 @@ def MakeWalkRunWalkDiagram(scenario: RunScenario, meshcat=None) -> RunDiagram:
     if meshcat is not None:
         from loco_drake.systems.replay import AddReplayVisualizer, set_replay_camera
 
-        visualizer = AddReplayVisualizer(builder, scene_graph, meshcat)
+        visualizer = AddReplayVisualizer(builder, scene_graph, meshcat,
+                                     scenario.simulation.visualization)
         set_replay_camera(meshcat, (0.5 * scenario.speed * scenario.duration, 0.0, 0.8),
                           distance=4.0 + 0.2 * scenario.speed * scenario.duration)
     logs = add_logs(builder, _log_ports(plant, instance, com_state, running_gait, controller,

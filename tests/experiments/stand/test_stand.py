@@ -109,3 +109,21 @@ def test_push_search_returns_the_shared_result_shape(monkeypatch):
     assert found.parameter == "push_force_n"
     assert found.survived <= 300.0 < found.failed and found.failed - found.survived <= 5.0
     assert [t.value for t in found.trials][:3] == [100.0, 200.0, 400.0]
+
+
+def test_visualization_is_drakes_config(tmp_path):
+    """The replay's settings are Drake's ``VisualizationConfig`` inside the simulation
+    config: a YAML frame period loads and reaches the recording visualizer; what the
+    replay cannot record (contacts) is a ConfigError naming the field."""
+    from pydrake.geometry import Meshcat
+
+    path = tmp_path / "viz.yaml"
+    path.write_text("simulation:\n  visualization:\n    publish_period: 0.05\n")
+    scenario = STAND.load_config(path)
+    assert scenario.simulation.visualization.publish_period == 0.05
+    built = STAND.build(dataclasses.replace(scenario, duration=0.1), Meshcat())
+    assert built.visualizer.get_mutable_recording().frames_per_second() == pytest.approx(20.0)
+    (tmp_path / "contacts.yaml").write_text(
+        "simulation:\n  visualization:\n    publish_contacts: true\n")
+    with pytest.raises(ConfigError, match="simulation.visualization.publish_contacts"):
+        STAND.load_config(tmp_path / "contacts.yaml")
