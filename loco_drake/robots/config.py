@@ -24,7 +24,7 @@ import numpy as np
 from pydrake.common.yaml import yaml_load_data, yaml_load_typed
 
 from loco_drake.errors import ConfigError
-from loco_drake.tools.validation import as_finite_array, check_positive
+from loco_drake.tools.validation import as_finite_array, check_positive, short_repr
 
 #: Python package that holds the bundled models and their YAML configs.
 MODELS_PACKAGE = "loco_drake.models"
@@ -86,25 +86,27 @@ class RobotConfig:
         ``yaml_load_typed`` assigns fields after construction, so loaders call this again.
         """
         if not isinstance(self.name, str):
-            raise ConfigError(f"name={self.name!r} must be a string")
+            raise ConfigError(f"name={short_repr(self.name)} must be a string")
         for name in ("model_file", "source_dir", "source_file"):
             value = getattr(self, name)
             if not isinstance(value, (str, os.PathLike)):
-                raise ConfigError(f"{name}={value!r} must be a path (string)")
+                raise ConfigError(f"{name}={short_repr(value)} must be a path (string)")
         for name in (
             "pelvis_body", "torso_body", "left_foot_body", "right_foot_body",
             "left_sole_frame", "right_sole_frame",
         ):
             value = getattr(self, name)
             if not isinstance(value, str) or not value:
-                raise ConfigError(f"{name}={value!r} must be a non-empty string")
+                raise ConfigError(f"{name}={short_repr(value)} must be a non-empty string")
         corners = _number_array("sole_corners", self.sole_corners)
         corners = as_finite_array("sole_corners", corners, (None, 3))
         if corners.shape[0] < 3:
             raise ConfigError(f"sole_corners has {corners.shape[0]} points; a sole needs >= 3")
         spread = corners[:, :2] - corners[:, :2].mean(axis=0)
         if np.linalg.matrix_rank(spread, tol=1e-6) < 2:
-            raise ConfigError(f"sole_corners={self.sole_corners!r} span no area in the sole plane")
+            raise ConfigError(
+                f"sole_corners={short_repr(self.sole_corners)} span no area in the sole plane"
+            )
         for joint, angle in _joint_map("nominal_posture", self.nominal_posture).items():
             key = f"nominal_posture[{joint!r}]"
             as_finite_array(key, _number(key, angle), ())
@@ -215,7 +217,8 @@ def _config_path(path_or_name) -> Path:
     """The YAML file named by ``path_or_name`` (a path or a bundled robot name)."""
     if not isinstance(path_or_name, (str, os.PathLike)) or not str(path_or_name):
         raise ConfigError(
-            f"robot={path_or_name!r} must be a YAML file or one of {bundled_robot_names()}"
+            f"robot={short_repr(path_or_name)} must be a YAML file or one of "
+            f"{bundled_robot_names()}"
         )
     text = os.fspath(path_or_name)
     path = Path(text)
@@ -235,11 +238,6 @@ def _one_line(text: str, limit: int = 300) -> str:
     """``text`` with all whitespace runs (newlines included) collapsed to one space."""
     line = " ".join(str(text).split())
     return line if len(line) <= limit else line[: limit - 3] + "..."
-
-
-def _short_repr(value, limit: int = 80) -> str:
-    text = _one_line(repr(value))
-    return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
 def _yaml_problem(text: str, exc: Exception) -> str:
@@ -278,7 +276,7 @@ def _document_problem(document) -> str | None:
     if document is None:
         return "the file is empty; expected a mapping of robot config fields"
     if not isinstance(document, collections.abc.Mapping):
-        return (f"the document is a {type(document).__name__} ({_short_repr(document)}); "
+        return (f"the document is a {type(document).__name__} ({short_repr(document)}); "
                 "expected a mapping of robot config fields")
     schema = {f.name: f.type for f in dataclasses.fields(RobotConfig)}
     for key, value in document.items():
@@ -287,7 +285,7 @@ def _document_problem(document) -> str | None:
         if key not in schema:
             close = difflib.get_close_matches(str(key), list(schema), n=3, cutoff=0.6)
             hint = f"close candidates: {close}" if close else f"known fields: {list(schema)}"
-            return f"unknown field {_short_repr(key)}; {hint}"
+            return f"unknown field {short_repr(key)}; {hint}"
         problem = _value_problem(key, value, schema[key])
         if problem:
             return problem
@@ -298,7 +296,7 @@ def _value_problem(name: str, value, schema) -> str | None:
     """Why ``value`` (raw YAML) does not load as ``schema`` (Drake's conversion rules)."""
     origin, args = typing.get_origin(schema), typing.get_args(schema)
     if schema is str:
-        return None if type(value) is str else f"{name}={_short_repr(value)} must be a string"
+        return None if type(value) is str else f"{name}={short_repr(value)} must be a string"
     if schema is float:
         if type(value) in (int, float):
             return None
@@ -308,10 +306,10 @@ def _value_problem(name: str, value, schema) -> str | None:
                 return None
             except ValueError:
                 pass
-        return f"{name}={_short_repr(value)} must be a number"
+        return f"{name}={short_repr(value)} must be a number"
     if origin is list:
         if not isinstance(value, list):
-            return f"{name}={_short_repr(value)} must be a list"
+            return f"{name}={short_repr(value)} must be a list"
         for i, item in enumerate(value):
             problem = _value_problem(f"{name}[{i}]", item, args[0])
             if problem:
@@ -319,10 +317,10 @@ def _value_problem(name: str, value, schema) -> str | None:
         return None
     if origin is dict:
         if not isinstance(value, collections.abc.Mapping):
-            return f"{name}={_short_repr(value)} must be a mapping of names to values"
+            return f"{name}={short_repr(value)} must be a mapping of names to values"
         for key, item in value.items():
             if type(key) is not str:
-                return f"{name} key {_short_repr(key)} must be a string"
+                return f"{name} key {short_repr(key)} must be a string"
             problem = _value_problem(f"{name}[{key!r}]", item, args[1])
             if problem:
                 return problem
@@ -333,7 +331,7 @@ def _value_problem(name: str, value, schema) -> str | None:
 def _number(name: str, value):
     """``value`` if it is a real number (not a bool or a string)."""
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
-        raise ConfigError(f"{name}={value!r} must be a number")
+        raise ConfigError(f"{name}={short_repr(value)} must be a number")
     return value
 
 
@@ -342,17 +340,21 @@ def _number_array(name: str, value) -> np.ndarray:
     try:
         arr = np.asarray(value)
     except ValueError as exc:  # ragged nesting
-        raise ConfigError(f"{name}={value!r} must be an N x 3 list of numbers") from exc
+        raise ConfigError(f"{name}={short_repr(value)} must be an N x 3 list of numbers") from exc
     if arr.dtype.kind not in "iuf":
-        raise ConfigError(f"{name}={value!r} must be an N x 3 list of numbers")
+        raise ConfigError(f"{name}={short_repr(value)} must be an N x 3 list of numbers")
     return arr
 
 
 def _joint_map(name: str, value) -> collections.abc.Mapping:
     """``value`` if it maps non-empty joint names (strings) to anything."""
     if not isinstance(value, collections.abc.Mapping):
-        raise ConfigError(f"{name}={value!r} must be a mapping of joint names to numbers")
+        raise ConfigError(
+            f"{name}={short_repr(value)} must be a mapping of joint names to numbers"
+        )
     for key in value:
         if not isinstance(key, str) or not key:
-            raise ConfigError(f"{name} key {key!r} must be a non-empty joint name (string)")
+            raise ConfigError(
+                f"{name} key {short_repr(key)} must be a non-empty joint name (string)"
+            )
     return value

@@ -24,7 +24,7 @@ from pydrake.multibody.tree import ModelInstanceIndex
 from loco_drake.errors import ConfigError
 from loco_drake.robots.config import RobotConfig
 from loco_drake.robots.humanoid_urdf import ROBOT_FRICTION
-from loco_drake.tools.validation import check_positive
+from loco_drake.tools.validation import check_positive, short_repr
 
 #: Tolerance [m] on the sole frame origin versus the mean of the configured sole corners.
 SOLE_FRAME_TOLERANCE = 1e-6
@@ -54,7 +54,7 @@ def AddHumanoid(
             model lacks (naming the field, the bad name and close candidates).
     """
     if not isinstance(config, RobotConfig):
-        raise ConfigError(f"config={config!r} must be a RobotConfig")
+        raise ConfigError(f"config={short_repr(config)} must be a RobotConfig")
     where = config.where
     try:
         config.validate()

@@ -205,6 +205,8 @@ def _evaluate(coeffs, t, derivative, t_name: str):
         raise ConfigError(f"{t_name}={short_repr(t)} is not a number") from exc
     if coeffs.ndim not in (1, 2) or coeffs.shape[0] == 0:
         raise ConfigError(f"coeffs has shape {coeffs.shape}, expected (n+1,) or (n+1, dim)")
+    if np.isnan(t_arr).any():  # (NaN⁰ = 1: a constant would hide it)
+        raise ConfigError(f"{t_name}={short_repr(t)} contains NaN")
     d = _check_derivative(derivative)
     order = coeffs.shape[0] - 1
     factors, exponents = _derivative_tables(order, d)

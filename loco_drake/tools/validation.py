@@ -13,10 +13,12 @@ def as_finite_array(name: str, value, shape: tuple | None = None) -> np.ndarray:
 
     ``shape`` may contain ``None`` for a free dimension, e.g. ``(None, 3)``.
     """
+    if value is None:  # np.asarray(None, dtype=float) would be NaN
+        raise ConfigError(f"{name}=None is not numeric")
     try:
         arr = np.asarray(value, dtype=float)
     except (TypeError, ValueError) as exc:
-        raise ConfigError(f"{name}={value!r} is not numeric") from exc
+        raise ConfigError(f"{name}={short_repr(value)} is not numeric") from exc
     if shape is not None and arr.shape != shape:
         ok = arr.ndim == len(shape) and all(
             s is None or s == a for s, a in zip(shape, arr.shape)

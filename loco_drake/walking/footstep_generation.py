@@ -184,12 +184,17 @@ def clamp_foothold(stance, stance_yaw: float, target, side: str, limits: Footste
     if not isinstance(limits, FootstepLimits):
         _check_limits(limits)
     try:
-        sx, sy, sz = np.asarray(stance, dtype=float).tolist()
-        tx, ty, tz = np.asarray(target, dtype=float).tolist()
+        stance_xyz = np.asarray(stance, dtype=float)
+        target_xyz = np.asarray(target, dtype=float)
         c, s = math.cos(stance_yaw), math.sin(stance_yaw)
-    except (TypeError, ValueError) as exc:
+        ok = stance_xyz.shape == target_xyz.shape == (3,)
+    except (TypeError, ValueError):
+        ok = False
+    if not ok:
         _check_clamp_inputs(stance, stance_yaw, target)
-        raise ConfigError(f"stance_yaw={short_repr(stance_yaw)} is not a number") from exc
+        raise ConfigError(f"stance_yaw={short_repr(stance_yaw)} is not a number")
+    sx, sy, sz = stance_xyz.tolist()
+    tx, ty, tz = target_xyz.tolist()
     ex, ey = tx - sx, ty - sy
     forward, lateral = c * ex + s * ey, -s * ex + c * ey  # R(ψ)ᵀ (target - stance)
     sign = 1.0 if side == LEFT else -1.0

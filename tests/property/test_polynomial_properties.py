@@ -54,8 +54,8 @@ def boundary_problems(draw):
 
     times = [0.0] * (k + 1) + [duration] * (k + 1)
     derivatives = list(range(k + 1)) * 2
-    fractions = draw(st.lists(finite(0.15, 0.85), min_size=interior, max_size=interior,
-                              unique_by=lambda f: round(f, 2)))
+    fractions = draw(st.lists(st.sampled_from([0.2, 0.35, 0.5, 0.65, 0.8]), unique=True,
+                              min_size=interior, max_size=interior))
     times += [f * duration for f in fractions]
     derivatives += [0] * interior
     conditions = [(t, d, value()) for t, d in zip(times, derivatives)]

@@ -120,7 +120,7 @@ def test_limits_realistic(robot):
 def test_foot_collision_is_four_sole_spheres(robot):
     """Each foot collides only through 4 small spheres whose lowest points are the config's
     sole corners; other links have collision geometry; the robot never collides with itself."""
-    plant, scene_graph, instance, config = robot
+    plant, scene_graph, _, config = robot
     inspector = scene_graph.model_inspector()
     for foot in config.foot_bodies:
         ids = plant.GetCollisionGeometriesForBody(plant.GetBodyByName(foot))

@@ -269,10 +269,10 @@ def test_model_file_problems(robot_dir):
 def test_stand_and_walk_builders_report_the_name_first(robot_dir):
     """The stand and walk diagram builders (which compute the nominal stance on scratch
     plants) fail with the closest-candidates ConfigError for an unknown pelvis_body."""
-    from loco_drake.experiments.walk.diagram import MakeWalkingDiagram
-    from loco_drake.experiments.walk.experiment import WALK
     from loco_drake.experiments.stand.diagram import MakeStandDiagram
     from loco_drake.experiments.stand.scenario import StandScenario
+    from loco_drake.experiments.walk.diagram import MakeWalkingDiagram
+    from loco_drake.experiments.walk.experiment import WALK
 
     path = str(write_yaml(robot_dir, edited("pelvis_body: pelvis ", "pelvis_body: pelvsi ")))
     for build in (lambda: MakeStandDiagram(StandScenario(robot=path, duration=0.01)),
@@ -286,7 +286,7 @@ def test_stand_and_walk_builders_report_the_name_first(robot_dir):
 
 def run_cli(*args: str) -> subprocess.CompletedProcess:
     return subprocess.run([sys.executable, "-m", "loco_drake.cli", *args],
-                          capture_output=True, text=True, timeout=300)
+                          check=False, capture_output=True, text=True, timeout=300)
 
 
 def assert_one_error_line(result: subprocess.CompletedProcess, *parts: str) -> None:
