@@ -23,6 +23,7 @@ failure's message and time; SIGINT leaves ``--out`` as it was.
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import time
 from dataclasses import dataclass
@@ -236,8 +237,7 @@ def run_experiment(experiment: Experiment, config, out=None, *, html: bool = Tru
         ConfigError: invalid config or ``out`` (before anything is simulated).
     """
     config.validate()
-    result_dir = ResultDirectory(out) if out is not None else None
-    with result_dir if result_dir is not None else _no_dir() as written:
+    with ResultDirectory(out) if out is not None else contextlib.nullcontext() as written:
         start = time.perf_counter()
         config, extra = experiment.prepare(config)
         prepared_s = time.perf_counter() - start
@@ -273,14 +273,6 @@ def _recording_meshcat():
         return Meshcat()
     finally:
         drake_log.setLevel(level)
-
-
-class _no_dir:
-    def __enter__(self):
-        return None
-
-    def __exit__(self, *exc):
-        return None
 
 
 def _simulate(experiment, config, built, progress: bool):
