@@ -40,12 +40,12 @@ COMMANDS = {
         (("--push-force",), {"type": float, "help": "pelvis push [N]"}, "push.force", None),
         (("--push-direction",), {"help": "x, y, -x or -y"}, "push.direction", None),
         (("--no-observer",), {"action": "store_true", "help": "switch the observer off"},
-         "observer", False),
+         "observer.enabled", False),
         (("--pipelined",), {"action": "store_true", "help": PIPELINED_HELP},
          "pipelined_controller", True),
     ]),
     "run": ("run", "run", [
-        (("--speed",), {"type": float, "help": "target speed [m/s]"}, "speed", None),
+        (("--speed",), {"type": float, "help": "target speed [m/s]"}, "joystick.speed", None),
         (("--torque-limits",), {"choices": ("off", "model"),
                                 "help": "off (as in the thesis, the default) or the model's"},
          "torque_limits", None),
@@ -211,11 +211,15 @@ def _diagram(args) -> int:
 def _scenarios(args) -> int:
     from loco_drake.experiments import experiment_names, get_experiment
 
+    rows = []
     for name in experiment_names():
         experiment = get_experiment(name)
         command = experiment.name.replace("-", " ")
-        for preset, description in experiment.descriptions().items():
-            print(f"{command} --scenario {preset:<16} {description}")
+        rows += [(f"{command} --scenario {preset}", description)
+                 for preset, description in experiment.descriptions().items()]
+    width = max(len(label) for label, _ in rows)
+    for label, description in rows:
+        print(f"{label:<{width}}  {description}")
     return 0
 
 

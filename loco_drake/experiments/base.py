@@ -32,7 +32,7 @@ from pathlib import Path
 import numpy as np
 
 from loco_drake.errors import ConfigError, LocoDrakeError
-from loco_drake.experiments.config import check_duration, load_config
+from loco_drake.experiments.config import apply_settings, check_duration, load_config
 from loco_drake.experiments.metrics import timing_metrics
 from loco_drake.experiments.output import ResultDirectory, save_signal_log, write_metrics
 from loco_drake.experiments.progress import NoProgress, ProgressBar
@@ -103,17 +103,10 @@ class Experiment:
         return self.with_overrides(config, **overrides)
 
     def with_overrides(self, config, **overrides):
-        """``config`` with top-level fields replaced (validated); unknown names raise."""
-        names = {f.name for f in dataclasses.fields(config)}
-        for key in overrides:
-            if key not in names:
-                raise ConfigError(f"{key!r} is not a field of {type(config).__name__}")
-        from loco_drake.experiments.config import check_types
-
-        config = dataclasses.replace(config, **overrides)
-        check_types(config)
-        config.validate()
-        return config
+        """``config`` with fields replaced, validated: a value for a nested config is either
+        the config itself or a mapping of some of its fields
+        (``make_config("turn", dcm={"k_xi": 4.0})``); unknown names raise ConfigError."""
+        return apply_settings(config, dict(_dotted(overrides, config)))
 
     def descriptions(self) -> dict[str, str]:
         """Preset name → its one-line description."""
@@ -192,6 +185,17 @@ class PointMassExperiment(Experiment):
 
     def wants_meshcat(self) -> bool:
         return False
+
+
+def _dotted(overrides: dict, config, prefix: str = ""):
+    """``(dotted path, value)`` pairs of ``overrides``; a mapping given for a nested
+    dataclass field is flattened into its fields."""
+    for key, value in overrides.items():
+        current = getattr(config, key, None)
+        if isinstance(value, dict) and dataclasses.is_dataclass(current):
+            yield from _dotted(value, current, f"{prefix}{key}.")
+        else:
+            yield f"{prefix}{key}", value
 
 
 @dataclass

@@ -190,6 +190,10 @@ def _locate(schema, defaults, document: dict, error: Exception, prefix: str = ""
             kind = hints.get(key)
             if dataclasses.is_dataclass(kind) and isinstance(value, dict):
                 return _locate(kind, getattr(defaults, key), value, exc, f"{prefix}{key}.")
+            if dataclasses.is_dataclass(kind):
+                fields = sorted(f.name for f in dataclasses.fields(kind))
+                return (f"{prefix}{key}={value!r} must be a mapping of {kind.__name__} fields "
+                        f"{fields}")
             return f"{prefix}{key}={value!r}: {_one_line(exc)}"
     return _one_line(error)
 
@@ -217,6 +221,8 @@ class PushConfig:
         start: [s] push start.
         duration: [s] push length.
         height: [m] point of the push above the body frame's origin.
+        angle: [deg] direction in the ground plane, from +x towards +y (90: +y); when set
+            it replaces ``direction``.
     """
 
     force: float = 0.0
@@ -224,6 +230,7 @@ class PushConfig:
     start: float = 1.0
     duration: float = 0.1
     height: float = 0.0
+    angle: float | None = None
 
     def validate(self) -> None:
         """Raise :class:`ConfigError` naming the first invalid field."""
@@ -235,14 +242,19 @@ class PushConfig:
         check_positive("push.duration", self.duration)
         check_finite_number("push.height", self.height)
         check_choice("push.direction", self.direction, PUSH_DIRECTIONS)
+        if self.angle is not None:
+            check_finite_number("push.angle", self.angle)
 
     @property
     def vector(self):
-        """[N] the push force in world (3,)."""
+        """[N] the push force in world (3,): along ``angle`` when set, else ``direction``."""
         import numpy as np
 
         from loco_drake.systems.perturbations import PUSH_DIRECTIONS
 
+        if self.angle is not None:
+            angle = math.radians(self.angle)
+            return self.force * np.array([math.cos(angle), math.sin(angle), 0.0])
         return self.force * np.asarray(PUSH_DIRECTIONS[self.direction], dtype=float)
 
     @property

@@ -41,14 +41,15 @@ def AddRobotPlant(simulation, robot):
 
 def AddObserverIfEnabled(builder, scenario, plant, instance, mass: float, com_state,
                          estimate_input):
-    """With ``scenario.observer``: the disturbance observer (5.68)–(5.76) on the measured
-    contact force (known) and the CoM velocity, its estimate into ``estimate_input``;
-    None otherwise. Gain ``scenario.observer_gain`` [1/s], period the controller's."""
-    if not scenario.observer:
+    """With ``scenario.observer.enabled``: the disturbance observer (5.68)–(5.76) on the
+    measured contact force (known) and the CoM velocity, its estimate into
+    ``estimate_input``; None otherwise. Gain ``scenario.observer.gain`` [1/s], period the
+    controller's."""
+    if not scenario.observer.enabled:
         return None
     from loco_drake.systems.disturbance_observer import AddMeasuredForceObserver
 
-    return AddMeasuredForceObserver(builder, plant, instance, mass, scenario.observer_gain,
+    return AddMeasuredForceObserver(builder, plant, instance, mass, scenario.observer.gain,
                                     scenario.simulation.controller_period,
                                     com_state.get_output_port(), estimate_input)
 

@@ -19,13 +19,13 @@ the flight of the whole-body CoM is exactly ballistic, so the foot and the CoM m
 plan together); stance → flight when the stance time is over.
 
 Options: the joystick reference re-anchored to the measured CoM at each touch-down
-(``reference_leash``, used by ``push``); a disturbance observer whose estimate the stance
-force leaves to the perturbation (``observer``) and the BID preview may plan with as a known
-force (``observer_preview``); swing references that land early and a
-touch-down that waits for the landing sole (``swing_arrival_lead``,
-``touchdown_sole_height``). A config with ``walk_steps`` is the walk → run → walk of
-:mod:`loco_drake.experiments.walk_run_walk.diagram`, built from the parts defined here
-(the ``run`` experiment picks the builder).
+(``joystick.reference_leash``, used by ``push``); a disturbance observer whose estimate the
+stance force leaves to the perturbation (``observer.enabled``) and the BID preview may plan
+with as a known force (``observer.preview``); swing references that land early and a
+touch-down that waits for the landing sole (``swing.arrival_lead``,
+``swing.touchdown_sole_height``). A config with ``walk_run_walk.walk_steps`` is the
+walk → run → walk of :mod:`loco_drake.experiments.walk_run_walk.diagram`, built from the
+parts defined here (the ``run`` experiment picks the builder).
 """
 
 from __future__ import annotations
@@ -45,7 +45,6 @@ from loco_drake.experiments.whole_body import (
 from loco_drake.robots.model import nominal_positions
 from loco_drake.running.bid_params import BidPlannerParams
 from loco_drake.running.joystick_targets import JoystickReference, JoystickTargets
-from loco_drake.running.wb_swing import RunningSwingParams
 from loco_drake.systems.com_state import AddCenterOfMassState
 from loco_drake.systems.perturbations import BodyForceSchedule, ForceInterval
 from loco_drake.systems.running_controller import AddWholeBodyRunningPlanner
@@ -107,15 +106,17 @@ def MakeRunningDiagram(scenario: RunScenario, meshcat=None) -> RunDiagram:
     """Build the whole-body running diagram of ``scenario`` (recorded into ``meshcat``).
 
     Raises:
-        ConfigError: ``scenario.walk_steps`` > 0: that is the walk → run → walk diagram
-            (:func:`~loco_drake.experiments.walk_run_walk.diagram.MakeWalkRunWalkDiagram`).
+        ConfigError: ``scenario.walk_run_walk.walk_steps`` > 0: that is the walk → run → walk
+            diagram (:func:`~loco_drake.experiments.walk_run_walk.diagram.MakeWalkRunWalkDiagram`).
     """
     scenario.validate()
-    if scenario.walk_steps:
-        raise ConfigError(f"walk_steps={scenario.walk_steps!r}: build the walk → run → walk "
-                          "with MakeWalkRunWalkDiagram (or the run experiment)")
+    walk_steps = scenario.walk_run_walk.walk_steps
+    if walk_steps:
+        raise ConfigError(f"walk_run_walk.walk_steps={walk_steps!r}: build the walk → run → "
+                          "walk with MakeWalkRunWalkDiagram (or the run experiment)")
     robot, design, gait, builder, plant, scene_graph, instance, terrain = running_setup(scenario)
-    x0 = initial_state(plant, instance, robot, gait.apex_height, scenario.start_speed)
+    x0 = initial_state(plant, instance, robot, gait.apex_height,
+                       scenario.joystick.start_speed)
     mass, com0, soles0 = _start(plant, instance, robot, x0)
     controller = AddWholeBodyController(builder, plant, instance, robot, scenario.wbc,
                                         scenario.simulation.controller_period)
@@ -203,39 +204,35 @@ def add_running_chain(builder, scenario: RunScenario, plant, instance, robot, de
                       initial_gait_state=None):
     """The running gait state machine and the whole-body running planner, connected to the
     CoM state, the plant and each other; returns ``(planner, running_gait)``."""
-    targets = JoystickTargets(
-        reference, scenario.step_width, first_side=first_side,
-        crossover_clearance=(scenario.crossover_clearance
-                             if scenario.crossover_clearance >= 0 else None))
+    joystick, planner_config, swing = scenario.joystick, scenario.planner, scenario.swing
+    targets = JoystickTargets(reference, joystick.step_width, first_side=first_side,
+                              crossover_clearance=joystick.crossover_margin())
     params = BidPlannerParams(
         mass=mass, stance_time=gait.stance_time, touchdown_height=gait.touchdown_height,
-        apex_height=gait.apex_height, num_stances=scenario.num_stances,
-        terminal=scenario.terminal, project_to_leg=scenario.project_to_leg,
+        apex_height=gait.apex_height, num_stances=planner_config.num_stances,
+        terminal=planner_config.terminal, project_to_leg=planner_config.project_to_leg,
         max_touchdown_leg_length=(design.max_touchdown_leg_length
-                                  if scenario.leg_length_limit else None),
+                                  if scenario.gait.leg_length_limit else None),
         period=scenario.simulation.controller_period,
-        preview_perturbation=scenario.observer_preview,
-        preview_stance_share=scenario.observer_stance_share,
-        reference_leash=(tuple(scenario.reference_leash) if scenario.reference_leash
-                         else None))
+        preview_perturbation=scenario.observer.preview,
+        preview_stance_share=scenario.observer.stance_share,
+        reference_leash=joystick.leash())
     kwargs = {} if initial_gait_state is None else {"initial_state": initial_gait_state}
-    if scenario.touchdown_sole_height > 0:
-        kwargs["contact_height"] = scenario.touchdown_sole_height
+    if swing.touchdown_sole_height > 0:
+        kwargs["contact_height"] = swing.touchdown_sole_height
     period = scenario.simulation.controller_period
     running_gait = AddRunningGaitStateMachine(builder, period, **kwargs)
     heading = lambda t: float(reference.pose_row(float(t))[4])
     planner = AddWholeBodyRunningPlanner(
         builder, params, targets, plant, instance, robot, com0, soles0,
-        RunningSwingParams(clearance=scenario.swing_clearance,
-                           arrival_lead=scenario.swing_arrival_lead), heading,
-        scenario.project_to_leg)
+        swing.params(), heading, planner_config.project_to_leg)
     builder.Connect(com_state.get_output_port(), running_gait.GetInputPort("com_state"))
     builder.Connect(com_state.get_output_port(), planner.GetInputPort("com_state"))
     builder.Connect(plant.get_state_output_port(instance), planner.GetInputPort("plant_state"))
     builder.Connect(planner.GetOutputPort("gait_timing"),
                     running_gait.GetInputPort("gait_timing"))
     builder.Connect(running_gait.GetOutputPort("gait_state"), planner.GetInputPort("gait_state"))
-    if scenario.touchdown_sole_height > 0:
+    if swing.touchdown_sole_height > 0:
         builder.Connect(planner.GetOutputPort("landing_sole_height"),
                         running_gait.GetInputPort("landing_sole_height"))
     return planner, running_gait
@@ -248,8 +245,9 @@ def _add_visualization(builder, scene_graph, meshcat, plant, instance, robot, sc
 
     visualizer = AddReplayVisualizer(builder, scene_graph, meshcat,
                                      scenario.simulation.visualization)
-    set_replay_camera(meshcat, (0.5 * scenario.speed * scenario.duration, 0.0, 0.8),
-                      distance=4.0 + 0.3 * scenario.speed * scenario.duration)
+    speed = scenario.joystick.speed
+    set_replay_camera(meshcat, (0.5 * speed * scenario.duration, 0.0, 0.8),
+                      distance=4.0 + 0.3 * speed * scenario.duration)
     markers = builder.AddSystem(RunningMarkers(meshcat, plant, instance, robot))
     markers.set_name("running_markers")
     builder.Connect(plant.get_state_output_port(instance), markers.GetInputPort("plant_state"))

@@ -14,7 +14,7 @@ BASE_Z = 6
 
 
 class RunExperiment(Experiment):
-    """Whole-body BID running (and walk → run → walk with ``walk_steps``).
+    """Whole-body BID running (and walk → run → walk with ``walk_run_walk.walk_steps``).
 
     The run stops early once the floating base is below half the fall height (checked
     every 0.25 s of simulated time).
@@ -23,11 +23,12 @@ class RunExperiment(Experiment):
     name = "run"
     command = "run"
     config_type = RunScenario
-    summary = "whole-body BID running of the humanoid (walk → run → walk with walk_steps)"
+    summary = ("whole-body BID running of the humanoid (walk → run → walk with "
+               "walk_run_walk.walk_steps)")
     check_interval = 0.25
 
     def build(self, config, meshcat=None):
-        if config.walk_steps:
+        if config.walk_run_walk.walk_steps:
             return MakeWalkRunWalkDiagram(config, meshcat)
         return MakeRunningDiagram(config, meshcat)
 

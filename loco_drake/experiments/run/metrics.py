@@ -97,7 +97,7 @@ def _first_position(plant, instance) -> int:
 # ---------------------------------------------------------------------------- metrics
 def steady_window(scenario: RunScenario) -> float:
     """Start of the steady window [s]: 1 s after the speed ramp ends."""
-    return scenario.ramp_start + scenario.ramp_time + 1.0
+    return scenario.joystick.ramp_start + scenario.joystick.ramp_time + 1.0
 
 
 def stride_flight_fractions(log: RunLog, t_from: float, t_to: float) -> np.ndarray:
@@ -121,7 +121,7 @@ def compute_metrics(scenario: RunScenario, built: RunDiagram, log: RunLog,
     memory = built.planner.memory(built.planner.GetMyContextFromRoot(root_context))
     return {
         "torque_limits": scenario.torque_limits,
-        "speed_target_mps": scenario.speed,
+        "speed_target_mps": scenario.joystick.speed,
         "fell": fell,
         "fall_time_s": fall_time,
         "steps_completed": len(log.records),
@@ -169,7 +169,7 @@ def gait_metrics(scenario: RunScenario, built: RunDiagram) -> dict:
             "flight_time_s": built.gait.flight_time,
             "touchdown_height_m": built.gait.touchdown_height,
             "apex_height_m": built.gait.apex_height,
-            "flight_fraction_design": scenario.flight_fraction,
+            "flight_fraction_design": scenario.gait.flight_fraction,
             "max_touchdown_leg_length_m": built.design.max_touchdown_leg_length,
             "max_stride_m": built.design.max_stride}
 

@@ -123,7 +123,7 @@ def write_plots(out: Path, scenario, log) -> list:
     returns their paths."""
     shaded = [(r[0], r[1], "push" if i == 0 else None) for i, r in enumerate(scenario.forces)]
     running = np.flatnonzero(log.mode == 1)
-    if scenario.walk_steps and running.size:  # walk → run → walk: the run shaded
+    if scenario.walk_run_walk.walk_steps and running.size:  # walk → run → walk: the run shaded
         shaded.append((float(log.t[running[0]]), float(log.t[running[-1]]), "run"))
     return [
         plot_com_path(out / "com_path.png", log, f"whole-body running: {scenario.name}"),

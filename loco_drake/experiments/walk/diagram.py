@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 from pydrake.systems.primitives import LogVectorOutput
 
-from loco_drake.experiments.walk.scenario import WalkScenario
+from loco_drake.experiments.walk.scenario import FootstepsConfig, WalkScenario
 from loco_drake.experiments.whole_body import (
     AddObserverIfEnabled,
     AddRobotPlant,
@@ -42,7 +42,6 @@ from loco_drake.systems.walking_planner import AddWalkingPlanner
 from loco_drake.systems.whole_body_controller import AddWholeBodyController
 from loco_drake.walking import footstep_generation as steps
 from loco_drake.walking.footsteps import FootstepPlan
-from loco_drake.walking.swing import SwingParams
 from loco_drake.world.ground import AddTerrain
 from loco_drake.world.terrain import Terrain
 
@@ -73,25 +72,25 @@ class WalkDiagram(WholeBodyDiagram):
             source.GetMyContextFromRoot(root_context))
 
 
-def make_footstep_plan(scenario: WalkScenario, step_width: float, limits):
-    """The scenario's footstep plan and terrain (for ``"velocity"``: the initial plan)."""
-    timing = {"step_time": scenario.step_time,
-              "double_support_time": scenario.double_support_time}
-    kind, n = scenario.footsteps, scenario.num_steps
+def make_footstep_plan(footsteps: FootstepsConfig, step_width: float, limits):
+    """The footstep plan and terrain of ``footsteps`` (for ``"velocity"``: the initial
+    plan)."""
+    timing = footsteps.timing
+    kind, n = footsteps.kind, footsteps.num_steps
     if kind == "stairs":
-        return steps.stairs_walk(scenario.stair_heights, scenario.tread_length, step_width,
+        return steps.stairs_walk(footsteps.stair_heights, footsteps.tread_length, step_width,
                                  limits=limits, **timing)
     if kind == "curved":
-        plan = steps.curved_walk(n, scenario.step_length, scenario.turn_radius, step_width,
+        plan = steps.curved_walk(n, footsteps.step_length, footsteps.turn_radius, step_width,
                                  limits=limits, **timing)
     elif kind == "turn_in_place":
-        plan = steps.turn_in_place(n, scenario.yaw_per_step, step_width, limits=limits,
+        plan = steps.turn_in_place(n, footsteps.yaw_per_step, step_width, limits=limits,
                                    **timing)
     elif kind == "velocity":
-        command = steps.piecewise_constant_command(scenario.velocity_segments)
+        command = steps.piecewise_constant_command(footsteps.velocity_segments)
         plan = steps.velocity_walk(command, n, step_width, limits=limits, **timing)
     else:
-        plan = steps.straight_walk(n, scenario.step_length, step_width, limits=limits,
+        plan = steps.straight_walk(n, footsteps.step_length, step_width, limits=limits,
                                    **timing)
     return plan, Terrain.flat()
 
@@ -119,9 +118,9 @@ def MakeWalkingDiagram(scenario: WalkScenario, meshcat=None) -> WalkDiagram:
     scratch = _ScratchPlant(robot)
     q0, step_width, dz_nominal, stance_offset = _nominal_stance(scratch.plant, robot,
                                                                 scratch.instance)
-    params = scenario.planner_params(dz_nominal, robot, stance_offset)
+    params = scenario.dcm.planner_params(dz_nominal, robot, stance_offset)
     dz_vrp = params.dz_vrp
-    plan, terrain = make_footstep_plan(scenario, step_width, limits)
+    plan, terrain = make_footstep_plan(scenario.footsteps, step_width, limits)
     AddTerrain(plant, robot, terrain)
     plant.Finalize()
     plant.SetDefaultPositions(instance, q0)
@@ -158,9 +157,9 @@ def _add_walking_chain(builder, scenario, params, mass, plan, terrain, source, c
     feeding the controller's contact state, CoM force, foot and torso references."""
     gait = AddGaitStateMachine(builder, plan)
     planner = AddWalkingPlanner(builder, params, mass, plan, terrain.height,
-                                scenario.planner_period)
-    swing = AddSwingFootPlanner(builder, plan, SwingParams(clearance=scenario.swing_clearance),
-                                period=scenario.planner_period)
+                                scenario.dcm.planner_period)
+    swing = AddSwingFootPlanner(builder, plan, scenario.swing.params(),
+                                period=scenario.dcm.planner_period)
     for system in (gait, planner, swing):
         builder.Connect(source.GetOutputPort("footstep_plan"),
                         system.GetInputPort("footstep_plan"))
@@ -188,13 +187,14 @@ class _ScratchPlant:
 
 
 def _add_footstep_source(builder, scenario, plan, step_width, limits, terrain):
-    if scenario.footsteps != "velocity":
+    footsteps = scenario.footsteps
+    if footsteps.kind != "velocity":
         return AddFootstepSource(builder, plan)
-    command = steps.piecewise_constant_command(scenario.velocity_segments)
+    command = steps.piecewise_constant_command(footsteps.velocity_segments)
     source = AddVelocityFootstepSource(
-        builder, num_steps=scenario.num_steps, step_width=step_width,
-        step_time=scenario.step_time, double_support_time=scenario.double_support_time,
-        limits=limits, height_fn=terrain.height, period=scenario.planner_period)
+        builder, num_steps=footsteps.num_steps, step_width=step_width,
+        step_time=footsteps.step_time, double_support_time=footsteps.double_support_time,
+        limits=limits, height_fn=terrain.height, period=scenario.dcm.planner_period)
     command_source = builder.AddSystem(TimeFunctionSource(
         lambda t: np.asarray(command(t), dtype=float), 3, "velocity_command"))
     command_source.set_name("velocity_command")
@@ -205,9 +205,9 @@ def _add_footstep_source(builder, scenario, plan, step_width, limits, terrain):
 def _add_perturbation(builder, scenario, plant, robot, instance):
     """Lean force on the pelvis and torso push, as one scheduled spatial force."""
     forces = []
-    if scenario.lean_force > 0:
-        forces.append(ForceInterval(scenario.lean_start, scenario.lean_start + scenario.lean_ramp,
-                                    [0.0, scenario.lean_force, 0.0], ramp=True))
+    lean = scenario.lean
+    if lean.force > 0:
+        forces.append(ForceInterval(lean.start, lean.end, [0.0, lean.force, 0.0], ramp=True))
     push = scenario.push
     if push.force > 0:
         forces.append(ForceInterval(push.start, push.end, list(push.vector)))

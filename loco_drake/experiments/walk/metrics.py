@@ -121,10 +121,11 @@ def _final_pelvis_error(plan, log: WalkLog) -> float:
 
 def _lean_metrics(scenario, log: WalkLog) -> dict:
     """Observer error against the applied force and the lateral lean (Fig. 5.16)."""
-    if scenario.lean_force <= 0:
+    lean = scenario.lean
+    if lean.force <= 0:
         return {}
     out = {}
-    ramp = (log.t >= scenario.lean_start + 1.0)
+    ramp = (log.t >= lean.start + 1.0)
     applied = log.perturbation[:, 1]
     if log.perturbation_estimate is not None:
         err = np.abs(log.perturbation_estimate[:, 1] - applied)
@@ -133,7 +134,7 @@ def _lean_metrics(scenario, log: WalkLog) -> dict:
         out["observer_error_relative_max"] = float(np.max(relative))
         out["observer_error_relative_p95"] = float(np.percentile(relative, 95))
     feet_mid = 0.5 * (log.soles[:, 0, 1] + log.soles[:, 1, 1])
-    held = log.t >= scenario.lean_start + scenario.lean_ramp
+    held = log.t >= lean.end
     lean = (log.com[:, 1] - feet_mid)
     out["lateral_lean_m"] = float(np.mean(lean[held])) if held.any() else float(lean[-1])
     return out

@@ -17,8 +17,8 @@ def write_plots(out: Path, scenario, built, log) -> list:
     push = scenario.push
     if push.force > 0:
         shade.append((push.start, push.end, "push"))
-    if scenario.lean_force > 0:
-        shade.append((scenario.lean_start, float(log.t[-1]), "lean force"))
+    if scenario.lean.force > 0:
+        shade.append((scenario.lean.start, float(log.t[-1]), "lean force"))
     # eCMP of the QP's contact forces (5.33): x − (b²/m) F_contact
     contact_force = log.foot_wrenches[:, 3:6] + log.foot_wrenches[:, 9:12]
     ecmp = log.com - (built.dz_vrp / GRAVITY) * contact_force / _mass(built)
@@ -29,7 +29,7 @@ def write_plots(out: Path, scenario, built, log) -> list:
         out / "contact_forces.png", log.t,
         {"left foot F": log.foot_wrenches[:, 3:6], "right foot F": log.foot_wrenches[:, 9:12]},
         "force [N]", shade, title="QP contact forces per foot (world)"))
-    if log.perturbation_estimate is not None and scenario.lean_force > 0:
+    if log.perturbation_estimate is not None and scenario.lean.force > 0:
         paths.append(plotting.plot_signals(
             out / "observer.png", log.t,
             {"applied y": log.perturbation[:, 1],

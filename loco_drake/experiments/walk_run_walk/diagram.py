@@ -2,8 +2,8 @@
 
 ``MakeWalkRunWalkDiagram(scenario)`` (called by
 :func:`~loco_drake.experiments.run.diagram.MakeRunningDiagram` for a
-:class:`~loco_drake.experiments.run.scenario.RunScenario` with ``walk_steps``) wires three
-reference chains and one whole-body QP::
+:class:`~loco_drake.experiments.run.scenario.RunScenario` with ``walk_run_walk.walk_steps``)
+wires three reference chains and one whole-body QP::
 
     walk-in plan ─► gait state machine, DCM walking planner, swing-foot planner ──┐
     running gait ⇄ whole-body running planner (BID, joystick) ────────────────────┤
@@ -13,14 +13,15 @@ reference chains and one whole-body QP::
                                             │ running on/off ─► running gait
 
 * walking in (ch. 5): the robot starts standing and walks a straight plan;
-* launch: the single support of walking step ``walk_steps`` is the first BID stance: the
-  running gait is switched on there and plans a stance from the measured CoM on the measured
-  stance sole; the airborne walking swing foot becomes the first running swing foot
-  (:class:`~loco_drake.systems.running_controller.WholeBodyRunningPlanner` holds the measured
-  state while the gait is off);
-* running (ch. 6): the joystick speed profile (``speed_points``) accelerates the run and slows
-  it down again; the reference is re-anchored to the measured CoM at each touch-down;
-* hand-over: at the first running touch-down after ``handover_after``
+* launch: the single support of walking step ``walk_run_walk.walk_steps`` is the first BID
+  stance: the running gait is switched on there and plans a stance from the measured CoM on
+  the measured stance sole; the airborne walking swing foot becomes the first running swing
+  foot (:class:`~loco_drake.systems.running_controller.WholeBodyRunningPlanner` holds the
+  measured state while the gait is off);
+* running (ch. 6): the joystick speed profile (``joystick.speed_points``) accelerates the run
+  and slows it down again; the reference is re-anchored to the measured CoM at each
+  touch-down;
+* hand-over: at the first running touch-down after ``walk_run_walk.handover_after``
   (:class:`~loco_drake.systems.run_to_walk.RunToWalkFootsteps`) a walking plan begins with a
   single support on the landed foot, its next step taken from the measured DCM, and the
   walk ends standing.
@@ -143,8 +144,9 @@ def MakeWalkRunWalkDiagram(scenario: RunScenario, meshcat=None) -> RunDiagram:
 
         visualizer = AddReplayVisualizer(builder, scene_graph, meshcat,
                                      scenario.simulation.visualization)
-        set_replay_camera(meshcat, (0.5 * scenario.speed * scenario.duration, 0.0, 0.8),
-                          distance=4.0 + 0.2 * scenario.speed * scenario.duration)
+        speed = scenario.joystick.speed
+        set_replay_camera(meshcat, (0.5 * speed * scenario.duration, 0.0, 0.8),
+                          distance=4.0 + 0.2 * speed * scenario.duration)
     logs = add_logs(builder, _log_ports(plant, instance, com_state, running_gait, controller,
                                         perturbation, switch, planner))
     diagram = builder.Build()
@@ -159,10 +161,11 @@ def _walk_in_plan(scenario: RunScenario, robot, width: float):
     """The straight walk from standing (``walk_steps`` + 3 steps, ``width`` [m] apart) and
     the side (+1 left) of its launch step ``walk_steps``."""
     limits = steps.FootstepLimits.from_robot(robot)
-    k_launch = int(scenario.walk_steps)
-    walk_in = steps.straight_walk(k_launch + 3, scenario.walk_step_length, width, limits=limits,
-                                  step_time=scenario.walk_step_time,
-                                  double_support_time=scenario.walk_double_support)
+    walk = scenario.walk_run_walk
+    k_launch = int(walk.walk_steps)
+    walk_in = steps.straight_walk(k_launch + 3, walk.step_length, width, limits=limits,
+                                  step_time=walk.step_time,
+                                  double_support_time=walk.double_support)
     return walk_in, 1 if walk_in.sides[k_launch] == "left" else -1
 
 
@@ -181,12 +184,13 @@ def _add_walk_out(builder, handover, params, mass: float, com_state, period: flo
 def _add_handover(builder, scenario: RunScenario, plant, instance, robot, launch_side: int,
                   width: float, time_constant: float, running_gait, com_state):
     """The run-to-walk footstep source: at the first running touch-down after
-    ``handover_after`` a walking plan from the measured DCM (``time_constant`` [s] of the
-    walking DCM, ``width`` [m] the nominal sole distance)."""
+    ``walk_run_walk.handover_after`` a walking plan from the measured DCM (``time_constant``
+    [s] of the walking DCM, ``width`` [m] the nominal sole distance)."""
+    walk = scenario.walk_run_walk
     handover = builder.AddSystem(RunToWalkFootsteps(
-        plant, instance, robot, launch_side, scenario.handover_after, scenario.walk_step_time,
-        scenario.walk_double_support, width, time_constant, scenario.walk_max_step,
-        scenario.handover_delay, period=scenario.simulation.controller_period))
+        plant, instance, robot, launch_side, walk.handover_after, walk.step_time,
+        walk.double_support, width, time_constant, walk.max_step, walk.handover_delay,
+        period=scenario.simulation.controller_period))
     handover.set_name("run_to_walk_footsteps")
     builder.Connect(running_gait.GetOutputPort("gait_state"),
                     handover.GetInputPort("running_gait_state"))
@@ -200,7 +204,8 @@ def _add_mode_switch(builder, scenario: RunScenario, chains: dict, handover, run
     """The gait mode switch between the ``chains`` (walk in, run, walk out) into the QP;
     it switches the running gait on at the launch."""
     period = scenario.simulation.controller_period
-    switch = AddGaitModeSwitch(builder, scenario.launch_time, period, HANDOVER_LAG)
+    switch = AddGaitModeSwitch(builder, scenario.walk_run_walk.launch_time, period,
+                               HANDOVER_LAG)
     for chain, ports in chains.items():
         for name, _ in SIGNALS:
             builder.Connect(ports[name], switch.GetInputPort(f"{chain}_{name}"))

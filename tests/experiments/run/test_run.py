@@ -6,26 +6,30 @@ from loco_drake.errors import ConfigError, InfeasibleError
 from loco_drake.experiments import run_experiment
 from loco_drake.experiments.run.diagram import MakeRunningDiagram
 from loco_drake.experiments.run.experiment import RUN
-from loco_drake.experiments.run.scenario import RunScenario
+from loco_drake.experiments.run.scenario import (
+    JoystickConfig,
+    RunningObserverConfig,
+    RunScenario,
+)
 
 
 def test_bad_speeds_name_the_limit():
     """A negative speed is a ConfigError naming the field; an unreachable one an
     InfeasibleError naming the gait-design limit."""
     with pytest.raises(ConfigError, match="speed=-1.0"):
-        RUN.make_config("flat", speed=-1.0)
+        RUN.make_config("flat", joystick=JoystickConfig(speed=-1.0))
     with pytest.raises(InfeasibleError, match="max_stride"):
-        RUN.make_config("flat", speed=40.0)
+        RUN.make_config("flat", joystick=JoystickConfig(speed=40.0))
     with pytest.raises(ConfigError, match="torque_limits"):
         RunScenario(torque_limits="none")
     with pytest.raises(ConfigError, match="scenario"):
         RUN.make_config("moonwalk")
     with pytest.raises(ConfigError, match="reference_leash"):
-        RunScenario(reference_leash=[0.1, -0.1])
+        RunScenario(joystick=JoystickConfig(reference_leash=[0.1, -0.1]))
     with pytest.raises(ConfigError, match="reference_leash"):
-        RunScenario(reference_leash=[0.1])
-    with pytest.raises(ConfigError, match="observer_stance_share=1.5"):
-        RunScenario(observer_stance_share=1.5)
+        RunScenario(joystick=JoystickConfig(reference_leash=[0.1]))
+    with pytest.raises(ConfigError, match=r"observer\.stance_share=1.5"):
+        RunScenario(observer=RunningObserverConfig(stance_share=1.5))
 
 
 def test_bad_types_and_nested_fields_are_named_config_errors(tmp_path):
@@ -38,9 +42,9 @@ def test_bad_types_and_nested_fields_are_named_config_errors(tmp_path):
     from loco_drake.experiments.config import SimulationConfig
 
     with pytest.raises(ConfigError, match="speed=nan"):
-        RUN.make_config("flat", speed=float("nan"))
-    with pytest.raises(ConfigError, match="observer_gain='10'"):
-        RUN.make_config("flat", observer_gain="10")
+        RUN.make_config("flat", joystick=JoystickConfig(speed=float("nan")))
+    with pytest.raises(ConfigError, match=r"observer\.gain='10'"):
+        RUN.make_config("flat", observer=RunningObserverConfig(gain="10"))
     plant = MultibodyPlantConfig(time_step=1e-3, discrete_contact_approximation="magic")
     with pytest.raises(ConfigError, match="simulation.plant.discrete_contact_approximation"):
         RUN.make_config("flat", simulation=SimulationConfig(plant=plant))
@@ -49,14 +53,14 @@ def test_bad_types_and_nested_fields_are_named_config_errors(tmp_path):
         dataclasses.replace(config, simulation=dataclasses.replace(config.simulation,
                                                                    controller_period=-1.0))
     path = tmp_path / "mine.yaml"
-    path.write_text("speed: 1.0\nwalk_steps: two\n")
+    path.write_text("joystick: {speed: 1.0}\nwalk_run_walk:\n  walk_steps: two\n")
     with pytest.raises(ConfigError, match=r"mine\.yaml.*walk_steps"):
         RUN.load_config(path)
     path.write_text("simulation:\n  plant:\n    discrete_contact_approximation: magic\n")
     with pytest.raises(ConfigError, match="simulation.plant.discrete_contact_approximation"):
         RUN.load_config(path)
-    path.write_text("speed: 1.0\n")
-    assert RUN.load_config(path).name == "mine" and RUN.load_config(path).speed == 1.0
+    path.write_text("joystick:\n  speed: 1.0\n")
+    assert RUN.load_config(path).name == "mine" and RUN.load_config(path).joystick.speed == 1.0
 
 
 def test_every_named_scenario_validates():
@@ -76,15 +80,20 @@ def test_planner_and_controller_have_no_direct_feedthrough():
 def test_walk_run_walk_validates_and_launches_in_a_walking_single_support():
     """The transition fields are checked; the launch is the single support of the walking
     step ``walk_steps``; the diagram holds the mode switch and both walking chains."""
-    with pytest.raises(ConfigError, match="walk_steps"):
-        RUN.make_config("walk-run-walk", walk_steps=1)
-    with pytest.raises(ConfigError, match="handover_after"):
-        RUN.make_config("walk-run-walk", handover_after=1.0)
+    import dataclasses
+
+    walk = RUN.make_config("walk-run-walk").walk_run_walk
+    with pytest.raises(ConfigError, match=r"walk_run_walk\.walk_steps"):
+        RUN.make_config("walk-run-walk", walk_run_walk=dataclasses.replace(walk, walk_steps=1))
+    with pytest.raises(ConfigError, match=r"walk_run_walk\.handover_after"):
+        RUN.make_config("walk-run-walk",
+                        walk_run_walk=dataclasses.replace(walk, handover_after=1.0))
     scenario = RUN.make_config("walk-run-walk")
-    assert scenario.launch_time == pytest.approx(
-        scenario.walk_steps * scenario.walk_step_time + scenario.walk_double_support)
+    walk = scenario.walk_run_walk
+    assert walk.launch_time == pytest.approx(
+        walk.walk_steps * walk.step_time + walk.double_support)
     built = RUN.build(scenario)  # the walk → run → walk builder
-    assert built.mode_switch.launch_time == scenario.launch_time
+    assert built.mode_switch.launch_time == walk.launch_time
     assert set(built.walk_chains) == {"walk_in", "walk_out"}
     assert not built.planner.HasAnyDirectFeedthrough()
 
@@ -114,7 +123,8 @@ def test_short_run_keeps_flight_phases_without_qp_failures():
     stance plus its flight as in f_flight = T_f / (T_s + T_f)): no fall, no QP failure, at
     least 30 % of each steady stride in flight, steady speed near the target."""
 
-    scenario = RUN.make_config("flat", duration=4.5, ramp_time=1.5, torque_limits="off")
+    scenario = RUN.make_config("flat", duration=4.5, joystick=JoystickConfig(ramp_time=1.5),
+                               torque_limits="off")
     metrics = run_experiment(RUN, scenario, html=False, progress=False).metrics
     assert metrics["fell"] is False
     assert metrics["qp"]["failures"] == 0
@@ -135,7 +145,8 @@ def test_stance_force_leaves_the_estimated_perturbation_to_it():
     from loco_drake.running.run_memory import stance_leg_force
     from loco_drake.systems.running_controller import WholeBodyRunMemory
 
-    built = MakeRunningDiagram(RUN.make_config("push", duration=1.0, observer=True))
+    built = MakeRunningDiagram(RUN.make_config("push", duration=1.0,
+                                               observer=RunningObserverConfig(enabled=True)))
     planner = built.planner
     assert planner.GetInputPort("perturbation_estimate").HasValue(
         planner.GetMyContextFromRoot(built.diagram.CreateDefaultContext()))

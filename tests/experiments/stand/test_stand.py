@@ -127,3 +127,14 @@ def test_visualization_is_drakes_config(tmp_path):
         "simulation:\n  visualization:\n    publish_contacts: true\n")
     with pytest.raises(ConfigError, match="simulation.visualization.publish_contacts"):
         STAND.load_config(tmp_path / "contacts.yaml")
+
+
+def test_overrides_of_nested_configs_merge_field_by_field():
+    """``make_config(preset, push={...})`` changes only the named fields of the nested
+    config; a misspelt nested field is a ConfigError naming the dotted path."""
+    preset = STAND.make_config("push")
+    config = STAND.make_config("push", push={"force": 50.0})
+    assert config.push.force == 50.0
+    assert dataclasses.replace(config.push, force=preset.push.force) == preset.push
+    with pytest.raises(ConfigError, match="push.forc"):
+        STAND.make_config("push", push={"forc": 50.0})

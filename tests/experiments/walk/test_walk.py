@@ -10,15 +10,21 @@ from headless import CHROMIUM, screenshot
 
 from loco_drake.errors import ConfigError
 from loco_drake.experiments import run_experiment
+from loco_drake.experiments.config import apply_settings
 from loco_drake.experiments.walk.diagram import MakeWalkingDiagram
 from loco_drake.experiments.walk.experiment import WALK
+
+
+def _walk(preset: str, settings: dict | None = None):
+    """The ``preset`` with the fields named by dotted paths in ``settings`` replaced."""
+    return apply_settings(WALK.make_config(preset), settings or {})
 
 
 @pytest.fixture(scope="module")
 def short_flat_walk(tmp_path_factory):
     """A 4-step flat walk with its outputs (replay included)."""
     out = tmp_path_factory.mktemp("walk_flat")
-    metrics = run_experiment(WALK, WALK.make_config("flat", num_steps=6), out, html=True,
+    metrics = run_experiment(WALK, _walk("flat", {"footsteps.num_steps": 6}), out, html=True,
                              progress=False).metrics
     return out, metrics
 
@@ -49,22 +55,23 @@ def test_walk_writes_its_artifacts(short_flat_walk):
 
 def test_controller_outputs_have_no_direct_feedthrough():
     """The planners and the QP controller publish from state (discrete updates)."""
-    built = MakeWalkingDiagram(WALK.make_config("flat", num_steps=6))
+    built = MakeWalkingDiagram(_walk("flat", {"footsteps.num_steps": 6}))
     for system in (built.controller, built.planner):
         assert not system.HasAnyDirectFeedthrough(), system.get_name()
 
 
 @pytest.mark.parametrize("overrides, match", [
-    ({"step_time": -0.8}, "step_time=-0.8"),
-    ({"footsteps": "hop"}, "footsteps='hop'"),
-    ({"velocity_segments": [[0.0, float("nan"), 0.0, 0.0]]}, "velocity_segments\\[0\\]"),
-    ({"step_length": 2.0}, "step"),
+    ({"footsteps.step_time": -0.8}, "footsteps.step_time=-0.8"),
+    ({"footsteps.kind": "hop"}, "footsteps.kind='hop'"),
+    ({"footsteps.velocity_segments": [[0.0, float("nan"), 0.0, 0.0]]},
+     "footsteps.velocity_segments\\[0\\]"),
+    ({"footsteps.step_length": 2.0}, "step"),
 ])
 def test_bad_walks_are_rejected(overrides, match):
     """Negative times, unknown kinds, NaN commands and steps beyond the model's reach raise
     ConfigError naming the problem."""
     with pytest.raises(ConfigError, match=match):
-        MakeWalkingDiagram(WALK.make_config("flat", **overrides))
+        MakeWalkingDiagram(_walk("flat", overrides))
 
 
 #: Marker colours (RGB 0-255): planned footholds (black), adjusted footholds (red).
@@ -107,17 +114,17 @@ def test_walk_scenario_loads_from_yaml(tmp_path):
     """A WalkScenario loads from YAML with Drake's yaml_load_typed; unknown keys and bad
     values raise ConfigError naming them."""
     path = tmp_path / "walk.yaml"
-    path.write_text("name: yaml_turn\nfootsteps: curved\nturn_radius: 2.0\nwbc:\n"
-                    "  solver: osqp\n")
+    path.write_text("name: yaml_turn\nfootsteps:\n  kind: curved\n  turn_radius: 2.0\n"
+                    "wbc:\n  solver: osqp\n")
     scenario = WALK.load_config(path)
-    assert (scenario.name, scenario.footsteps, scenario.turn_radius) == ("yaml_turn",
-                                                                         "curved", 2.0)
+    assert (scenario.name, scenario.footsteps.kind, scenario.footsteps.turn_radius) == (
+        "yaml_turn", "curved", 2.0)
     assert scenario.wbc.solver == "osqp"
-    path.write_text("name: x\nstep_tme: 0.8\n")
-    with pytest.raises(ConfigError, match="step_tme"):
+    path.write_text("name: x\nfootsteps:\n  step_tme: 0.8\n")
+    with pytest.raises(ConfigError, match="footsteps.step_tme"):
         WALK.load_config(path)
-    path.write_text("step_time: -1.0\n")
-    with pytest.raises(ConfigError, match="step_time=-1.0"):
+    path.write_text("footsteps:\n  step_time: -1.0\n")
+    with pytest.raises(ConfigError, match="footsteps.step_time=-1.0"):
         WALK.load_config(path)
 
 
@@ -139,7 +146,7 @@ def test_qp_failures_during_a_walk_are_survived_and_counted(monkeypatch):
         return result
 
     monkeypatch.setattr(WholeBodyQp, "solve", flaky)
-    metrics = run_experiment(WALK, WALK.make_config("flat", num_steps=6, duration=3.0),
+    metrics = run_experiment(WALK, _walk("flat", {"footsteps.num_steps": 6, "duration": 3.0}),
                              html=False, progress=False).metrics
     assert metrics["fell"] is False
     assert metrics["qp"]["solves"] == calls["n"]
@@ -148,8 +155,8 @@ def test_qp_failures_during_a_walk_are_survived_and_counted(monkeypatch):
 
 
 @pytest.mark.parametrize("yaml_text, match", [
-    ("preview_steps: .nan\n", "preview_steps=nan"),
-    ("k_xi: fast\n", "k_xi"),
+    ("dcm:\n  preview_steps: .nan\n", "dcm.preview_steps=nan"),
+    ("dcm:\n  k_xi: fast\n", "dcm.k_xi"),
     ("simulation:\n  plant:\n    discrete_contact_approximation: soft\n",
      "simulation.plant.discrete_contact_approximation='soft'"),
     ("push:\n  direction: z\n", "push.direction='z'"),
@@ -165,14 +172,14 @@ def test_walk_config_errors_name_the_field(tmp_path, yaml_text, match):
 
 
 @pytest.mark.parametrize("overrides, match", [
-    ({"k_xi": "3.0"}, "k_xi='3.0'"),
-    ({"preview_steps": float("nan")}, "preview_steps=nan"),
-    ({"num_steps": True}, "num_steps=True"),
+    ({"dcm.k_xi": "3.0"}, "dcm.k_xi='3.0'"),
+    ({"dcm.preview_steps": float("nan")}, "dcm.preview_steps=nan"),
+    ({"footsteps.num_steps": True}, "footsteps.num_steps=True"),
 ])
 def test_walk_overrides_of_the_wrong_type_are_named(overrides, match):
     """Overrides are type-checked: a string gain, a NaN or a bool integer raise."""
     with pytest.raises(ConfigError, match=match):
-        WALK.make_config("flat", **overrides)
+        _walk("flat", overrides)
 
 
 def test_every_walk_preset_loads_with_its_description():
@@ -189,7 +196,7 @@ def test_every_walk_preset_loads_with_its_description():
 
 def test_walk_ends_after_the_final_stance_begins():
     """With ``duration`` 0 the run ends 1.5 s after the final stance begins."""
-    config = WALK.make_config("flat", num_steps=6)
+    config = _walk("flat", {"footsteps.num_steps": 6})
     built = WALK.build(config)
     assert WALK.end_time(config, built) == pytest.approx(built.plan.step_start(5) + 1.5)
     assert WALK.end_time(WALK.make_config("flat", duration=2.0), built) == 2.0

@@ -17,11 +17,11 @@ def test_lean_scenario_observer_follows_the_force_within_ten_percent():
     scenario = WALK.make_config("lean")
     built = MakeWalkingDiagram(scenario)
     mass = built.plant.CalcTotalMass(built.plant.CreateDefaultContext(), [built.robot_instance])
-    static = built.dz_vrp / 9.81 * scenario.lean_force / mass  # b² F / m [m]
+    static = built.dz_vrp / 9.81 * scenario.lean.force / mass  # b² F / m [m]
     m = run_experiment(WALK, scenario, html=False, progress=False).metrics
     assert m["fell"] is False
     assert m["steps_completed"] == m["steps_planned"]
     assert m["qp"]["failures"] == 0
     assert m["observer_error_relative_max"] <= 0.10
-    assert m["observer_error_max_n"] <= 0.10 * scenario.lean_force
+    assert m["observer_error_max_n"] <= 0.10 * scenario.lean.force
     assert -1.5 * static <= m["lateral_lean_m"] <= -0.5 * static

@@ -51,7 +51,7 @@ def test_stair_swings_clear_every_riser(tread, clearance, bound):
     from loco_drake.experiments.walk.experiment import WALK
 
     if clearance is None:
-        clearance = WALK.make_config("stairs").swing_clearance
+        clearance = WALK.make_config("stairs").swing.clearance
     plan, terrain = stairs_walk(FIG_5_12_HEIGHT_CHANGES, tread, step_width=0.18,
                                 step_time=1.2, double_support_time=0.3)
     params = SwingParams(clearance)

@@ -1,3 +1,4 @@
 description: running in place (hopping from foot to foot)
-speed: 0.0
+joystick:
+  speed: 0.0
 duration: 4.0

@@ -4,10 +4,13 @@ description: >-
   joystick reference is re-anchored to the measured CoM at every touch-down and the
   observer's estimate is offset in the stance force (6 of 6 runs with the pushes shifted by
   0-0.25 s recover)
-flight_fraction: 0.6
-ramp_time: 2.0
-reference_leash: [0.0, 0.0]
-observer: true
+joystick:
+  ramp_time: 2.0
+  reference_leash: [0.0, 0.0]
+gait:
+  flight_fraction: 0.6
+observer:
+  enabled: true
 forces:
   - [3.0, 4.5, -150.0, 0.0, 0.0]
   - [5.5, 6.5, 0.0, 80.0, 0.0]

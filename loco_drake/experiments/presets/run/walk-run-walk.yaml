@@ -4,12 +4,14 @@ description: >-
   in place; at the first touch-down after 8.2 s DCM walking takes over from the measured DCM
   and stops
 duration: 10.5
-walk_steps: 3
-reference_leash: [0.0, 0.0]
-speed_points:
-  - [0.0, 0.375]
-  - [2.6, 0.375]
-  - [4.1, 2.0]
-  - [5.6, 2.0]
-  - [7.6, 0.0]
-handover_after: 8.2
+joystick:
+  reference_leash: [0.0, 0.0]
+  speed_points:
+    - [0.0, 0.375]
+    - [2.6, 0.375]
+    - [4.1, 2.0]
+    - [5.6, 2.0]
+    - [7.6, 0.0]
+walk_run_walk:
+  walk_steps: 3
+  handover_after: 8.2

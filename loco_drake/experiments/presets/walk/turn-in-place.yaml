@@ -1,3 +1,4 @@
 description: turning on the spot, 0.35 rad per pair of steps
-footsteps: turn_in_place
-num_steps: 12
+footsteps:
+  kind: turn_in_place
+  num_steps: 12

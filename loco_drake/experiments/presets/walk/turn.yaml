@@ -1,4 +1,5 @@
 description: a curved path of radius 1.2 m
-footsteps: curved
-step_length: 0.2
-turn_radius: 1.2
+footsteps:
+  kind: curved
+  step_length: 0.2
+  turn_radius: 1.2
