@@ -2,7 +2,7 @@
 plots, the replay drawn from the log and the ``max-down-force`` bisection.
 
 The fall rule is a monitor of the simulator: the run ends when the CoM is less than
-``fall_height`` above the floor of the current stance target. With ``down_force_search``
+``fall_height`` above the floor of the current stance target. With ``down_force.search``
 :meth:`PointMassRunExperiment.prepare` bisects the strongest permanent downward force
 survived (:func:`~loco_drake.experiments.search.bisect_boundary`), and the run simulated
 and written is the one at that force, with the search's figures in its metrics.
@@ -34,11 +34,11 @@ class PointMassRunExperiment(PointMassExperiment):
     diagram_preset = "perturb-x"
 
     def prepare(self, config):
-        """With ``down_force_search``: bisect the strongest downward force survived; return
+        """With ``down_force.search``: bisect the strongest downward force survived; return
         the config at that force and the search's figures (``max_down_force_n``,
         ``first_fatal_down_force_n`` [N, negative: downward], ``down_force_trials``,
         ``wall_time_search_s``)."""
-        if not config.down_force_search:
+        if not config.down_force.search:
             return config, {}
         start = time.perf_counter()
         trials = []
@@ -52,12 +52,12 @@ class PointMassRunExperiment(PointMassExperiment):
         return with_down_force(config, found.survived), figures
 
     def largest_down_force(self, config, trials: list | None = None) -> SearchResult:
-        """Bisect the strongest permanent downward force [N] from ``down_force_start``
-        survived (thesis: 750 N); the bracket ``down_force_bracket``'s upper end is doubled
+        """Bisect the strongest permanent downward force [N] from ``down_force.start``
+        survived (thesis: 750 N); the bracket ``down_force.bracket``'s upper end is doubled
         while survived. Each trial is appended to ``trials`` as a dict (``force_n``
         negative, ``fell``: not survived, ``fall_time_s``, ``safeguard_count``)."""
         trials = [] if trials is None else trials
-        low, high = config.down_force_bracket
+        low, high = config.down_force.bracket
 
         def survives(force: float) -> bool:
             result = run_experiment(self, with_down_force(config, force), html=False,
@@ -72,7 +72,7 @@ class PointMassRunExperiment(PointMassExperiment):
             return ok
 
         return bisect_boundary(survives, "down_force_n", low, high,
-                               config.down_force_tolerance,
+                               config.down_force.tolerance,
                                max_value=max(MAX_DOWN_FORCE, high), check_low=False)
 
     def build(self, config, meshcat=None):
@@ -122,8 +122,9 @@ class PointMassRunExperiment(PointMassExperiment):
 
 def with_down_force(config: PointMassRunScenario, force: float) -> PointMassRunScenario:
     """``config`` with a permanent downward force ``force`` [N] (> 0 pushes down) from
-    ``config.down_force_start``, without the search."""
-    return dataclasses.replace(config, down_force=float(force), down_force_search=False)
+    ``config.down_force.start``, without the search."""
+    down = dataclasses.replace(config.down_force, force=float(force), search=False)
+    return dataclasses.replace(config, down_force=down)
 
 
 POINTMASS_RUN = PointMassRunExperiment()

@@ -2,7 +2,7 @@
 
 :class:`PointMassRunScenario` holds the course (a virtual joystick on flat ground or
 stepping stones), the gait and BID planner parameters and the perturbations; with
-``down_force_search`` the run is preceded by the bisection for the strongest permanent
+``down_force.search`` the run is preceded by the bisection for the strongest permanent
 downward force survived (the ``max-down-force`` preset).
 
 No ``from __future__ import annotations``: ``yaml_load_typed`` reads the field types.
@@ -110,6 +110,39 @@ class VelocityPushConfig:
 
 
 @dataclass
+class DownForceConfig:
+    """A permanent downward force on the point mass, and the search for the strongest one
+    survived (thesis: 750 N).
+
+    Attributes:
+        search: before the run, bisect the strongest permanent downward force survived; the
+            run is then the one at that force.
+        start: start of the permanent downward force [s].
+        bracket: ``[low, high]`` [N]: the search starts at ``high`` and doubles it while
+            survived.
+        tolerance: the search stops when the bracket is narrower [N].
+        force: a permanent downward force [N] (> 0 pushes down) from ``start`` to the end
+            (None: none).
+    """
+
+    search: bool = False
+    start: float = 2.0
+    bracket: list[float] = field(default_factory=lambda: [0.0, 2000.0])
+    tolerance: float = 10.0
+    force: float | None = None
+
+    def validate(self) -> None:
+        """Raise :class:`ConfigError` naming the first invalid field."""
+        check_nonnegative("down_force.start", self.start)
+        if self.force is not None:
+            check_nonnegative("down_force.force", self.force)
+        check_positive("down_force.tolerance", self.tolerance)
+        if len(self.bracket) != 2 or not (0.0 <= self.bracket[0] < self.bracket[1] < math.inf):
+            raise ConfigError(f"down_force.bracket={self.bracket!r} must be [lo, hi] with "
+                              "0 <= lo < hi")
+
+
+@dataclass
 class PointMassRunScenario:
     """A point-mass running run: course, gait, controller options and perturbations.
 
@@ -141,14 +174,7 @@ class PointMassRunScenario:
         control_period: planner and gait-state-machine period [s].
         fall_height: CoM height above the floor of the current stance under which the point
             mass counts as fallen [m].
-        down_force_search: before the run, bisect the strongest permanent downward force
-            survived; the run is then the one at that force.
-        down_force_start: start of the permanent downward force [s].
-        down_force_bracket: ``[low, high]`` [N]: the search starts at ``high`` and doubles
-            it while survived.
-        down_force_tolerance: the search stops when the bracket is narrower [N].
-        down_force: a permanent downward force [N] (> 0 pushes down) from
-            ``down_force_start`` to the end (None: none).
+        down_force: the permanent downward force and its search.
     """
 
     name: str = "flat"
@@ -175,11 +201,7 @@ class PointMassRunScenario:
     duration: float = 12.0  # [s]
     control_period: float = 1e-3  # [s]
     fall_height: float = 0.3  # [m]
-    down_force_search: bool = False
-    down_force_start: float = 2.0  # [s]
-    down_force_bracket: list[float] = field(default_factory=lambda: [0.0, 2000.0])  # [N]
-    down_force_tolerance: float = 10.0  # [N]
-    down_force: float | None = None  # [N]
+    down_force: DownForceConfig = field(default_factory=DownForceConfig)
 
     def __post_init__(self) -> None:
         self.validate()
@@ -190,25 +212,20 @@ class PointMassRunScenario:
         check_choice("course", self.course, {"joystick", "stones"})
         check_duration("duration", self.duration)
         check_positive("fall_height", self.fall_height)
-        for name in ("speed", "ramp_time", "step_width", "down_force_start"):
+        for name in ("speed", "ramp_time", "step_width"):
             check_nonnegative(name, getattr(self, name))
-        for name in ("start_speed", "down_force"):
-            if getattr(self, name) is not None:
-                check_nonnegative(name, getattr(self, name))
+        if self.start_speed is not None:
+            check_nonnegative("start_speed", self.start_speed)
         if self.crossover_clearance is not None and not math.isfinite(
                 self.crossover_clearance):
             raise ConfigError(f"crossover_clearance={self.crossover_clearance!r} must be "
                               "finite or null")
-        check_positive("down_force_tolerance", self.down_force_tolerance)
+        self.down_force.validate()
         self._validate_perturbations()
         self.stones.validate()
         self.controller_params()  # validates the gait fields
 
     def _validate_perturbations(self) -> None:
-        if len(self.down_force_bracket) != 2 or not (
-                0.0 <= self.down_force_bracket[0] < self.down_force_bracket[1] < math.inf):
-            raise ConfigError(f"down_force_bracket={self.down_force_bracket!r} must be "
-                              "[lo, hi] with 0 <= lo < hi")
         as_finite_array("lateral_force", self.lateral_force, ())
         if self.lateral_force and self.course != "stones":
             raise ConfigError(f"lateral_force={self.lateral_force!r} applies to the stones "
@@ -246,9 +263,9 @@ class PointMassRunScenario:
         out = [f.interval() for f in self.forces]
         if self.lateral_force:
             out.append(ForceInterval(*LATERAL_FORCE_INTERVAL, [0.0, self.lateral_force, 0.0]))
-        if self.down_force is not None:
-            out.append(ForceInterval(self.down_force_start, PERMANENT_END,
-                                     [0.0, 0.0, -float(self.down_force)]))
+        if self.down_force.force is not None:
+            out.append(ForceInterval(self.down_force.start, PERMANENT_END,
+                                     [0.0, 0.0, -float(self.down_force.force)]))
         return out
 
     def velocity_pushes(self) -> list[VelocityPush]:

@@ -62,18 +62,18 @@ def test_strong_downward_force_is_a_fall_not_a_crash():
 
 
 def test_down_force_search_runs_the_strongest_survived_force():
-    """``down_force_search``: the bisection brackets the fatal force, the run written is
+    """``down_force.search``: the bisection brackets the fatal force, the run written is
     the one at the strongest survived force, and the search's figures are merged into its
     metrics."""
-    config = make_config("max-down-force", duration=1.5, down_force_start=0.3,
-                         down_force_bracket=[0.0, 1000.0], down_force_tolerance=500.0)
+    config = make_config("max-down-force", duration=1.5,
+                         down_force={"start": 0.3, "bracket": [0.0, 1000.0], "tolerance": 500.0})
     result = run_experiment(POINTMASS_RUN, config, html=False, progress=False)
     m = result.metrics
     trials = m["down_force_trials"]
     assert [t["force_n"] for t in trials] == [-1000.0, -500.0]
     assert trials[0]["fell"] and not trials[1]["fell"]
     assert m["max_down_force_n"] == -500.0 and m["first_fatal_down_force_n"] == -1000.0
-    assert result.config.down_force == 500.0 and not result.config.down_force_search
+    assert result.config.down_force.force == 500.0 and not result.config.down_force.search
     assert m["fell"] is False and m["force_start_s"] == 0.3
     assert m["wall_time_total_s"] >= m["wall_time_search_s"] > 0.0
 
@@ -87,7 +87,7 @@ def test_down_force_search_runs_the_strongest_survived_force():
         ({"apex_height": 0.5}, "apex_height=0.5"),
         ({"speed": float("nan")}, "speed=nan"),
         ({"mass": "50"}, "mass='50'"),
-        ({"down_force_bracket": [10.0, 5.0]}, "down_force_bracket"),
+        ({"down_force": {"bracket": [10.0, 5.0]}}, "down_force.bracket"),
     ],
 )
 def test_bad_scenario_fields_raise(overrides, match):
