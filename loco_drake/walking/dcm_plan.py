@@ -246,12 +246,7 @@ class DcmPlan:
 
     def sample_floats(self, t: float) -> tuple[tuple, tuple, tuple]:
         """:meth:`sample` as three tuples of floats (for callers on plain floats)."""
-        try:
-            t = float(t)
-        except (TypeError, ValueError) as exc:
-            raise ConfigError(f"t={short_repr(t)} is not a time") from exc
-        if math.isnan(t):
-            raise ConfigError("t=nan is not a time")
+        t = _time(t)
         ts = self._t
         i = bisect_right(ts, t) - 1
         n = len(ts) - 2

@@ -6,16 +6,17 @@ import math
 import typing
 
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import given, settings
 from hypothesis import strategies as st
+from property_helpers import PROPERTY
 from pydrake.common.yaml import yaml_dump_typed
 
 from loco_drake.errors import ConfigError
 from loco_drake.experiments import experiment_names, get_experiment
 from loco_drake.experiments.config import MAX_DURATION_S, load_config_text
 
-SETTINGS = settings(max_examples=25, deadline=None, derandomize=True,
-                    suppress_health_check=[HealthCheck.function_scoped_fixture])
+#: Every experiment's config is loaded and validated per example: fewer examples.
+SETTINGS = settings(PROPERTY, max_examples=25)
 
 
 def _experiments():
