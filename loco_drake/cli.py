@@ -118,6 +118,9 @@ def build_parser() -> argparse.ArgumentParser:
     diagram.add_argument("name", help="walk, run, stand, pointmass-walk, pointmass-run")
     diagram.add_argument("--out", type=Path, default=None, help="SVG file (default diagrams/)")
     sub.add_parser("scenarios", help="list every scenario with a one-line description")
+    from loco_drake.campaigns.command import add_campaign_parser
+
+    add_campaign_parser(sub, _Parser)
     return parser
 
 
@@ -232,6 +235,10 @@ def main(argv=None) -> int:
             return _diagram(args)
         if args.command == "scenarios":
             return _scenarios(args)
+        if args.command == "campaign":
+            from loco_drake.campaigns.command import run_campaign
+
+            return run_campaign(args)
         return _simulate(args)
     except LocoDrakeError as exc:
         print(f"loco-drake: error: {exc}", file=sys.stderr)

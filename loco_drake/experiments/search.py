@@ -7,7 +7,7 @@ between a survived and a failed value; push searches of every experiment return 
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Generator
 from dataclasses import dataclass, field
 
 from loco_drake.errors import ConfigError
@@ -44,6 +44,44 @@ class SearchResult:
                 "trials": [[t.value, t.survived] for t in self.trials]}
 
 
+def boundary_trials(parameter: str, low: float, high: float, tolerance: float,
+                    max_value: float | None = None, check_low: bool = True
+                    ) -> Generator[float, bool, SearchResult]:
+    """The boundary search one trial at a time: a generator that yields each value to try,
+    is sent whether it was survived, and returns the :class:`SearchResult` (its
+    ``StopIteration.value``). Campaigns run many of them side by side; the rule is
+    :func:`bisect_boundary`'s (arguments as there, checked at the first ``next``)."""
+    check_nonnegative("low", low)
+    check_positive("tolerance", tolerance)
+    if not high > low:
+        raise ConfigError(f"high={high!r} must be > low={low!r}")
+    if max_value is not None and max_value < high:
+        raise ConfigError(f"max_value={max_value!r} must be >= high={high!r}")
+    result = SearchResult(parameter, None, None)
+
+    def record(value: float, survived) -> bool:
+        result.trials.append(Trial(float(value), bool(survived)))
+        return bool(survived)
+
+    if check_low and not record(low, (yield float(low))):
+        result.failed = float(low)
+        return result
+    while record(high, (yield float(high))):
+        if max_value is not None and high >= max_value:
+            result.survived = float(high)
+            return result
+        low = high
+        high = 2.0 * high if max_value is None else min(2.0 * high, max_value)
+    while high - low > tolerance:
+        mid = 0.5 * (low + high)
+        if record(mid, (yield mid)):
+            low = mid
+        else:
+            high = mid
+    result.survived, result.failed = float(low), float(high)
+    return result
+
+
 def bisect_boundary(survives: Callable[[float], bool], parameter: str, low: float,
                     high: float, tolerance: float, max_value: float | None = None,
                     check_low: bool = True) -> SearchResult:
@@ -61,33 +99,10 @@ def bisect_boundary(survives: Callable[[float], bool], parameter: str, low: floa
         max_value: stop doubling here (None: no bound).
         check_low: try ``low`` first; if it fails the result has ``survived=None``.
     """
-    check_nonnegative("low", low)
-    check_positive("tolerance", tolerance)
-    if not high > low:
-        raise ConfigError(f"high={high!r} must be > low={low!r}")
-    if max_value is not None and max_value < high:
-        raise ConfigError(f"max_value={max_value!r} must be >= high={high!r}")
-    result = SearchResult(parameter, None, None)
-
-    def trial(value: float) -> bool:
-        ok = bool(survives(float(value)))
-        result.trials.append(Trial(float(value), ok))
-        return ok
-
-    if check_low and not trial(low):
-        result.failed = float(low)
-        return result
-    while trial(high):
-        if max_value is not None and high >= max_value:
-            result.survived = float(high)
-            return result
-        low = high
-        high = 2.0 * high if max_value is None else min(2.0 * high, max_value)
-    while high - low > tolerance:
-        mid = 0.5 * (low + high)
-        if trial(mid):
-            low = mid
-        else:
-            high = mid
-    result.survived, result.failed = float(low), float(high)
-    return result
+    trials = boundary_trials(parameter, low, high, tolerance, max_value, check_low)
+    value = next(trials)
+    try:
+        while True:
+            value = trials.send(bool(survives(float(value))))
+    except StopIteration as stop:
+        return stop.value

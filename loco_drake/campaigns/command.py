@@ -1,0 +1,139 @@
+"""``loco-drake campaign push``: the command line of the push campaigns.
+
+The spec comes from ``--spec FILE.yaml`` (fields onto the defaults of
+:class:`~.spec.PushCampaignSpec`), the options replace its fields. Exit codes: 0 every case
+finished (falls are results), 1 some case was recorded with an error (one line; the rows
+are in ``results.csv``), 2 bad spec or option (one line ``loco-drake: error: ...``), 130
+SIGINT (the rows written so far stay; a rerun with the same ``--out`` goes on from them).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import sys
+from pathlib import Path
+
+from loco_drake.errors import ConfigError
+
+DESCRIPTION = ("Push the robot of an experiment at every direction, magnitude (a grid, or a "
+               "bisection per direction), onset phase and push duration, on Dask; one row "
+               "per finished case in OUT/results.csv, then OUT/summary.json and the "
+               "push-recovery plots. A rerun into the same --out skips the finished cases.")
+
+
+def add_campaign_parser(subparsers, parser_class) -> None:
+    """Add ``campaign push`` to ``subparsers`` (sub-subparsers made with
+    ``parser_class``)."""
+    campaign = subparsers.add_parser("campaign", help="robustness campaigns on Dask")
+    kinds = campaign.add_subparsers(dest="campaign", required=True, parser_class=parser_class)
+    push = kinds.add_parser("push", help="push-recovery map of stand or walk",
+                            description=DESCRIPTION)
+    push.add_argument("--experiment", help="stand or walk")
+    push.add_argument("--scenario", help="the experiment's preset (default: its default)")
+    push.add_argument("--robot", help="robot YAML or bundled robot name")
+    directions = push.add_mutually_exclusive_group()
+    directions.add_argument("--directions", type=int,
+                            help="N directions evenly around the robot from +x (default 8)")
+    directions.add_argument("--angles", help="push directions [deg] from +x towards +y, "
+                                             "comma-separated")
+    magnitudes = push.add_mutually_exclusive_group()
+    magnitudes.add_argument("--magnitudes", help="push forces [N], comma-separated")
+    magnitudes.add_argument("--bisect", metavar="LOW:HIGH:TOL[:MAX]",
+                            help="per direction, bisect the strongest survived push [N]")
+    push.add_argument("--phases", help="push onsets, comma-separated: walk: fractions of "
+                                       "the mid-walk step in [0, 1); stand: times [s]")
+    push.add_argument("--push-durations", help="push lengths [s], comma-separated")
+    push.add_argument("--duration", type=float, help="simulated time of each case [s]")
+    push.add_argument("--spec", type=Path, help="a campaign spec YAML file")
+    cluster = push.add_mutually_exclusive_group()
+    cluster.add_argument("--workers", type=int,
+                         help="worker processes of the local cluster (default: the cores)")
+    cluster.add_argument("--scheduler", metavar="ADDRESS",
+                         help="use the Dask scheduler at ADDRESS (e.g. tcp://host:8786)")
+    push.add_argument("--max-retries", type=int,
+                      help="resubmissions of a case whose worker died or that raised")
+    push.add_argument("--out", type=Path, required=True, help="the campaign's directory")
+
+
+def campaign_spec(args):
+    """The :class:`~.spec.PushCampaignSpec` of ``--spec`` and the options.
+
+    Raises:
+        ConfigError: no experiment, an unreadable option value or an invalid spec.
+    """
+    from loco_drake.campaigns.spec import BisectionSpec, PushCampaignSpec
+    from loco_drake.experiments.config import load_config
+
+    if args.spec is None and args.experiment is None:
+        raise ConfigError("--experiment (stand or walk) or --spec FILE.yaml is required")
+    spec = load_config(PushCampaignSpec, args.spec) if args.spec is not None \
+        else PushCampaignSpec()
+    fields = {name: getattr(args, name) for name in ("experiment", "scenario", "robot",
+                                                     "duration", "max_retries")
+              if getattr(args, name) is not None}
+    if args.directions is not None:
+        fields.update(directions=args.directions, angles=[])
+    if args.angles is not None:
+        fields.update(angles=parse_floats("--angles", args.angles), directions=None)
+    if args.magnitudes is not None:
+        fields.update(magnitudes=parse_floats("--magnitudes", args.magnitudes),
+                      bisection=None)
+    if args.bisect is not None:
+        fields.update(bisection=BisectionSpec(*_bisection(args.bisect)), magnitudes=[])
+    if args.phases is not None:
+        fields["phases"] = parse_floats("--phases", args.phases)
+    if args.push_durations is not None:
+        fields["durations"] = parse_floats("--push-durations", args.push_durations)
+    return dataclasses.replace(spec, **fields)
+
+
+def parse_floats(option: str, text: str) -> list[float]:
+    """``"1, 2.5,3"`` → ``[1.0, 2.5, 3.0]``; ConfigError naming ``option`` otherwise."""
+    values = []
+    for item in text.split(","):
+        try:
+            values.append(float(item))
+        except ValueError:
+            raise ConfigError(f"{option}={text!r}: {item.strip()!r} is not a number") from None
+    return values
+
+
+def _bisection(text: str) -> list:
+    values = text.split(":")
+    if len(values) not in (3, 4):
+        raise ConfigError(f"--bisect={text!r} must be LOW:HIGH:TOL or LOW:HIGH:TOL:MAX [N]")
+    return parse_floats("--bisect", ",".join(values))
+
+
+def run_campaign(args) -> int:
+    """Run ``campaign push`` from parsed ``args``; returns the exit code."""
+    from loco_drake.campaigns.campaign import run_push_campaign
+
+    spec = campaign_spec(args)
+    result = run_push_campaign(spec, args.out, workers=args.workers,
+                               scheduler=args.scheduler)
+    print_summary(result.summary, result.out)
+    errors = result.summary["counts"]["errors"]
+    if errors:
+        print(f"loco-drake: {errors} case(s) recorded with an error "
+              f"(see {result.out}/results.csv)", file=sys.stderr)
+        return 1
+    return 0
+
+
+def print_summary(summary: dict, out: Path) -> None:
+    """The counts, one line per boundary, and the files written."""
+    counts, context = summary["counts"], summary["context"]
+    print(f"campaign push {context['experiment']} {context['scenario']}: {counts['cases']} "
+          f"cases ({counts['ran']} ran, {counts['resumed']} resumed), {counts['survived']} "
+          f"survived, {counts['fell']} not survived, {counts['errors']} errors; "
+          f"{summary['workers']} workers, {summary['wall_time_s']:.1f} s")
+    for b in summary["boundaries"]:
+        print(f"  {b['angle_deg']:6.1f} deg, phase {b['phase']:g}, push {b['push_duration_s']:g}"
+              f" s: survived {_force(b['survived_n'])}, failed {_force(b['failed_n'])}")
+    plots = len(summary.get("artifacts", {}).get("plots", []))
+    print(f"wrote {out}/results.csv, {out}/summary.json and {plots} plots")
+
+
+def _force(value) -> str:
+    return "-" if value is None else f"{value:.0f} N"
