@@ -52,23 +52,18 @@ def test_every_preset_round_trips_through_yaml(experiment):
         assert yaml_dump_typed(load_config_text(experiment.config_type, text)) == text
 
 
-INVALID = st.one_of(
-    st.text(alphabet="abcxyz", min_size=1, max_size=6).map(repr),   # a string
-    st.sampled_from([".nan", ".inf", "-.inf", "[1, 2]", "{a: 1}", "true", "null"]),
-)
+#: Values that no number field accepts: NaN, ±inf, a list, a mapping, a bool, null.
+INVALID_YAML = (".nan", ".inf", "-.inf", "[1, 2]", "{a: 1}", "true", "null")
+#: Fields for which +inf is a valid choice (an unbounded limit).
+UNBOUNDED = {"max_force", "horizon"}
 
 
-@pytest.mark.parametrize("experiment", _experiments(), ids=lambda e: e.name)
-@SETTINGS
-@given(data=st.data())
-def test_invalid_number_is_a_config_error_naming_the_field(experiment, data):
-    """Any number field set to a string, NaN, ±inf, a list, a mapping, a bool or null
-    raises ConfigError whose message names that field, and nothing else is raised."""
-    default = experiment.config_type()
-    path = data.draw(st.sampled_from(sorted(_number_fields(default))), label="field")
-    text = data.draw(INVALID, label="value")
-    if text == ".inf" and path.split(".")[-1] in {"max_force", "horizon"}:
-        return  # an unbounded limit is a valid choice for these
+def _number_field_cases():
+    return [(e, path) for e in _experiments()
+            for path in sorted(_number_fields(e.config_type()))]
+
+
+def _check_rejected(experiment, path: str, text: str) -> None:
     try:
         load_config_text(experiment.config_type, _yaml_for(path, text), "prop.yaml")
     except ConfigError as exc:
@@ -76,6 +71,28 @@ def test_invalid_number_is_a_config_error_naming_the_field(experiment, data):
         assert "prop.yaml" in str(exc)
     else:
         pytest.fail(f"{path}: {text} was accepted")
+
+
+@pytest.mark.parametrize("experiment, path", _number_field_cases(),
+                         ids=lambda v: v if isinstance(v, str) else v.name)
+def test_invalid_number_is_a_config_error_naming_the_field(experiment, path):
+    """Every number field of every experiment's config, set to NaN, ±inf, a list, a
+    mapping, a bool or null, raises ConfigError whose message names that field (and the
+    file), and nothing else is raised."""
+    for text in INVALID_YAML:
+        if not (text == ".inf" and path.split(".")[-1] in UNBOUNDED):
+            _check_rejected(experiment, path, text)
+
+
+@pytest.mark.parametrize("experiment", _experiments(), ids=lambda e: e.name)
+@SETTINGS
+@given(data=st.data())
+def test_a_string_for_a_number_is_named(experiment, data):
+    """Any string where a number belongs raises ConfigError naming the field."""
+    path = data.draw(st.sampled_from(sorted(_number_fields(experiment.config_type()))),
+                     label="field")
+    word = data.draw(st.text(alphabet="abcxyz", min_size=1, max_size=6), label="value")
+    _check_rejected(experiment, path, repr(word))
 
 
 @pytest.mark.parametrize("experiment", _experiments(), ids=lambda e: e.name)

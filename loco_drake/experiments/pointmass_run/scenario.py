@@ -212,6 +212,7 @@ class PointMassRunScenario:
         check_choice("course", self.course, {"joystick", "stones"})
         check_duration("duration", self.duration)
         check_positive("fall_height", self.fall_height)
+        check_positive("control_period", self.control_period)
         for name in ("speed", "ramp_time", "step_width"):
             check_nonnegative(name, getattr(self, name))
         if self.start_speed is not None:
