@@ -28,12 +28,19 @@ class CampaignContext:
         robot: the robot (bundled name or YAML path) every case simulates.
         duration: [s] simulated time of each case (``walk``: 0 ends 1.5 s after the
             final stance begins).
+        settings: ``(dotted field, value)`` pairs of the experiment's config set in every
+            case (the spec's ``settings``, sorted).
     """
 
     experiment: str
     scenario: str
     robot: str
     duration: float
+    settings: tuple = ()
+
+    def settings_dict(self) -> dict:
+        """The ``settings`` as a dict."""
+        return dict(self.settings)
 
 
 @dataclass(frozen=True)
@@ -80,22 +87,43 @@ def case_identity(context: CampaignContext, angle_deg: float, force_n: float, ph
     the SHA-256 of every parameter (floats rounded to 1e-9), and an integer < 2**32 from
     the same digest."""
     values = [round(float(v), 9) for v in (angle_deg, force_n, phase, push_duration_s)]
-    document = json.dumps([context.experiment, context.scenario, context.robot,
-                           round(float(context.duration), 9), *values])
+    document = json.dumps([*context_identity(context), *values])
     digest = hashlib.sha256(document.encode()).hexdigest()
     prefix = "-".join(f"{tag}{value:g}" for tag, value in zip("afpd", values))
     return f"{prefix}-{digest[:10]}", int(digest[10:18], 16)
 
 
+def context_identity(context: CampaignContext) -> list:
+    """What identifies a campaign's context in its case ids (the settings only when there
+    are any, so the ids of a campaign without settings do not depend on them)."""
+    identity = [context.experiment, context.scenario, context.robot,
+                round(float(context.duration), 9)]
+    if context.settings:
+        identity.append([[path, value] for path, value in context.settings])
+    return identity
+
+
+def apply_campaign_settings(config, settings: dict, name: str = "settings"):
+    """``config`` with the campaign's ``settings`` (dotted fields) applied and validated;
+    a ConfigError names ``settings``."""
+    from loco_drake.experiments.config import apply_settings
+
+    try:
+        return apply_settings(config, settings)
+    except ConfigError as exc:
+        raise ConfigError(f"{name}: {exc}") from exc
+
+
 def base_config(spec):
     """The campaign's base config: ``spec.scenario`` (or the experiment's default preset)
-    with ``spec.robot`` and ``spec.duration`` applied, validated, its robot config loaded
+    with ``spec.settings``, ``spec.robot`` and ``spec.duration`` applied, validated, its robot config loaded
     once (so an unknown robot is named before any case runs)."""
     from loco_drake.experiments.config import apply_settings
     from loco_drake.experiments.registry import get_experiment
     from loco_drake.robots.config import load_robot_config
 
     config = get_experiment(spec.experiment).make_config(spec.scenario)
+    config = apply_campaign_settings(config, spec.settings)
     settings = {"robot": spec.robot, "duration": spec.duration}
     config = apply_settings(config, {k: v for k, v in settings.items() if v is not None})
     load_robot_config(config.robot)
@@ -105,7 +133,7 @@ def base_config(spec):
 def campaign_context(spec, config) -> CampaignContext:
     """The context of the cases of ``spec`` on its ``config`` (from :func:`base_config`)."""
     return CampaignContext(spec.experiment, config.name, str(config.robot),
-                           float(config.duration))
+                           float(config.duration), tuple(sorted(spec.settings.items())))
 
 
 def onsets(spec, config) -> dict[float, float]:
@@ -151,13 +179,14 @@ def walk_plan(config):
 
 
 def case_config(case: PushCase):
-    """The experiment's config of ``case``: its preset with the context's robot and
-    simulated time and the push (force, angle, start, duration) applied, validated."""
+    """The experiment's config of ``case``: its preset with the context's settings, robot
+    and simulated time and the push (force, angle, start, duration) applied, validated."""
     from loco_drake.experiments.config import apply_settings
     from loco_drake.experiments.registry import get_experiment
 
     context = case.context
     config = get_experiment(context.experiment).make_config(context.scenario)
+    config = apply_campaign_settings(config, context.settings_dict())
     return apply_settings(config, {
         "robot": context.robot, "duration": context.duration, "push.force": case.force_n,
         "push.angle": case.angle_deg, "push.start": case.push_start_s,

@@ -44,6 +44,9 @@ def add_campaign_parser(subparsers, parser_class) -> None:
                                        "the mid-walk step in [0, 1); stand: times [s]")
     push.add_argument("--push-durations", help="push lengths [s], comma-separated")
     push.add_argument("--duration", type=float, help="simulated time of each case [s]")
+    push.add_argument("--set", action="append", default=[], metavar="FIELD=VALUE",
+                      dest="settings", help="a dotted field of the experiment's config set in "
+                      "every case (repeatable), e.g. dcm.step_adjustment=false")
     push.add_argument("--spec", type=Path, help="a campaign spec YAML file")
     cluster = push.add_mutually_exclusive_group()
     cluster.add_argument("--workers", type=int,
@@ -61,12 +64,12 @@ def campaign_spec(args):
     Raises:
         ConfigError: no experiment, an unreadable option value or an invalid spec.
     """
-    from loco_drake.campaigns.spec import BisectionSpec, PushCampaignSpec
-    from loco_drake.experiments.config import load_config
+    from loco_drake.campaigns.spec import BisectionSpec, PushCampaignSpec, load_spec, \
+        parse_setting
 
     if args.spec is None and args.experiment is None:
         raise ConfigError("--experiment (stand or walk) or --spec FILE.yaml is required")
-    spec = load_config(PushCampaignSpec, args.spec) if args.spec is not None \
+    spec = load_spec(PushCampaignSpec, args.spec) if args.spec is not None \
         else PushCampaignSpec()
     fields = {name: getattr(args, name) for name in ("experiment", "scenario", "robot",
                                                      "duration", "max_retries")
@@ -84,6 +87,9 @@ def campaign_spec(args):
         fields["phases"] = parse_floats("--phases", args.phases)
     if args.push_durations is not None:
         fields["durations"] = parse_floats("--push-durations", args.push_durations)
+    if args.settings:
+        fields["settings"] = {**spec.settings,
+                              **dict(parse_setting("--set", text) for text in args.settings)}
     return dataclasses.replace(spec, **fields)
 
 

@@ -23,8 +23,11 @@ Push parameters of a case:
 No ``from __future__ import annotations``: ``yaml_load_typed`` reads the field types.
 """
 
+import dataclasses
 import math
+import re
 from dataclasses import dataclass, field
+from pathlib import Path
 
 from loco_drake.errors import ConfigError
 from loco_drake.experiments.config import check_duration, check_finite_number, check_types
@@ -93,6 +96,9 @@ class PushCampaignSpec:
         durations: [s] push lengths.
         duration: [s] simulated time of each case (None: the preset's).
         max_retries: times a case is resubmitted after its worker died or it raised.
+        settings: dotted fields of the experiment's config set in every case
+            (``{"dcm.step_adjustment": False}`` for the expect-fall twin of a walking map);
+            the push, robot and duration are the campaign's own and cannot be set here.
     """
 
     experiment: str = "stand"
@@ -106,6 +112,7 @@ class PushCampaignSpec:
     durations: list[float] = field(default_factory=lambda: [0.1])
     duration: float | None = None
     max_retries: int = 1
+    settings: dict = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         self.validate()
@@ -125,6 +132,7 @@ class PushCampaignSpec:
             check_duration("duration", self.duration)
         if self.max_retries < 0:
             raise ConfigError(f"max_retries={self.max_retries!r} must be >= 0")
+        check_settings(self.settings, reserved=PUSH_OWN_FIELDS)
 
     def _validate_directions(self) -> None:
         if self.directions is not None and self.angles:
@@ -163,6 +171,80 @@ class PushCampaignSpec:
             return [float(a) for a in self.angles]
         count = DEFAULT_DIRECTIONS if self.directions is None else self.directions
         return [360.0 * i / count for i in range(count)]
+
+
+#: Fields of the experiment's config a push campaign sets in each case itself.
+PUSH_OWN_FIELDS = ("push", "robot", "duration")
+_SETTING_PATH = re.compile(r"[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*)*")
+
+
+def check_settings(settings, reserved=(), name: str = "settings") -> None:
+    """``settings`` maps dotted field paths (``"dcm.k_xi"``) to YAML scalars (bool, number,
+    string, null) or lists of them; a path under one of the ``reserved`` fields is refused.
+
+    Raises:
+        ConfigError: naming ``settings.<path>`` and the value.
+    """
+    if not isinstance(settings, dict):
+        raise ConfigError(f"{name}={settings!r} must be a mapping of dotted fields to values")
+    for path, value in settings.items():
+        if not isinstance(path, str) or not _SETTING_PATH.fullmatch(path):
+            raise ConfigError(f"{name} key {path!r} must be a dotted field path (dcm.k_xi)")
+        if path.split(".")[0] in reserved:
+            raise ConfigError(f"{name}.{path}: {path.split('.')[0]!r} is set by the campaign "
+                              f"itself (its own options), not by {name}")
+        items = value if isinstance(value, list) else [value]
+        for item in items:
+            if item is not None and not isinstance(item, (bool, int, float, str)):
+                raise ConfigError(f"{name}.{path}={value!r} must be a scalar or a list of "
+                                  "scalars")
+            if isinstance(item, float) and not math.isfinite(item):
+                raise ConfigError(f"{name}.{path}={value!r} must be finite")
+
+
+def parse_setting(option: str, text: str) -> tuple[str, object]:
+    """``"dcm.k_xi=4"`` → ``("dcm.k_xi", 4)``: the value read as YAML (``false``, ``4``,
+    ``0.5``, ``[1, 2]``, ``name``).
+
+    Raises:
+        ConfigError: no ``=``, or a value that is not YAML.
+    """
+    import yaml
+
+    path, sep, value = text.partition("=")
+    if not sep or not path.strip():
+        raise ConfigError(f"{option} {text!r} must be FIELD=VALUE (dcm.step_adjustment=false)")
+    try:
+        return path.strip(), yaml.safe_load(value)
+    except yaml.YAMLError:
+        raise ConfigError(f"{option} {text!r}: {value!r} is not a YAML value") from None
+
+
+def load_spec(schema, path):
+    """Load the campaign spec ``schema`` from the YAML file ``path``
+    (:func:`~loco_drake.experiments.config.load_config`); its free-form ``settings``
+    mapping is read beside the typed fields and checked with :func:`check_settings`.
+
+    Raises:
+        ConfigError: naming the file, the field and the value.
+    """
+    import yaml
+
+    from loco_drake.experiments.config import load_config, load_config_text
+
+    try:
+        document = yaml.safe_load(Path(path).read_text())
+    except (OSError, yaml.YAMLError):
+        return load_config(schema, path)  # its message names the problem
+    if not isinstance(document, dict) or "settings" not in document:
+        return load_config(schema, path)
+    settings = document.pop("settings")
+    settings = {} if settings is None else settings
+    spec = load_config_text(schema, yaml.safe_dump(document), str(path))
+    try:
+        return dataclasses.replace(spec, settings=settings)
+    except ConfigError as exc:
+        raise ConfigError(f"{schema.__name__} {str(path)!r}: {exc}") from exc
 
 
 def _check_step_fraction(name: str, value) -> float:
