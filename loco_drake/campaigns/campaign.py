@@ -20,6 +20,14 @@ from loco_drake.campaigns.execute import (
     check_cluster_options,
     execute_chains,
 )
+from loco_drake.campaigns.monte_carlo import (
+    SingleCase,
+    column_types,
+    make_random_cases,
+    random_summary,
+    run_random_case,
+)
+from loco_drake.campaigns.monte_carlo_plots import write_random_plots
 from loco_drake.campaigns.plots import write_campaign_plots
 from loco_drake.campaigns.progress import CampaignProgress
 from loco_drake.campaigns.results import RESULTS_FILE, ResultsStore
@@ -81,22 +89,65 @@ def run_push_campaign(spec, out, *, workers: int | None = None, scheduler: str |
     plan = plan_campaign(spec)
     check_cluster_options(workers, scheduler)
     store = ResultsStore(out / RESULTS_FILE)
+    stats, wall = execute_campaign(out, plan.chains, store, f"campaign push "
+                                   f"{plan.context.experiment}", spec.max_retries, workers,
+                                   scheduler, progress, function, stream)
+    summary = campaign_summary(spec, plan.context, plan.chains, store.rows, stats.ran, wall,
+                               stats.workers, stats.threads)
+    rows = [store[case.case_id] for chain in plan.chains for case in chain.cases]
+    plots = write_campaign_plots(out, summary, rows)
+    summary["artifacts"] = {"results": RESULTS_FILE, "plots": [p.name for p in plots]}
+    write_summary(out / SUMMARY_FILE, summary)
+    return CampaignResult(summary, rows, plots, out)
+
+
+def execute_campaign(out: Path, chains, store, label: str, retries: int, workers, scheduler,
+                     progress: bool, function, stream):
+    """Run ``chains`` on the campaign's Dask client (:func:`~.execute.campaign_client`)
+    into ``store``, with a progress bar labelled ``label``; returns ``(stats, wall
+    time [s])``."""
     start = time.perf_counter()
     with campaign_client(workers, scheduler) as client:
         out.mkdir(parents=True, exist_ok=True)
-        bar = CampaignProgress(sum(c.expected() for c in plan.chains),
-                               f"campaign push {plan.context.experiment}", stream) \
+        bar = CampaignProgress(sum(c.expected() for c in chains), label, stream) \
             if progress else None
         try:
-            stats = execute_chains(client, plan.chains, store, function=function,
-                                   retries=spec.max_retries, progress=bar)
+            stats = execute_chains(client, chains, store, function=function,
+                                   retries=retries, progress=bar)
         finally:
             if bar is not None:
                 bar.close()
-    summary = campaign_summary(spec, plan.context, plan.chains, store.rows, stats.ran,
-                               time.perf_counter() - start, stats.workers, stats.threads)
-    rows = [store[case.case_id] for chain in plan.chains for case in chain.cases]
-    plots = write_campaign_plots(out, summary, rows)
+    return stats, time.perf_counter() - start
+
+
+def run_random_campaign(spec, out, *, workers: int | None = None,
+                        scheduler: str | None = None, progress: bool = True,
+                        function=run_random_case, stream=None) -> CampaignResult:
+    """Run the Monte-Carlo campaign ``spec`` (a :class:`~.random_spec.RandomCampaignSpec`)
+    into ``out``: ``results.csv`` (a row per finished sample, the drawn parameters in
+    their own columns), ``summary.json`` (survival rate, error distributions) and the
+    plots; arguments as :func:`run_push_campaign`.
+
+    Raises:
+        ConfigError: invalid spec, scenario, robot, distributed field or ``out``, or an
+            unreachable scheduler (before anything runs).
+    """
+    out = check_output_dir(out)
+    spec.validate()
+    config = base_config(spec)
+    context = campaign_context(spec, config)
+    cases = make_random_cases(spec, context, config)
+    check_cluster_options(workers, scheduler)
+    columns = cases[0].columns
+    store = ResultsStore(out / RESULTS_FILE, column_types(columns))
+    chains = [SingleCase(case) for case in cases]
+    stats, wall = execute_campaign(out, chains, store, f"campaign random {spec.experiment}",
+                                   spec.max_retries, workers, scheduler, progress, function,
+                                   stream)
+    summary = random_summary(spec, context, cases, store.rows, stats.ran, wall,
+                             stats.workers, stats.threads)
+    rows = [store[case.case_id] for case in cases if case.case_id in store]
+    plots = write_random_plots(out, summary, rows, columns)
     summary["artifacts"] = {"results": RESULTS_FILE, "plots": [p.name for p in plots]}
     write_summary(out / SUMMARY_FILE, summary)
     return CampaignResult(summary, rows, plots, out)

@@ -1,4 +1,4 @@
-"""``loco-drake campaign push``: the command line of the push campaigns.
+"""``loco-drake campaign push`` and ``campaign random``: the command line of the campaigns.
 
 The spec comes from ``--spec FILE.yaml`` (fields onto the defaults of
 :class:`~.spec.PushCampaignSpec`), the options replace its fields. Exit codes: 0 every case
@@ -22,8 +22,8 @@ DESCRIPTION = ("Push the robot of an experiment at every direction, magnitude (a
 
 
 def add_campaign_parser(subparsers, parser_class) -> None:
-    """Add ``campaign push`` to ``subparsers`` (sub-subparsers made with
-    ``parser_class``)."""
+    """Add ``campaign push`` and ``campaign random`` to ``subparsers`` (sub-subparsers made
+    with ``parser_class``)."""
     campaign = subparsers.add_parser("campaign", help="robustness campaigns on Dask")
     kinds = campaign.add_subparsers(dest="campaign", required=True, parser_class=parser_class)
     push = kinds.add_parser("push", help="push-recovery map of stand or walk",
@@ -56,6 +56,60 @@ def add_campaign_parser(subparsers, parser_class) -> None:
     push.add_argument("--max-retries", type=int,
                       help="resubmissions of a case whose worker died or that raised")
     push.add_argument("--out", type=Path, required=True, help="the campaign's directory")
+    add_random_parser(kinds)
+
+
+RANDOM_DESCRIPTION = ("Monte-Carlo over model and world errors: SAMPLES runs of an "
+                      "experiment, each with its own draw of the distributions of the spec "
+                      "(dotted fields of the experiment's config, e.g. errors.mass_scale), "
+                      "on Dask; one row per finished case in OUT/results.csv, then "
+                      "OUT/summary.json (survival rate, error distributions) and the "
+                      "histograms. A rerun into the same --out skips the finished cases.")
+
+
+def add_random_parser(kinds) -> None:
+    """Add ``campaign random`` to the campaign kinds ``kinds``."""
+    random = kinds.add_parser("random", help="Monte-Carlo over model and world errors",
+                              description=RANDOM_DESCRIPTION)
+    random.add_argument("--spec", type=Path, required=True,
+                        help="the campaign spec YAML file (its distributions)")
+    random.add_argument("--experiment", help="walk")
+    random.add_argument("--scenario", help="the experiment's preset (default: its default)")
+    random.add_argument("--robot", help="robot YAML or bundled robot name")
+    random.add_argument("--samples", type=int, help="runs of the campaign")
+    random.add_argument("--seed", type=int, help="the campaign's seed")
+    random.add_argument("--duration", type=float, help="simulated time of each case [s]")
+    random.add_argument("--set", action="append", default=[], metavar="FIELD=VALUE",
+                        dest="settings", help="a dotted field of the experiment's config set "
+                        "in every case (repeatable)")
+    cluster = random.add_mutually_exclusive_group()
+    cluster.add_argument("--workers", type=int,
+                         help="worker processes of the local cluster (default: the cores)")
+    cluster.add_argument("--scheduler", metavar="ADDRESS",
+                         help="use the Dask scheduler at ADDRESS (e.g. tcp://host:8786)")
+    random.add_argument("--max-retries", type=int,
+                        help="resubmissions of a case whose worker died or that raised")
+    random.add_argument("--out", type=Path, required=True, help="the campaign's directory")
+
+
+def random_spec(args):
+    """The :class:`~.random_spec.RandomCampaignSpec` of ``--spec`` and the options.
+
+    Raises:
+        ConfigError: an unreadable or invalid spec or option.
+    """
+    from loco_drake.campaigns.random_spec import RandomCampaignSpec
+    from loco_drake.campaigns.spec import load_spec, parse_setting
+
+    spec = load_spec(RandomCampaignSpec, args.spec)
+    fields = {name: getattr(args, name) for name in ("experiment", "scenario", "robot",
+                                                     "samples", "seed", "duration",
+                                                     "max_retries")
+              if getattr(args, name) is not None}
+    if args.settings:
+        fields["settings"] = {**spec.settings,
+                              **dict(parse_setting("--set", text) for text in args.settings)}
+    return dataclasses.replace(spec, **fields)
 
 
 def campaign_spec(args):
@@ -112,13 +166,18 @@ def _bisection(text: str) -> list:
 
 
 def run_campaign(args) -> int:
-    """Run ``campaign push`` from parsed ``args``; returns the exit code."""
-    from loco_drake.campaigns.campaign import run_push_campaign
+    """Run ``campaign push`` or ``campaign random`` from parsed ``args``; returns the exit
+    code."""
+    from loco_drake.campaigns.campaign import run_push_campaign, run_random_campaign
 
-    spec = campaign_spec(args)
-    result = run_push_campaign(spec, args.out, workers=args.workers,
-                               scheduler=args.scheduler)
-    print_summary(result.summary, result.out)
+    if args.campaign == "random":
+        result = run_random_campaign(random_spec(args), args.out, workers=args.workers,
+                                     scheduler=args.scheduler)
+        print_random_summary(result.summary, result.out)
+    else:
+        result = run_push_campaign(campaign_spec(args), args.out, workers=args.workers,
+                                   scheduler=args.scheduler)
+        print_summary(result.summary, result.out)
     errors = result.summary["counts"]["errors"]
     if errors:
         print(f"loco-drake: {errors} case(s) recorded with an error "
@@ -137,6 +196,22 @@ def print_summary(summary: dict, out: Path) -> None:
     for b in summary["boundaries"]:
         print(f"  {b['angle_deg']:6.1f} deg, phase {b['phase']:g}, push {b['push_duration_s']:g}"
               f" s: survived {_force(b['survived_n'])}, failed {_force(b['failed_n'])}")
+    plots = len(summary.get("artifacts", {}).get("plots", []))
+    print(f"wrote {out}/results.csv, {out}/summary.json and {plots} plots")
+
+
+def print_random_summary(summary: dict, out: Path) -> None:
+    """The counts, the survival rate, one line per error distribution, the files."""
+    counts, context = summary["counts"], summary["context"]
+    rate = summary["survival_rate"]
+    print(f"campaign random {context['experiment']} {context['scenario']}: {counts['cases']} "
+          f"cases ({counts['ran']} ran, {counts['resumed']} resumed), {counts['survived']} "
+          f"survived ({'-' if rate is None else f'{100 * rate:.1f} %'}), {counts['errors']} "
+          f"errors; {summary['workers']} workers, {summary['wall_time_s']:.1f} s")
+    for key, stats in summary["metrics"].items():
+        if stats is not None:
+            print(f"  {key}: median {stats['median']:.4g}, p95 {stats['p95']:.4g}, max "
+                  f"{stats['max']:.4g} (over {stats['count']} completed)")
     plots = len(summary.get("artifacts", {}).get("plots", []))
     print(f"wrote {out}/results.csv, {out}/summary.json and {plots} plots")
 

@@ -61,9 +61,13 @@ class CenterOfMassState(LeafSystem):
         output.SetFromVector(np.concatenate([com, vel]))
 
 
-def AddCenterOfMassState(builder, plant, robot_instance) -> CenterOfMassState:
-    """Add a :class:`CenterOfMassState` fed by ``plant``'s state of ``robot_instance``."""
+def AddCenterOfMassState(builder, plant, robot_instance, state_port=None
+                         ) -> CenterOfMassState:
+    """Add a :class:`CenterOfMassState` fed by ``plant``'s state of ``robot_instance`` (or
+    the measured ``state_port``)."""
     system = builder.AddSystem(CenterOfMassState(plant, robot_instance))
     system.set_name("com_state")
-    builder.Connect(plant.get_state_output_port(robot_instance), system.get_input_port())
+    state_port = plant.get_state_output_port(robot_instance) if state_port is None \
+        else state_port
+    builder.Connect(state_port, system.get_input_port())
     return system

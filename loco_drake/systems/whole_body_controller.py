@@ -182,13 +182,15 @@ class WholeBodyController(LeafSystem):
 
 def AddWholeBodyController(builder: DiagramBuilder, plant, robot_instance, robot: RobotConfig,
                            config: WbcConfig | None = None, period: float = 1e-3,
-                           pipelined: bool = False) -> WholeBodyController:
-    """Add a :class:`WholeBodyController` wired to ``plant``'s state and actuation ports of
-    ``robot_instance``; the reference inputs are left to the caller."""
+                           pipelined: bool = False, state_port=None) -> WholeBodyController:
+    """Add a :class:`WholeBodyController` wired to ``plant``'s state (or the measured
+    ``state_port``, e.g. delayed and noisy) and actuation ports of ``robot_instance``; the
+    reference inputs are left to the caller."""
     controller = builder.AddSystem(WholeBodyController(robot, config, period, pipelined))
     controller.set_name("whole_body_controller")
-    builder.Connect(plant.get_state_output_port(robot_instance),
-                    controller.GetInputPort("plant_state"))
+    state_port = plant.get_state_output_port(robot_instance) if state_port is None \
+        else state_port
+    builder.Connect(state_port, controller.GetInputPort("plant_state"))
     builder.Connect(controller.GetOutputPort("actuation"),
                     plant.get_actuation_input_port(robot_instance))
     return controller

@@ -23,6 +23,8 @@ from dataclasses import dataclass
 import numpy as np
 from pydrake.systems.primitives import LogVectorOutput
 
+from loco_drake.errors import ConfigError
+from loco_drake.experiments.model_errors import AddErroneousGround, AddMeasuredState
 from loco_drake.experiments.walk.scenario import FootstepsConfig, WalkScenario
 from loco_drake.experiments.whole_body import (
     AddObserverIfEnabled,
@@ -63,6 +65,7 @@ class WalkDiagram(WholeBodyDiagram):
     dz_vrp: float
     perturbation: object
     footstep_source: object
+    measured_state: object
 
     def final_plan(self, root_context) -> FootstepPlan:
         """The footstep plan published at ``root_context``'s time (velocity commands
@@ -121,15 +124,16 @@ def MakeWalkingDiagram(scenario: WalkScenario, meshcat=None) -> WalkDiagram:
     params = scenario.dcm.planner_params(dz_nominal, robot, stance_offset)
     dz_vrp = params.dz_vrp
     plan, terrain = make_footstep_plan(scenario.footsteps, step_width, limits)
-    AddTerrain(plant, robot, terrain)
+    _add_ground(plant, robot, terrain, scenario.errors)
     plant.Finalize()
     plant.SetDefaultPositions(instance, q0)
     mass = plant.CalcTotalMass(plant.CreateDefaultContext(), [instance])
 
+    period = scenario.simulation.controller_period
+    measured = AddMeasuredState(builder, plant, instance, scenario.errors, period)
     controller = AddWholeBodyController(builder, plant, instance, robot, scenario.wbc,
-                                        scenario.simulation.controller_period,
-                                        scenario.pipelined_controller)
-    com_state = AddCenterOfMassState(builder, plant, instance)
+                                        period, scenario.pipelined_controller, measured.port)
+    com_state = AddCenterOfMassState(builder, plant, instance, measured.port)
     source = _add_footstep_source(builder, scenario, plan, step_width, limits, terrain)
     gait, planner = _add_walking_chain(builder, scenario, params, mass, plan, terrain,
                                        source, com_state, controller)
@@ -148,7 +152,7 @@ def MakeWalkingDiagram(scenario: WalkScenario, meshcat=None) -> WalkDiagram:
     diagram.set_name("walk")
     return WalkDiagram(diagram, plant, scene_graph, instance, robot, controller, planner,
                        observer, plan, terrain, logs, visualizer, q0, dz_vrp, perturbation,
-                       source)
+                       source, measured)
 
 
 def _add_walking_chain(builder, scenario, params, mass, plan, terrain, source, com_state,
@@ -173,6 +177,17 @@ def _add_walking_chain(builder, scenario, params, mass, plan, terrain, source, c
     builder.Connect(swing.GetOutputPort("torso_reference"),
                     controller.GetInputPort("torso_reference"))
     return gait, planner
+
+
+def _add_ground(plant, robot, terrain, errors):
+    """The terrain of the plan, or the erroneous floor of ``errors`` (flat plans only)."""
+    if not errors.changes_floor:
+        AddTerrain(plant, robot, terrain)
+        return
+    if terrain.kind != "flat":
+        raise ConfigError("errors.floor_height, floor_tilt and friction apply to flat ground "
+                          f"only, not to the {terrain.kind!r} terrain of this plan")
+    AddErroneousGround(plant, robot, errors)
 
 
 class _ScratchPlant:

@@ -5,6 +5,7 @@ from __future__ import annotations
 import dataclasses
 
 from loco_drake.experiments.base import Experiment, run_experiment
+from loco_drake.experiments.model_errors import apply_model_errors
 from loco_drake.experiments.search import SearchResult, bisect_boundary
 from loco_drake.experiments.walk import metrics as walk_metrics
 from loco_drake.experiments.walk.diagram import MakeWalkingDiagram
@@ -25,6 +26,10 @@ class WalkExperiment(Experiment):
 
     def build(self, config, meshcat=None):
         return MakeWalkingDiagram(config, meshcat)
+
+    def configure_simulator(self, config, built, simulator) -> None:
+        """The model errors of ``config.errors`` in the simulation's Context."""
+        apply_model_errors(built, config.errors, simulator.get_mutable_context())
 
     def end_time(self, config, built) -> float:
         """[s] ``config.duration``, or (0) :data:`SETTLE_TIME_S` after the final stance of

@@ -13,6 +13,7 @@ from loco_drake.experiments.config import (
     check_duration,
     check_types,
 )
+from loco_drake.experiments.model_errors import ModelErrorsConfig
 from loco_drake.tools.validation import check_choice, check_nonnegative, check_positive
 from loco_drake.walking import footstep_generation as steps
 from loco_drake.walking.swing import SwingParams
@@ -219,6 +220,8 @@ class WalkScenario:
         duration: [s] simulated time; 0: until 1.5 s after the last step begins.
         fall_height: [m] pelvis height above the ground under which the robot has fallen.
         wbc: whole-body QP parameters.
+        errors: how the simulated robot, floor and state measurement differ from the
+            controller's model (none by default).
     """
 
     name: str = "flat"
@@ -235,6 +238,7 @@ class WalkScenario:
     duration: float = 0.0
     fall_height: float = 0.5
     wbc: WbcConfig = field(default_factory=WbcConfig)
+    errors: ModelErrorsConfig = field(default_factory=ModelErrorsConfig)
 
     def __post_init__(self) -> None:
         self.validate()
@@ -245,5 +249,5 @@ class WalkScenario:
         check_positive("fall_height", self.fall_height)
         check_duration("duration", self.duration, allow_zero=True)
         for part in (self.footsteps, self.dcm, self.swing, self.observer, self.lean,
-                     self.push, self.simulation, self.wbc):
+                     self.push, self.simulation, self.wbc, self.errors):
             part.validate()
