@@ -16,3 +16,23 @@ def rule_function(limits: dict, raise_at=None):
                         None, 0.0)
 
     return run
+
+
+def mass_rule_function(limit: float, raise_sample=None):
+    """A Monte-Carlo case function that does not simulate: a case survives when its drawn
+    ``errors.mass_scale`` is at most ``limit``, its DCM error RMS is ``mass_scale - 1``
+    [m]; sample ``raise_sample`` raises."""
+
+    def run(case):
+        from loco_drake.campaigns.monte_carlo import random_row
+
+        if raise_sample is not None and case.sample == raise_sample:
+            raise RuntimeError(f"no sample {case.sample}")
+        scale = dict(case.values)["errors.mass_scale"]
+        ok = scale <= limit
+        metrics = {"completed": True, "fell": not ok, "steps_completed": 4 if ok else 2,
+                   "steps_planned": 4, "dcm_error_rms_m": abs(scale - 1.0),
+                   "dcm_error_max_m": 2 * abs(scale - 1.0), "foothold_error_max_m": 0.01}
+        return random_row(case, metrics, None, 0.0)
+
+    return run

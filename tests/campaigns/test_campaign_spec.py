@@ -159,3 +159,53 @@ def test_options_replace_the_fields_of_a_spec_file(tmp_path):
     args = build_parser().parse_args(["campaign", "push", "--spec", str(path), "--bisect",
                                       "10:200:5:800", "--out", str(tmp_path / "out")])
     assert campaign_spec(args).bisection == BisectionSpec(10.0, 200.0, 5.0, 800.0)
+
+
+def test_settings_reach_every_case_and_its_id(tmp_path):
+    """``--set`` and ``settings:`` set dotted fields of the experiment's config in every
+    case (YAML values: false, integers); they are part of the case ids, so a twin campaign
+    never resumes the other's cases; the push, robot and duration stay the campaign's."""
+    from loco_drake.campaigns.cases import base_config, campaign_context, case_config
+    from loco_drake.campaigns.command import campaign_spec
+    from loco_drake.cli import build_parser
+
+    args = build_parser().parse_args(
+        ["campaign", "push", "--experiment", "walk", "--set", "dcm.step_adjustment=false",
+         "--set", "footsteps.num_steps=6", "--phases", "0.4", "--out", str(tmp_path)])
+    spec = campaign_spec(args)
+    assert spec.settings == {"dcm.step_adjustment": False, "footsteps.num_steps": 6}
+    config = base_config(spec)
+    context = campaign_context(spec, config)
+    case = make_case(context, 90.0, 100.0, 0.4, 3.0, 0.1)
+    twin = make_case(campaign_context(dataclasses.replace(spec, settings={}), config),
+                     90.0, 100.0, 0.4, 3.0, 0.1)
+    assert case.case_id != twin.case_id
+    simulated = case_config(case)
+    assert simulated.dcm.step_adjustment is False and simulated.footsteps.num_steps == 6
+    assert simulated.push.force == 100.0 and simulated.push.angle == 90.0
+    path = tmp_path / "twin.yaml"
+    path.write_text("experiment: walk\nsettings:\n  dcm.step_adjustment: false\n")
+    from loco_drake.campaigns.spec import load_spec
+    assert load_spec(PushCampaignSpec, path).settings == {"dcm.step_adjustment": False}
+
+
+@pytest.mark.parametrize("settings, named", [
+    ({"push.force": 10.0}, "settings.push.force: 'push' is set by the campaign"),
+    ({"duration": 1.0}, "settings.duration"),
+    ({"dcm..k_xi": 1.0}, "dotted field path"),
+    ({"dcm.k_xi": {"a": 1}}, "scalar or a list"),
+    ({"dcm.k_xi": float("nan")}, "must be finite"),
+])
+def test_invalid_settings_are_named(settings, named):
+    """Settings that are not dotted paths, hold a mapping or NaN, or set what the campaign
+    sets itself are ConfigErrors naming them."""
+    with pytest.raises(ConfigError, match=named):
+        PushCampaignSpec(settings=settings)
+
+
+def test_settings_naming_no_field_are_named_before_anything_runs():
+    """A setting on no field of the experiment's config is named by base_config."""
+    from loco_drake.campaigns.cases import base_config
+
+    with pytest.raises(ConfigError, match="settings: 'dcm.nope' names no field"):
+        base_config(PushCampaignSpec(experiment="walk", settings={"dcm.nope": 1.0}))
