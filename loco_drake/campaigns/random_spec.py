@@ -175,6 +175,18 @@ def field_value(config, path: str):
     return value
 
 
+def _optional_number(config, path: str) -> bool:
+    """The dotted field ``path`` of ``config`` is annotated ``float | None``."""
+    import typing
+
+    *parents, name = path.split(".")
+    owner = config
+    for key in parents:
+        owner = getattr(owner, key)
+    kind = typing.get_type_hints(type(owner)).get(name)
+    return set(typing.get_args(kind)) == {float, type(None)}
+
+
 def has_field(config, path: str) -> bool:
     """``config`` has the dotted field ``path``."""
     try:
@@ -196,6 +208,8 @@ def check_distributed_fields(spec: RandomCampaignSpec, config) -> dict[str, obje
     nominal = {}
     for path, distribution in spec.distributions.items():
         value = field_value(config, path)
+        if value is None and _optional_number(config, path):
+            value = 0.0  # an optional number (None: the model's own value) takes draws
         items = value if isinstance(value, list) else [value]
         if not items or not all(isinstance(v, (int, float)) and not isinstance(v, bool)
                                 for v in items):

@@ -177,3 +177,25 @@ def test_a_real_campaign_of_two_short_walks(tmp_path, capsys):
     assert summary["counts"]["survived"] == 2 and summary["survival_rate"] == 1.0
     assert summary["metrics"]["dcm_error_rms_m"]["max"] < 0.05
     assert "2 survived (100.0 %)" in stdout
+
+
+def test_the_shipped_specs_load_and_plan():
+    """Every spec in loco_drake/campaigns/specs loads and resolves to its cases (the
+    Monte-Carlo ones to 100 samples, the optional friction drawn like a number)."""
+    from importlib.resources import files
+
+    from loco_drake.campaigns.campaign import plan_campaign
+    from loco_drake.campaigns.spec import PushCampaignSpec
+
+    specs = sorted(p for p in files("loco_drake.campaigns").joinpath("specs").iterdir()
+                   if p.name.endswith(".yaml"))
+    assert len(specs) >= 3
+    for path in specs:
+        if "push" in path.name:
+            plan = plan_campaign(load_spec(PushCampaignSpec, path))
+            assert len(plan.chains) == 24
+        else:
+            spec = load_spec(RandomCampaignSpec, path)
+            cases = _cases(spec)
+            assert len(cases) == spec.samples == 100
+            assert all(case_config(c).errors is not None for c in cases[:3])
