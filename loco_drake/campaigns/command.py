@@ -22,7 +22,7 @@ DESCRIPTION = ("Push the robot of an experiment at every direction, magnitude (a
 
 
 def add_campaign_parser(subparsers, parser_class) -> None:
-    """Add ``campaign push`` and ``campaign random`` to ``subparsers`` (sub-subparsers made
+    """Add ``campaign push``, ``random`` and ``tune`` to ``subparsers`` (sub-subparsers made
     with ``parser_class``)."""
     campaign = subparsers.add_parser("campaign", help="robustness campaigns on Dask")
     kinds = campaign.add_subparsers(dest="campaign", required=True, parser_class=parser_class)
@@ -57,6 +57,7 @@ def add_campaign_parser(subparsers, parser_class) -> None:
                       help="resubmissions of a case whose worker died or that raised")
     push.add_argument("--out", type=Path, required=True, help="the campaign's directory")
     add_random_parser(kinds)
+    add_tune_parser(kinds)
 
 
 RANDOM_DESCRIPTION = ("Monte-Carlo over model and world errors: SAMPLES runs of an "
@@ -90,6 +91,41 @@ def add_random_parser(kinds) -> None:
     random.add_argument("--max-retries", type=int,
                         help="resubmissions of a case whose worker died or that raised")
     random.add_argument("--out", type=Path, required=True, help="the campaign's directory")
+
+
+TUNE_DESCRIPTION = ("An Optuna study over dotted fields of the experiment's config (the spec's "
+                    "parameters and their ranges): each trial runs its cases on Dask, "
+                    "dcm_error: the mean DCM error of walks under the spec's model errors "
+                    "(minimised), smallest_push: the smallest survived push over the "
+                    "directions (maximised). The study is OUT/study.log: a rerun resumes "
+                    "it; OUT/summary.json has the best trial.")
+
+
+def add_tune_parser(kinds) -> None:
+    """Add ``campaign tune`` to the campaign kinds ``kinds``."""
+    tune = kinds.add_parser("tune", help="Optuna study of config fields on Dask",
+                            description=TUNE_DESCRIPTION)
+    tune.add_argument("--spec", type=Path, required=True,
+                      help="the study's spec YAML file (objective, parameters)")
+    tune.add_argument("--trials", type=int, help="complete trials the study should have")
+    tune.add_argument("--seed", type=int, help="seed of the sampler and the error draws")
+    cluster = tune.add_mutually_exclusive_group()
+    cluster.add_argument("--workers", type=int,
+                         help="worker processes of the local cluster (default: the cores)")
+    cluster.add_argument("--scheduler", metavar="ADDRESS",
+                         help="use the Dask scheduler at ADDRESS (e.g. tcp://host:8786)")
+    tune.add_argument("--out", type=Path, required=True, help="the study's directory")
+
+
+def tune_spec(args):
+    """The :class:`~.tune.TuneCampaignSpec` of ``--spec`` and the options."""
+    from loco_drake.campaigns.spec import load_spec
+    from loco_drake.campaigns.tune import TuneCampaignSpec
+
+    spec = load_spec(TuneCampaignSpec, args.spec)
+    fields = {name: getattr(args, name) for name in ("trials", "seed")
+              if getattr(args, name) is not None}
+    return dataclasses.replace(spec, **fields)
 
 
 def random_spec(args):
@@ -170,6 +206,13 @@ def run_campaign(args) -> int:
     code."""
     from loco_drake.campaigns.campaign import run_push_campaign, run_random_campaign
 
+    if args.campaign == "tune":
+        from loco_drake.campaigns.tune import run_tune_campaign
+
+        result = run_tune_campaign(tune_spec(args), args.out, workers=args.workers,
+                                   scheduler=args.scheduler)
+        print_tune_summary(result.summary, result.out)
+        return 0
     if args.campaign == "random":
         result = run_random_campaign(random_spec(args), args.out, workers=args.workers,
                                      scheduler=args.scheduler)
@@ -198,6 +241,18 @@ def print_summary(summary: dict, out: Path) -> None:
               f" s: survived {_force(b['survived_n'])}, failed {_force(b['failed_n'])}")
     plots = len(summary.get("artifacts", {}).get("plots", []))
     print(f"wrote {out}/results.csv, {out}/summary.json and {plots} plots")
+
+
+def print_tune_summary(summary: dict, out: Path) -> None:
+    """The best trial and the files written."""
+    best = summary["best"]
+    print(f"campaign tune {summary['objective']} ({summary['direction']}): "
+          f"{len(summary['trials'])} complete trials, {summary['wall_time_s']:.1f} s")
+    if best is not None:
+        values = ", ".join(f"{k}={v:.4g}" for k, v in sorted(best["parameters"].items()))
+        print(f"  best: trial {best['trial']}, {best['value']:.4g} at {values}")
+    print(f"wrote {out}/study.log, {out}/results.csv, {out}/summary.json and "
+          f"{len(summary['artifacts']['plots'])} plots")
 
 
 def print_random_summary(summary: dict, out: Path) -> None:

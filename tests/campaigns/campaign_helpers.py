@@ -36,3 +36,21 @@ def mass_rule_function(limit: float, raise_sample=None):
         return random_row(case, metrics, None, 0.0)
 
     return run
+
+
+def gain_rule_function(best: float):
+    """A Monte-Carlo case function that does not simulate, for tuning: the DCM error RMS
+    of a case is ``(k_xi - best)² / 10 + |mass_scale - 1| / 100`` [m] with ``k_xi`` the
+    case's ``dcm.k_xi`` setting; every case survives."""
+
+    def run(case):
+        from loco_drake.campaigns.monte_carlo import random_row
+
+        k_xi = case.context.settings_dict()["dcm.k_xi"]
+        scale = dict(case.values)["errors.mass_scale"]
+        error = (k_xi - best) ** 2 / 10.0 + abs(scale - 1.0) / 100.0
+        metrics = {"completed": True, "fell": False, "steps_completed": 4,
+                   "steps_planned": 4, "dcm_error_rms_m": error}
+        return random_row(case, metrics, None, 0.0)
+
+    return run

@@ -181,7 +181,8 @@ def test_a_real_campaign_of_two_short_walks(tmp_path, capsys):
 
 def test_the_shipped_specs_load_and_plan():
     """Every spec in loco_drake/campaigns/specs loads and resolves to its cases (the
-    Monte-Carlo ones to 100 samples, the optional friction drawn like a number)."""
+    Monte-Carlo ones to 100 samples, the optional friction drawn like a number; a study
+    to the cases of one trial)."""
     from importlib.resources import files
 
     from loco_drake.campaigns.campaign import plan_campaign
@@ -190,8 +191,14 @@ def test_the_shipped_specs_load_and_plan():
     specs = sorted(p for p in files("loco_drake.campaigns").joinpath("specs").iterdir()
                    if p.name.endswith(".yaml"))
     assert len(specs) >= 3
+    from loco_drake.campaigns.tune import TuneCampaignSpec, _trial_chains
+
     for path in specs:
-        if "push" in path.name:
+        if "tune" in path.name:
+            spec = load_spec(TuneCampaignSpec, path)
+            chains, _, _ = _trial_chains(spec, {p: r.low for p, r in spec.parameters.items()})
+            assert len(chains) == spec.samples
+        elif "push" in path.name:
             plan = plan_campaign(load_spec(PushCampaignSpec, path))
             assert len(plan.chains) == 24
         else:
