@@ -123,3 +123,38 @@ def _boundary_rate(boundaries, phase, duration):
     top = max([b["failed_n"] or 0.0 for b in boundaries] + chosen + [1.0])
     forces = np.concatenate(([0.0], np.sort(chosen), [top]))
     return forces, [float(np.mean([c > f for c in chosen])) for f in forces]
+
+
+def compare_push_maps(path, campaigns: dict, title: str = "push recovery") -> Path:
+    """Write :func:`push_map_comparison` of ``campaigns`` to ``path`` (PNG)."""
+    return plotting.save_figure(push_map_comparison(campaigns, title), path)
+
+
+def push_map_comparison(campaigns: dict, title: str = "push recovery") -> Figure:
+    """One polar axes per onset phase with the boundary of every campaign in
+    ``campaigns`` (label → its ``summary.json`` content), for one push duration each: e.g.
+    a walking map beside its expect-fall twin."""
+    phases = sorted({b["phase"] for s in campaigns.values() for b in s["boundaries"]})
+    fig = Figure(figsize=(4.4 * len(phases), 4.9), layout="constrained")
+    axes = fig.subplots(1, len(phases), subplot_kw={"projection": "polar"},
+                        squeeze=False)[0]
+    colors = ("tab:blue", "tab:red", "tab:green", "tab:purple")
+    for ax, phase in zip(axes, phases):
+        for (label, summary), color in zip(campaigns.items(), colors):
+            bounds = sorted((b for b in summary["boundaries"] if b["phase"] == phase),
+                            key=lambda b: b["angle_deg"] % 360.0)
+            if not bounds:
+                continue
+            theta = [math.radians(b["angle_deg"]) for b in bounds]
+            radius = [b["survived_n"] or 0.0 for b in bounds]
+            ax.plot(theta + theta[:1], radius + radius[:1], color=color, linewidth=1.6,
+                    marker="o", markersize=3.5, label=label)
+            ax.fill(theta + theta[:1], radius + radius[:1], color=color, alpha=0.08)
+        ax.set_theta_zero_location("N")
+        ax.grid(True, color="0.85", linewidth=0.6)
+        first = next(iter(campaigns.values()))
+        ax.set_title(_onset_text(first, phase), fontsize=10)
+    axes[0].legend(loc="lower left", bbox_to_anchor=(-0.2, -0.18), fontsize=8)
+    fig.suptitle(f"{title}\nradius: strongest survived push [N]; 0° = +x (forward), "
+                 "90° = +y (left)", fontsize=10)
+    return fig

@@ -91,3 +91,15 @@ def test_a_tuned_field_that_does_not_exist_is_one_line_and_exit_2(tmp_path, caps
     err = capsys.readouterr().err.strip()
     assert code == 2 and len(err.splitlines()) == 1 and "'dcm.k_psi' names no field" in err
     assert not (tmp_path / "out" / "study.log").exists()
+
+
+@pytest.mark.slow
+def test_a_real_study_of_two_trials(tmp_path):
+    """Two trials of one simulated 4-step walk each: both complete with a DCM error of a
+    walk that survived (well under the 1 m fall penalty), the gains of the two differ."""
+    spec = _spec(trials=2, samples=1)
+    result = run_tune_campaign(spec, tmp_path / "tune", workers=1, progress=False)
+    trials = result.summary["trials"]
+    assert len(trials) == 2
+    assert all(0.0 < t["value"] < 0.05 for t in trials)
+    assert trials[0]["parameters"] != trials[1]["parameters"]
