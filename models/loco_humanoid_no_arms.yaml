@@ -51,3 +51,20 @@ torque_limits:
   right_ankle_roll: 80.0
 friction: 0.8     # [-] foot-ground Coulomb coefficient
 leg_length: 0.83  # [m] hip pitch axis to ankle centre, straight leg (0.42 + 0.41)
+# Joint roles: which joint is which, for what needs a particular joint (the running
+# metrics' arm swing and leg saturation).
+joint_roles:
+  left_hip_yaw: left_hip_yaw
+  left_hip_roll: left_hip_roll
+  left_hip_pitch: left_hip_pitch
+  left_knee: left_knee
+  left_ankle_pitch: left_ankle_pitch
+  left_ankle_roll: left_ankle_roll
+  right_hip_yaw: right_hip_yaw
+  right_hip_roll: right_hip_roll
+  right_hip_pitch: right_hip_pitch
+  right_knee: right_knee
+  right_ankle_pitch: right_ankle_pitch
+  right_ankle_roll: right_ankle_roll
+  waist_yaw: waist_yaw
+  waist_pitch: waist_pitch

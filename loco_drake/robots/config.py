@@ -36,6 +36,14 @@ def _default_sole_corners() -> list[list[float]]:
     return [[0.11, 0.05, 0.0], [0.11, -0.05, 0.0], [-0.11, 0.05, 0.0], [-0.11, -0.05, 0.0]]
 
 
+#: Joint roles per side.
+SIDE_JOINT_ROLES = ("hip_yaw", "hip_roll", "hip_pitch", "knee", "ankle_pitch", "ankle_roll",
+                    "shoulder_pitch", "shoulder_roll", "shoulder_yaw", "elbow")
+#: Every joint role a robot config may name in ``joint_roles``.
+JOINT_ROLES = tuple(f"{side}_{role}" for side in ("left", "right")
+                    for role in SIDE_JOINT_ROLES) + ("waist_yaw", "waist_pitch", "waist_roll")
+
+
 @dataclass
 class RobotConfig:
     """Description of a humanoid for the locomotion controllers.
@@ -56,6 +64,10 @@ class RobotConfig:
         torque_limits: [N m] joint name -> torque limit; overrides the model's effort limit.
         friction: [-] Coulomb friction coefficient between the feet and the ground.
         leg_length: [m] hip pitch axis to ankle centre with the knee straight.
+        joint_roles: role -> joint name, for what needs a particular joint (the running
+            metrics' arm swing and leg saturation): roles :data:`JOINT_ROLES`
+            (``left_hip_pitch``, ``right_knee``, ``waist_yaw``, ...); a role not listed is
+            absent (what needs it is left out, never guessed from names).
         source_dir: Directory for a relative ``model_file`` (set by the loader).
         source_file: The YAML file the config was loaded from (set by the loader; named in
             the error messages about the config).
@@ -74,6 +86,7 @@ class RobotConfig:
     torque_limits: dict[str, float] = field(default_factory=dict)
     friction: float = 0.8
     leg_length: float = 0.8
+    joint_roles: dict[str, str] = field(default_factory=dict)
     source_dir: str = ""
     source_file: str = ""
 
@@ -115,6 +128,39 @@ class RobotConfig:
             check_positive(key, _number(key, limit))
         check_positive("friction", _number("friction", self.friction))
         check_positive("leg_length", _number("leg_length", self.leg_length))
+        self._validate_joint_roles()
+
+    def _validate_joint_roles(self) -> None:
+        roles = self.joint_roles
+        if not isinstance(roles, collections.abc.Mapping):
+            raise ConfigError(f"joint_roles={short_repr(roles)} must map roles to joint names")
+        seen = {}
+        for role, joint in roles.items():
+            if role not in JOINT_ROLES:
+                close = difflib.get_close_matches(str(role), JOINT_ROLES, n=3)
+                hint = f"; did you mean {close}?" if close else f"; roles: {list(JOINT_ROLES)}"
+                raise ConfigError(f"joint_roles: {short_repr(role)} is not a joint role{hint}")
+            if not isinstance(joint, str) or not joint:
+                raise ConfigError(f"joint_roles[{role!r}]={short_repr(joint)} must be a "
+                                  "non-empty joint name")
+            if joint in seen:
+                raise ConfigError(f"joint_roles: joint {joint!r} has the roles "
+                                  f"{seen[joint]!r} and {role!r}")
+            seen[joint] = role
+
+    def side_joint(self, side: str, role: str) -> str | None:
+        """The joint of the per-side ``role`` (:data:`SIDE_JOINT_ROLES`) on ``side``
+        (``"left"``, ``"right"``), None when not listed."""
+        if side not in ("left", "right") or role not in SIDE_JOINT_ROLES:
+            raise ConfigError(f"side={side!r}, role={role!r}: sides left, right; roles "
+                              f"{list(SIDE_JOINT_ROLES)}")
+        return self.joint_for(f"{side}_{role}")
+
+    def joint_for(self, role: str) -> str | None:
+        """The joint of ``role`` (one of :data:`JOINT_ROLES`), None when not listed."""
+        if role not in JOINT_ROLES:
+            raise ConfigError(f"{role!r} is not a joint role; roles: {list(JOINT_ROLES)}")
+        return self.joint_roles.get(role)
 
     @property
     def sole_corners_array(self) -> np.ndarray:

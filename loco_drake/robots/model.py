@@ -273,6 +273,8 @@ def _check_names(config: RobotConfig, plant: MultibodyPlant, instance) -> None:
                 f"only revolute joints take a nominal angle"
             )
         _require("nominal_posture", name, revolute, "revolute joint", where)
+    for role, name in config.joint_roles.items():
+        _require(f"joint_roles[{role!r}]", name, list(joints), "joint", where)
     for name in config.torque_limits:
         if name in joints and name not in actuated:
             raise ConfigError(

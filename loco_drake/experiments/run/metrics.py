@@ -68,7 +68,11 @@ def collect_log(built: RunDiagram, root_context) -> RunLog:
     plant, instance = built.plant, built.robot_instance
     shoulder = []
     for side in ("left", "right"):
-        joint = plant.GetJointByName(f"{side}_shoulder_pitch", instance)
+        name = built.robot_config.side_joint(side, "shoulder_pitch")
+        if name is None:  # no such role: no arm swing to measure
+            shoulder.append(np.full(len(state), np.nan))
+            continue
+        joint = plant.GetJointByName(name, instance)
         shoulder.append(state[:, joint.position_start() - _first_position(plant, instance)])
     com = rows("com_state")
     joystick = np.array([built.reference.pose_row(float(ti)) for ti in t])
@@ -128,7 +132,8 @@ def compute_metrics(scenario: RunScenario, built: RunDiagram, log: RunLog,
         **stride_metrics(scenario, log, t_end),
         **com_error_metrics(scenario, log, t_end),
         "stance_limits": stance_limit_metrics(log, kernel.model.joint_names,
-                                              kernel.model.torque_limits, t_end),
+                                              kernel.model.torque_limits, t_end,
+                                              leg_role_joints(built.robot_config)),
         **transition_metrics(built, log, root_context),
         "gait": gait_metrics(scenario, built),
         "planner_failures": int(memory.bid.failures),
@@ -149,7 +154,8 @@ def stride_metrics(scenario: RunScenario, log: RunLog, t_end: float) -> dict:
     target_dev = np.array([np.linalg.norm(r.foothold[:2] - r.target[:2]) for r in records[2:]])
     fractions = stride_flight_fractions(log, t_steady, t_end)
     arms = log.shoulder_pitch[steady]
-    arm_amp = float(np.max(np.ptp(arms, axis=0)) / 2.0) if arms.size else 0.0
+    arm_amp = None if np.isnan(arms).any() else \
+        (float(np.max(np.ptp(arms, axis=0)) / 2.0) if arms.size else 0.0)
     return {
         "steady_window_s": [float(t_steady), float(t_end)],
         "speed_steady_mps": _steady_speed(log, steady),
@@ -176,14 +182,27 @@ def gait_metrics(scenario: RunScenario, built: RunDiagram) -> dict:
 
 #: A joint at or above this share of its torque limit is saturated [-].
 SATURATION_SHARE = 0.99
-#: Leg joints whose saturation :func:`stance_limit_metrics` reports.
+#: Leg joint roles (per side) whose saturation :func:`stance_limit_metrics` reports.
 LEG_JOINTS = ("hip_yaw", "hip_roll", "hip_pitch", "knee", "ankle_pitch", "ankle_roll")
 
 
-def stance_limit_metrics(log: RunLog, joint_names, torque_limits, t_end: float) -> dict:
+def leg_role_joints(robot) -> dict[str, list[str]]:
+    """Leg role (:data:`LEG_JOINTS`) → the robot's joints of that role, left and right
+    (from its ``joint_roles``; a role it does not list is left out)."""
+    joints = {}
+    for role in LEG_JOINTS:
+        names = [robot.side_joint(side, role) for side in ("left", "right")]
+        if any(names):
+            joints[role] = [n for n in names if n]
+    return joints
+
+
+def stance_limit_metrics(log: RunLog, joint_names, torque_limits, t_end: float,
+                         leg_joints: dict[str, list[str]]) -> dict:
     """Figures of the stance under torque limits, up to ``t_end`` [s].
 
-    ``saturated_in_stance``: per leg joint (left and right pooled) the fraction of the
+    ``saturated_in_stance``: per leg role of ``leg_joints`` (role → joint names, from
+    :func:`leg_role_joints`; left and right pooled) the fraction of the
     stance ticks (a foot in contact by the planner's contact state) with the commanded
     torque at >= :data:`SATURATION_SHARE` of its limit; ``vertical_force_ratio``: the QP's
     vertical foot force summed over the stance ticks over the desired vertical CoM force
@@ -196,10 +215,10 @@ def stance_limit_metrics(log: RunLog, joint_names, torque_limits, t_end: float) 
     names = list(joint_names)
     saturated = np.abs(log.actuation) >= SATURATION_SHARE * limits
     share = {}
-    for joint in LEG_JOINTS:
-        cols = [i for i, n in enumerate(names) if n.endswith(joint)]
+    for role, joints in leg_joints.items():
+        cols = [names.index(n) for n in joints if n in names]
         if cols and np.any(stance):
-            share[joint] = float(np.mean(saturated[stance][:, cols]))
+            share[role] = float(np.mean(saturated[stance][:, cols]))
     wrenches = log.foot_wrenches.reshape(len(log.t), 2, 6)
     desired = float(np.sum(log.com_force_desired[stance, 2]))
     delivered = float(np.sum(wrenches[stance][:, :, 5]))

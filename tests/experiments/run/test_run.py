@@ -211,9 +211,12 @@ def test_stance_limit_metrics_count_saturation_force_ratio_and_landing_height():
     soles[4, 1, 2] = 0.01
     log = SimpleNamespace(t=t, contact_state=contact, actuation=actuation,
                           foot_wrenches=wrenches, com_force_desired=desired, soles=soles)
-    out = stance_limit_metrics(log, ["left_knee", "left_ankle_pitch"], [200.0, 100.0], 1.0)
+    out = stance_limit_metrics(log, ["left_knee", "left_ankle_pitch"], [200.0, 100.0], 1.0,
+                               {"knee": ["left_knee"], "ankle_pitch": ["left_ankle_pitch"],
+                                "hip_yaw": ["not_actuated"]})
     assert out["saturated_in_stance"]["knee"] == pytest.approx(1 / 4)
     assert out["saturated_in_stance"]["ankle_pitch"] == pytest.approx(2 / 4)
     assert out["vertical_force_ratio"] == pytest.approx(0.375)
     assert out["touchdown_sole_height_mm"]["max"] == pytest.approx(20.0)
     assert out["touchdown_sole_height_mm"]["median"] == pytest.approx(15.0)
+    assert "hip_yaw" not in out["saturated_in_stance"]
