@@ -64,6 +64,17 @@ class RobotConfig:
         torque_limits: [N m] joint name -> torque limit; overrides the model's effort limit.
         friction: [-] Coulomb friction coefficient between the feet and the ground.
         leg_length: [m] hip pitch axis to ankle centre with the knee straight.
+        package_paths: where ``package://`` URLs of ``model_file`` and of the model's
+            meshes resolve: directories searched for ``package.xml``, or
+            ``python:DISTRIBUTION`` (an installed Python distribution's package.xml files).
+        contact: ``"model"`` (the model's collision geometry; meshes Drake cannot use for
+            contact dropped) or ``"sole_spheres"`` (only spheres at the sole corners).
+        sole_sphere_radius: [m] radius of the ``"sole_spheres"``.
+        add_sole_frames: add ``left_sole_frame`` and ``right_sole_frame`` to a model that
+            lacks them, at the centre of the sole corners with the foot's axes.
+        actuation: ``"model"`` (its transmissions; passive joints are warned about) or
+            ``"all_joints"`` (every joint with degrees of freedom actuated, efforts from
+            ``torque_limits`` or the model).
         joint_roles: role -> joint name, for what needs a particular joint (the running
             metrics' arm swing and leg saturation): roles :data:`JOINT_ROLES`
             (``left_hip_pitch``, ``right_knee``, ``waist_yaw``, ...); a role not listed is
@@ -87,6 +98,11 @@ class RobotConfig:
     friction: float = 0.8
     leg_length: float = 0.8
     joint_roles: dict[str, str] = field(default_factory=dict)
+    package_paths: list[str] = field(default_factory=list)
+    contact: str = "model"
+    sole_sphere_radius: float = 0.01
+    add_sole_frames: bool = False
+    actuation: str = "model"
     source_dir: str = ""
     source_file: str = ""
 
@@ -111,15 +127,8 @@ class RobotConfig:
             value = getattr(self, name)
             if not isinstance(value, str) or not value:
                 raise ConfigError(f"{name}={short_repr(value)} must be a non-empty string")
-        corners = _number_array("sole_corners", self.sole_corners)
-        corners = as_finite_array("sole_corners", corners, (None, 3))
-        if corners.shape[0] < 3:
-            raise ConfigError(f"sole_corners has {corners.shape[0]} points; a sole needs >= 3")
-        spread = corners[:, :2] - corners[:, :2].mean(axis=0)
-        if np.linalg.matrix_rank(spread, tol=1e-6) < 2:
-            raise ConfigError(
-                f"sole_corners={short_repr(self.sole_corners)} span no area in the sole plane"
-            )
+        if not (isinstance(self.sole_corners, list) and not self.sole_corners):
+            self._validate_sole_corners()  # [] is derived by load_robot_config
         for joint, angle in _joint_map("nominal_posture", self.nominal_posture).items():
             key = f"nominal_posture[{joint!r}]"
             as_finite_array(key, _number(key, angle), ())
@@ -128,7 +137,29 @@ class RobotConfig:
             check_positive(key, _number(key, limit))
         check_positive("friction", _number("friction", self.friction))
         check_positive("leg_length", _number("leg_length", self.leg_length))
+        check_positive("sole_sphere_radius", _number("sole_sphere_radius",
+                                                     self.sole_sphere_radius))
+        from loco_drake.robots.ingest import ACTUATION_MODES, CONTACT_MODES
+
+        for name, choices in (("contact", CONTACT_MODES), ("actuation", ACTUATION_MODES)):
+            if getattr(self, name) not in choices:
+                raise ConfigError(f"{name}={short_repr(getattr(self, name))} must be one of "
+                                  f"{list(choices)}")
+        if not isinstance(self.package_paths, list) or not all(
+                isinstance(p, str) and p for p in self.package_paths):
+            raise ConfigError(f"package_paths={short_repr(self.package_paths)} must list "
+                              "folders or python:DISTRIBUTION names")
         self._validate_joint_roles()
+
+    def _validate_sole_corners(self) -> None:
+        corners = _number_array("sole_corners", self.sole_corners)
+        corners = as_finite_array("sole_corners", corners, (None, 3))
+        if corners.shape[0] < 3:
+            raise ConfigError(f"sole_corners has {corners.shape[0]} points; a sole needs >= 3")
+        if np.linalg.matrix_rank(corners[:, :2] - corners[:, :2].mean(axis=0), tol=1e-6) < 2:
+            raise ConfigError(
+                f"sole_corners={short_repr(self.sole_corners)} span no area in the sole plane"
+            )
 
     def _validate_joint_roles(self) -> None:
         roles = self.joint_roles
@@ -189,13 +220,11 @@ class RobotConfig:
 
     @property
     def model_path(self) -> Path:
-        """Absolute path of the model file."""
-        if not self.model_file:
-            raise ConfigError(f"model_file={self.model_file!r} must name a URDF/SDF file")
-        path = Path(self.model_file)
-        if not path.is_absolute():
-            path = Path(self.source_dir or ".") / path
-        return path.resolve()
+        """Absolute path of the model file (a ``package://`` URL resolved through
+        ``package_paths``)."""
+        from loco_drake.robots.ingest import model_location
+
+        return model_location(self)
 
 
 def bundled_robot_names() -> list[str]:
@@ -250,10 +279,15 @@ def load_robot_config(path_or_name: str | Path) -> RobotConfig:
         config.validate()
     except ConfigError as exc:
         raise ConfigError(f"{where}: {exc}") from exc
-    return dataclasses.replace(
+    config = dataclasses.replace(
         config, source_dir=config.source_dir or str(path.resolve().parent),
         source_file=str(path.resolve()),
     )
+    if not config.sole_corners:
+        from loco_drake.robots.ingest import derive_sole_corners
+
+        config = dataclasses.replace(config, sole_corners=derive_sole_corners(config))
+    return config
 
 
 # ----------------------------------------------------------------------------- helpers

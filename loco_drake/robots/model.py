@@ -13,6 +13,7 @@ Typical use::
 from __future__ import annotations
 
 import difflib
+import warnings
 
 import numpy as np
 from pydrake.geometry import Box
@@ -24,6 +25,13 @@ from pydrake.multibody.tree import ModelInstanceIndex
 from loco_drake.errors import ConfigError
 from loco_drake.robots.config import RobotConfig
 from loco_drake.robots.humanoid_urdf import ROBOT_FRICTION
+from loco_drake.robots.ingest import (
+    AddMissingActuators,
+    AddMissingSoleFrames,
+    make_package_map,
+    prepare_urdf,
+    resolve_model_file,
+)
 from loco_drake.tools.validation import check_positive, short_repr
 
 #: Tolerance [m] on the sole frame origin versus the mean of the configured sole corners.
@@ -62,13 +70,21 @@ def AddHumanoid(
         raise ConfigError(f"{where}{exc}") from exc
     if plant.is_finalized():
         raise ConfigError("plant is already finalized; add the humanoid before Finalize()")
-    path = config.model_path
-    if not path.is_file():
-        state = "is not a file" if path.exists() else "does not exist"
-        raise ConfigError(f"{where}model_file={str(path)!r} {state}")
+    if not config.sole_corners:
+        raise ConfigError(f"{where}sole_corners=[]: load the config with load_robot_config, "
+                          "which takes them from the foot's collision box, or list them")
+    package_map = make_package_map(config)
+    path = resolve_model_file(config, package_map)
+    prepared = prepare_urdf(config, path)
+    for note in prepared.notes:
+        warnings.warn(f"{where}{note}", stacklevel=2)
     parser = Parser(plant, model_name) if model_name else Parser(plant)
+    parser.package_map().AddMap(package_map)
     try:
-        instances = parser.AddModels(str(path))
+        if prepared.text is None:
+            instances = parser.AddModels(str(path))
+        else:
+            instances = parser.AddModelsFromString(prepared.text, "urdf")
     except RuntimeError as exc:
         raise ConfigError(
             f"{where}model_file={str(path)!r} cannot be loaded: {_one_line(exc)}"
@@ -78,6 +94,8 @@ def AddHumanoid(
             f"{where}model_file={str(path)!r} defines {len(instances)} models; expected one robot"
         )
     (instance,) = instances
+    AddMissingSoleFrames(plant, config, instance)
+    AddMissingActuators(plant, config, instance, path)
     _check_names(config, plant, instance)
     names = _actuated_joint_map(plant, instance)
     for joint_name, limit in config.torque_limits.items():

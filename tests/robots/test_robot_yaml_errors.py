@@ -83,7 +83,7 @@ MALFORMED = {
     "integer name": (edited("name: loco_humanoid", "name: 42"), ["name=42", "string"]),
     "mapping for a body": (edited("torso_body: torso", "torso_body: {a: 1}"),
                            ["torso_body={'a': 1}", "string"]),
-    "unknown key": (TEXT + "frction: 0.5\n", ["unknown field 'frction'", "['friction']"]),
+    "unknown key": (TEXT + "frction: 0.5\n", ["unknown field 'frction'", "'friction'"]),
     "integer key": (TEXT + "3: 4\n", ["unknown field 3"]),
     "list document": ("- 1\n- 2\n", ["document is a list"]),
     "scalar document": ("just text\n", ["document is a str"]),
