@@ -118,6 +118,11 @@ def build_parser() -> argparse.ArgumentParser:
     diagram.add_argument("name", help="walk, run, stand, pointmass-walk, pointmass-run")
     diagram.add_argument("--out", type=Path, default=None, help="SVG file (default diagrams/)")
     sub.add_parser("scenarios", help="list every scenario with a one-line description")
+    robot = sub.add_parser("robot", help="inspect a robot config and its model")
+    robot_sub = robot.add_subparsers(dest="robot_command", required=True, parser_class=_Parser)
+    check = robot_sub.add_parser("check", help="load a robot, report its figures and "
+                                 "every problem with its fix (exit 1 when there is one)")
+    check.add_argument("robot", help="bundled robot name or robot YAML path")
     from loco_drake.campaigns.command import add_campaign_parser
 
     add_campaign_parser(sub, _Parser)
@@ -226,6 +231,14 @@ def _scenarios(args) -> int:
     return 0
 
 
+def _robot_check(args) -> int:
+    from loco_drake.robots.check import check_robot, format_report
+
+    report = check_robot(args.robot)
+    print("\n".join(format_report(report)))
+    return 1 if report.problems else 0
+
+
 def main(argv=None) -> int:
     """Entry point of ``loco-drake``; returns the exit code."""
     signal.signal(signal.SIGINT, signal.default_int_handler)  # also when started ignoring it
@@ -235,6 +248,8 @@ def main(argv=None) -> int:
             return _diagram(args)
         if args.command == "scenarios":
             return _scenarios(args)
+        if args.command == "robot":
+            return _robot_check(args)
         if args.command == "campaign":
             from loco_drake.campaigns.command import run_campaign
 

@@ -6,11 +6,14 @@ What a robot config may ask of its model (see :class:`~.config.RobotConfig`):
 - **Where the model is**: ``model_file`` a path, or a ``package://NAME/...`` URL resolved
   with Drake's ``PackageMap`` from ``package_paths`` (directories searched for
   ``package.xml``, or ``python:DIST``: the files of an installed Python distribution, e.g.
-  ``python:example-robot-data``); the model's own ``package://`` mesh URLs resolve the same
-  way (:func:`make_package_map`, :func:`resolve_model_file`).
-- **What Drake refuses** (:func:`prepare_urdf`): ``<mimic>`` on a fixed joint is dropped;
-  a collision mesh Drake cannot use for contact (only ``.obj``, ``.vtk``, ``.gltf`` are) is
-  dropped; each is listed in :attr:`PreparedModel.notes`.
+  ``python:example-robot-data``, whose packages are known by their package.xml name and by
+  their folder's name, as the model's URLs often use it); the model's own ``package://``
+  mesh URLs resolve the same way (:func:`make_package_map`, :func:`resolve_model_file`).
+- **What Drake refuses** (:func:`prepare_urdf`): ``<mimic>`` on a fixed joint, joint dry
+  friction, transmissions other than ``SimpleTransmission`` (their joints are actuated
+  with ``actuation: all_joints``, passive otherwise) and collision meshes Drake cannot use
+  for contact (only ``.obj``, ``.vtk``, ``.gltf`` are) are dropped; each is listed in
+  :attr:`PreparedModel.notes`.
 - **Contact** (``contact``): ``"model"`` keeps the model's collision geometry;
   ``"sole_spheres"`` drops all of it and puts a sphere of ``sole_sphere_radius`` at every
   sole corner (their lowest points at the corners), with the friction the ground is chosen
@@ -72,6 +75,8 @@ def make_package_map(config):
         if entry.startswith("python:"):
             for xml in _distribution_package_xmls(entry[len("python:"):], name):
                 package_map.AddPackageXml(str(xml))
+                if not package_map.Contains(xml.parent.name):  # its folder's name too
+                    package_map.Add(xml.parent.name, str(xml.parent))
             continue
         folder = Path(entry)
         if not folder.is_absolute():
@@ -145,13 +150,21 @@ def prepare_urdf(config, path: Path) -> PreparedModel:
     if path.suffix.lower() != ".urdf":
         return PreparedModel(path, None, [])
     root = _parse_xml(config, path)
-    notes = []
+    dropped = {"mimic": [], "friction": [], "mesh": [], "transmission": []}
     for joint in root.iter("joint"):
         mimic = joint.find("mimic")
         if joint.get("type") in FIXED_JOINTS and mimic is not None:
             joint.remove(mimic)
-            notes.append(f"joint {joint.get('name')!r}: <mimic> on a fixed joint dropped "
-                         "(Drake refuses it)")
+            dropped["mimic"].append(joint.get("name"))
+        dynamics = joint.find("dynamics")
+        if dynamics is not None and float(dynamics.get("friction", "0") or 0.0) != 0.0:
+            dynamics.set("friction", "0")
+            dropped["friction"].append(joint.get("name"))
+    for transmission in list(root.findall("transmission")):
+        kind = (transmission.findtext("type") or "").strip()
+        if not kind.endswith("SimpleTransmission"):
+            root.remove(transmission)
+            dropped["transmission"] += [j.get("name") for j in transmission.findall("joint")]
     feet = set(config.foot_bodies)
     for link in root.iter("link"):
         for collision in list(link.findall("collision")):
@@ -161,11 +174,18 @@ def prepare_urdf(config, path: Path) -> PreparedModel:
             elif mesh is not None and \
                     Path(mesh.get("filename", "")).suffix.lower() not in CONTACT_MESH_TYPES:
                 link.remove(collision)
-                notes.append(f"link {link.get('name')!r}: collision mesh "
-                             f"{Path(mesh.get('filename', '')).name!r} dropped (Drake's "
-                             f"contact takes {', '.join(CONTACT_MESH_TYPES)} meshes)")
+                dropped["mesh"].append(f"{link.get('name')}: "
+                                       f"{Path(mesh.get('filename', '')).name}")
         if config.contact == "sole_spheres" and link.get("name") in feet:
             _add_sole_spheres(link, config)
+    fate = "actuated directly" if config.actuation == "all_joints" else "left passive"
+    notes = [f"{text} ({len(names)}): {_listing(names)}" for text, names in (
+        ("<mimic> on fixed joints dropped, Drake refuses it", dropped["mimic"]),
+        ("joint dry friction dropped, Drake's plant does not model it", dropped["friction"]),
+        (f"transmissions other than SimpleTransmission dropped (Drake takes no others), "
+         f"their joints {fate}", dropped["transmission"]),
+        (f"collision meshes dropped, Drake's contact takes only "
+         f"{', '.join(CONTACT_MESH_TYPES)}", dropped["mesh"])) if names]
     if config.contact == "sole_spheres":
         notes.append(f"contact: the model's collision geometry replaced by spheres of "
                      f"{config.sole_sphere_radius:g} m at the {len(config.sole_corners)} "
@@ -179,6 +199,11 @@ def prepare_urdf(config, path: Path) -> PreparedModel:
 #: Drake's XML namespace (its URDF extensions are ``drake:...`` tags).
 DRAKE_NAMESPACE = "http://drake.mit.edu"
 ET.register_namespace("drake", DRAKE_NAMESPACE)
+
+
+def _listing(names: list[str], limit: int = 6) -> str:
+    shown = ", ".join(repr(n) for n in names[:limit])
+    return shown + (f", ... ({len(names) - limit} more)" if len(names) > limit else "")
 
 
 def _parse_xml(config, path: Path):

@@ -39,7 +39,8 @@ def test_a_published_model_loads_as_it_is(tmp_path):
     bundled = load_robot_config("loco_humanoid_no_arms")
     np.testing.assert_allclose(config.sole_corners_array, bundled.sole_corners_array)
     plant, _, instance, notes = _add(config)
-    assert any("'camera_joint': <mimic> on a fixed joint dropped" in n for n in notes)
+    assert any("<mimic> on fixed joints dropped" in n and "'camera_joint'" in n
+               for n in notes)
     assert any("sole corners of each foot" in n for n in notes)
     validate_against_plant(config, plant, instance)  # sole frames at the corners' centre
     reference, _, reference_instance, _ = _add(bundled)
@@ -81,7 +82,8 @@ def test_collision_meshes_drake_cannot_use_are_dropped_with_a_note(tmp_path):
     collision mesh Drake's contact cannot use, saying so."""
     config = load_robot_config(write_published_robot(tmp_path, contact="model"))
     plant, _, instance, notes = _add(config)
-    assert any("'torso': collision mesh 'torso_collision.STL' dropped" in n for n in notes)
+    assert any("collision meshes dropped" in n and "'torso: torso_collision.STL'" in n
+               for n in notes)
     foot = plant.GetBodyByName("left_foot", instance)
     assert len(plant.GetCollisionGeometriesForBody(foot)) == 1
 
