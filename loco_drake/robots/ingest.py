@@ -32,6 +32,7 @@ from __future__ import annotations
 import dataclasses
 import hashlib
 import importlib.metadata
+import os
 import warnings
 import xml.etree.ElementTree as ET
 from pathlib import Path
@@ -140,9 +141,11 @@ def resolve_model_file(config, package_map=None) -> Path:
     return path
 
 
-def prepare_urdf(config, path: Path) -> PreparedModel:
+def prepare_urdf(config, path: Path, package_map=None) -> PreparedModel:
     """The URDF at ``path`` made acceptable to Drake for ``config`` (see the module): None
-    as ``text`` when nothing needs changing (an SDF is parsed as it is).
+    as ``text`` when nothing needs changing (an SDF is parsed as it is). Visual meshes
+    Drake's Meshcat cannot draw are converted (:func:`meshcat_mesh`; ``package://`` URLs
+    through ``package_map``, default :func:`make_package_map`).
 
     Raises:
         ConfigError: the file is not XML.
@@ -178,6 +181,7 @@ def prepare_urdf(config, path: Path) -> PreparedModel:
                                        f"{Path(mesh.get('filename', '')).name}")
         if config.contact == "sole_spheres" and link.get("name") in feet:
             _add_sole_spheres(link, config)
+    converted, unconverted = _convert_visual_meshes(config, root, path.parent, package_map)
     fate = "actuated directly" if config.actuation == "all_joints" else "left passive"
     notes = [f"{text} ({len(names)}): {_listing(names)}" for text, names in (
         ("<mimic> on fixed joints dropped, Drake refuses it", dropped["mimic"]),
@@ -185,7 +189,11 @@ def prepare_urdf(config, path: Path) -> PreparedModel:
         (f"transmissions other than SimpleTransmission dropped (Drake takes no others), "
          f"their joints {fate}", dropped["transmission"]),
         (f"collision meshes dropped, Drake's contact takes only "
-         f"{', '.join(CONTACT_MESH_TYPES)}", dropped["mesh"])) if names]
+         f"{', '.join(CONTACT_MESH_TYPES)}", dropped["mesh"]),
+        (f"visual meshes converted to OBJ for Meshcat (cached in {mesh_cache_dir()})",
+         converted),
+        ("visual meshes Meshcat cannot draw, not converted (pip install trimesh)",
+         unconverted)) if names]
     if config.contact == "sole_spheres":
         notes.append(f"contact: the model's collision geometry replaced by spheres of "
                      f"{config.sole_sphere_radius:g} m at the {len(config.sole_corners)} "
@@ -199,6 +207,61 @@ def prepare_urdf(config, path: Path) -> PreparedModel:
 #: Drake's XML namespace (its URDF extensions are ``drake:...`` tags).
 DRAKE_NAMESPACE = "http://drake.mit.edu"
 ET.register_namespace("drake", DRAKE_NAMESPACE)
+
+
+#: Mesh types Drake's Meshcat draws.
+MESHCAT_MESH_TYPES = (".obj", ".gltf", ".dae")
+
+
+def mesh_cache_dir() -> Path:
+    """Where converted meshes are kept: ``$XDG_CACHE_HOME/loco-drake/meshes`` (default
+    ``~/.cache/loco-drake/meshes``), outside any repository."""
+    import os
+
+    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+    return Path(base) / "loco-drake" / "meshes"
+
+
+def meshcat_mesh(source: Path) -> Path:
+    """An OBJ copy of the mesh file ``source`` (e.g. STL) converted with ``trimesh``,
+    cached by the SHA-256 of its bytes in :func:`mesh_cache_dir`.
+
+    Raises:
+        ImportError: ``trimesh`` is not installed.
+    """
+    import trimesh
+
+    data = source.read_bytes()
+    target = mesh_cache_dir() / f"{hashlib.sha256(data).hexdigest()[:20]}.obj"
+    if not target.exists():
+        target.parent.mkdir(parents=True, exist_ok=True)
+        mesh = trimesh.load(source, file_type=source.suffix.lower()[1:], force="mesh")
+        temporary = target.with_suffix(f".{os.getpid()}.tmp")
+        temporary.write_text(trimesh.exchange.obj.export_obj(mesh, include_texture=False))
+        os.replace(temporary, target)
+    return target
+
+
+def _convert_visual_meshes(config, root, folder: Path, package_map):
+    """Point every visual mesh Meshcat cannot draw at its OBJ copy; returns the meshes
+    converted and those that could not be (no ``trimesh``)."""
+    converted, unconverted = [], []
+    for visual in root.iter("visual"):
+        mesh = visual.find("geometry/mesh")
+        name = "" if mesh is None else mesh.get("filename", "")
+        if not name or Path(name).suffix.lower() in MESHCAT_MESH_TYPES:
+            continue
+        if name.startswith("package://"):
+            package_map = make_package_map(config) if package_map is None else package_map
+            source = Path(package_map.ResolveUrl(name))
+        else:
+            source = Path(name) if Path(name).is_absolute() else folder / name
+        try:
+            mesh.set("filename", meshcat_mesh(source).as_uri())
+            converted.append(Path(name).name)
+        except ImportError:
+            unconverted.append(Path(name).name)
+    return converted, unconverted
 
 
 def _listing(names: list[str], limit: int = 6) -> str:
@@ -243,11 +306,13 @@ def _add_sole_spheres(link, config) -> None:
 
 
 def _absolute_mesh_paths(root, folder: Path) -> None:
-    """Relative mesh filenames made absolute (the text is parsed without its folder)."""
+    """Mesh filenames that are paths made ``file://`` URLs (the text is parsed without its
+    folder, and Drake takes no bare paths then)."""
     for mesh in root.iter("mesh"):
         name = mesh.get("filename", "")
-        if name and "://" not in name and not Path(name).is_absolute():
-            mesh.set("filename", str((folder / name).resolve()))
+        if name and "://" not in name:
+            path = Path(name) if Path(name).is_absolute() else folder / name
+            mesh.set("filename", path.resolve().as_uri())
 
 
 def derive_sole_corners(config) -> list[list[float]]:

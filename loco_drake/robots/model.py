@@ -75,7 +75,7 @@ def AddHumanoid(
                           "which takes them from the foot's collision box, or list them")
     package_map = make_package_map(config)
     path = resolve_model_file(config, package_map)
-    prepared = prepare_urdf(config, path)
+    prepared = prepare_urdf(config, path, package_map)
     for note in prepared.notes:
         warnings.warn(f"{where}{note}", stacklevel=2)
     parser = Parser(plant, model_name) if model_name else Parser(plant)

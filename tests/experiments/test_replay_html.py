@@ -36,3 +36,40 @@ def test_replay_html_draws_the_robot(tmp_path):
     for rgb in LEG_COLOURS:
         assert _colour_pixels(shot, rgb) > 400, rgb
         assert _colour_pixels(blank, rgb) < 200, rgb
+
+
+def _robot_data_installed() -> bool:
+    import importlib.metadata
+    import importlib.util
+
+    try:
+        importlib.metadata.distribution("example-robot-data")
+    except importlib.metadata.PackageNotFoundError:
+        return False
+    return importlib.util.find_spec("trimesh") is not None
+
+
+@pytest.mark.skipif(CHROMIUM is None, reason="chromium is not installed (CI installs it)")
+@pytest.mark.skipif(not _robot_data_installed(), reason="needs the robots extra")
+def test_replay_html_of_a_talos_walk_shows_its_meshes(tmp_path):
+    """Talos' visual meshes are STL files, which Drake's Meshcat does not draw: converted
+    to OBJ they show in the replay of a short walk, many pixels away from the empty
+    scene's, the robot's white shell and black limbs among them."""
+    from pydrake.geometry import Meshcat
+
+    from loco_drake.experiments.registry import get_experiment
+
+    walk = get_experiment("walk")
+    config = walk.make_config("flat", robot="talos", duration=0.2)
+    metrics = run_experiment(walk, config, tmp_path / "run", html=True,
+                             progress=False).metrics
+    html = tmp_path / "run" / metrics["artifacts"]["html"]
+    empty = tmp_path / "empty.html"
+    empty.write_text(Meshcat().StaticHtml())
+    shot = screenshot(html, tmp_path / "talos.png", tmp_path)
+    blank = screenshot(empty, tmp_path / "empty.png", tmp_path)
+    changed = np.linalg.norm(shot - blank, axis=2) > 60.0
+    assert np.count_nonzero(changed) > 8000
+    assert _colour_pixels(shot, (235, 235, 235), tol=25.0) - \
+        _colour_pixels(blank, (235, 235, 235), tol=25.0) > 1000
+    assert _colour_pixels(shot, (25, 25, 25), tol=25.0) > 1000
