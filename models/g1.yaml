@@ -22,13 +22,14 @@ sole_sphere_radius: 0.005
 actuation: all_joints
 friction: 0.8
 leg_length: 0.639
+# [rad] knees bent well (0.6 rad): the legs keep their reach when stepping.
 nominal_posture:
-  left_hip_pitch_joint: -0.1
-  left_knee_joint: 0.3
-  left_ankle_pitch_joint: -0.2
-  right_hip_pitch_joint: -0.1
-  right_knee_joint: 0.3
-  right_ankle_pitch_joint: -0.2
+  left_hip_pitch_joint: -0.3
+  left_knee_joint: 0.6
+  left_ankle_pitch_joint: -0.3
+  right_hip_pitch_joint: -0.3
+  right_knee_joint: 0.6
+  right_ankle_pitch_joint: -0.3
   left_shoulder_roll_joint: 0.15
   right_shoulder_roll_joint: -0.15
   left_elbow_joint: 0.9
