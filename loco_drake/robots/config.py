@@ -36,6 +36,9 @@ def _default_sole_corners() -> list[list[float]]:
     return [[0.11, 0.05, 0.0], [0.11, -0.05, 0.0], [-0.11, 0.05, 0.0], [-0.11, -0.05, 0.0]]
 
 
+#: [m] leg length of the bundled humanoid, the reference of :attr:`RobotConfig.length_scale`.
+REFERENCE_LEG_LENGTH = 0.83
+
 #: Joint roles per side.
 SIDE_JOINT_ROLES = ("hip_yaw", "hip_roll", "hip_pitch", "knee", "ankle_pitch", "ankle_roll",
                     "shoulder_pitch", "shoulder_roll", "shoulder_yaw", "elbow")
@@ -139,6 +142,9 @@ class RobotConfig:
         check_positive("leg_length", _number("leg_length", self.leg_length))
         check_positive("sole_sphere_radius", _number("sole_sphere_radius",
                                                      self.sole_sphere_radius))
+        if not isinstance(self.add_sole_frames, bool):
+            raise ConfigError(f"add_sole_frames={short_repr(self.add_sole_frames)} must be "
+                              "true or false")
         from loco_drake.robots.ingest import ACTUATION_MODES, CONTACT_MODES
 
         for name, choices in (("contact", CONTACT_MODES), ("actuation", ACTUATION_MODES)):
@@ -178,6 +184,12 @@ class RobotConfig:
                 raise ConfigError(f"joint_roles: joint {joint!r} has the roles "
                                   f"{seen[joint]!r} and {role!r}")
             seen[joint] = role
+
+    @property
+    def length_scale(self) -> float:
+        """[-] ``leg_length`` over the bundled humanoid's (:data:`REFERENCE_LEG_LENGTH`):
+        what robot-relative defaults (step length, clearance, fall height) are scaled by."""
+        return float(self.leg_length) / REFERENCE_LEG_LENGTH
 
     def side_joint(self, side: str, role: str) -> str | None:
         """The joint of the per-side ``role`` (:data:`SIDE_JOINT_ROLES`) on ``side``

@@ -109,6 +109,10 @@ def bad_value(field: str, data):
                                     else st.just(math.nan)))
         return data.draw(st.sampled_from([
             {joint: value}, None, [joint], "left_knee: 0.3", {3: 0.1}, {"": 0.1}]))
+    if field == "add_sole_frames":
+        return data.draw(st.sampled_from([math.nan, 1, 0, 0.0, "true", None, [True]]))
+    if field in ("contact", "actuation"):
+        return data.draw(st.sampled_from(["", "Model", None, 3, True, ["model"]]))
     return data.draw(st.one_of(BAD_SCALARS, finite(-5.0, 0.0), st.sampled_from(["0.8", True])))
 
 
@@ -160,11 +164,14 @@ def test_any_value_in_the_yaml_loads_or_is_a_config_error(field, value):
     or raises a one-line ConfigError naming the file, never another exception; when the
     document still parses into the same keys, the message names the field."""
     lines = BUNDLED.read_text().splitlines()
-    start = next(i for i, line in enumerate(lines) if line.startswith(f"{field}:"))
+    start = next((i for i, line in enumerate(lines) if line.startswith(f"{field}:")),
+                 len(lines))  # a field the bundled YAML leaves out is appended
     stop = start + 1
     while stop < len(lines) and lines[stop].startswith(("  ", "#")):
         stop += 1
     text = "\n".join(lines[:start] + [f"{field}: {value}"] + lines[stop:]) + "\n"
+    keys = list(yaml_load_data(BUNDLED.read_text()))
+    keys += [] if field in keys else [field]
     with tempfile.TemporaryDirectory() as folder:
         outcome = load_or_config_error(write_copy(Path(folder), text))
     if isinstance(outcome, RobotConfig):
@@ -173,8 +180,7 @@ def test_any_value_in_the_yaml_loads_or_is_a_config_error(field, value):
         document = yaml_load_data(text)
     except Exception:  # noqa: BLE001 - a syntax error: the message need not name a field
         return
-    if isinstance(document, dict) and list(document) == list(yaml_load_data(
-            BUNDLED.read_text())) and "YAML" not in outcome:
+    if isinstance(document, dict) and list(document) == keys and "YAML" not in outcome:
         assert field in outcome, outcome
 
 

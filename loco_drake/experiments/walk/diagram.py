@@ -25,7 +25,7 @@ from pydrake.systems.primitives import LogVectorOutput
 
 from loco_drake.errors import ConfigError
 from loco_drake.experiments.model_errors import AddErroneousGround, AddMeasuredState
-from loco_drake.experiments.walk.scenario import FootstepsConfig, WalkScenario
+from loco_drake.experiments.walk.scenario import FootstepsConfig, WalkScenario, robot_defaults
 from loco_drake.experiments.whole_body import (
     AddObserverIfEnabled,
     AddRobotPlant,
@@ -116,6 +116,7 @@ def MakeWalkingDiagram(scenario: WalkScenario, meshcat=None) -> WalkDiagram:
     """Build the whole-body walking diagram of ``scenario`` (recorded into ``meshcat``)."""
     scenario.validate()
     robot = load_robot_config(scenario.robot)
+    scenario = robot_defaults(scenario, robot)
     builder, plant, scene_graph, instance = AddRobotPlant(scenario.simulation, robot)
     limits = steps.FootstepLimits.from_robot(robot)
     scratch = _ScratchPlant(robot)

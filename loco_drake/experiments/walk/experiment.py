@@ -10,7 +10,7 @@ from loco_drake.experiments.search import SearchResult, bisect_boundary
 from loco_drake.experiments.walk import metrics as walk_metrics
 from loco_drake.experiments.walk.diagram import MakeWalkingDiagram
 from loco_drake.experiments.walk.plots import write_plots
-from loco_drake.experiments.walk.scenario import WalkScenario
+from loco_drake.experiments.walk.scenario import WalkScenario, robot_defaults
 
 #: [s] the run goes on this long after the final stance begins (``duration`` 0).
 SETTLE_TIME_S = 1.5
@@ -26,6 +26,13 @@ class WalkExperiment(Experiment):
 
     def build(self, config, meshcat=None):
         return MakeWalkingDiagram(config, meshcat)
+
+    def prepare(self, config):
+        """The config with its robot-relative lengths set from the robot
+        (:func:`~loco_drake.experiments.walk.scenario.robot_defaults`)."""
+        from loco_drake.robots.config import load_robot_config
+
+        return robot_defaults(config, load_robot_config(config.robot)), {}
 
     def configure_simulator(self, config, built, simulator) -> None:
         """The model errors of ``config.errors`` in the simulation's Context."""

@@ -21,6 +21,10 @@ from loco_drake.walking.walking_plan import WalkingPlanParams
 from loco_drake.wbc.config import WbcConfig
 
 FOOTSTEP_KINDS = ("straight", "curved", "turn_in_place", "stairs", "velocity")
+#: [m] step length, tread length, swing clearance and fall height of the bundled humanoid
+#: (leg length :data:`~loco_drake.robots.config.REFERENCE_LEG_LENGTH`); other robots get
+#: them scaled by their leg length (:func:`robot_defaults`).
+STEP_LENGTH, TREAD_LENGTH, SWING_CLEARANCE, FALL_HEIGHT = 0.25, 0.32, 0.08, 0.5
 
 
 def _check_finite(name: str, value) -> None:
@@ -36,11 +40,14 @@ class FootstepsConfig:
         kind: ``"straight"``, ``"curved"``, ``"turn_in_place"``, ``"stairs"`` or
             ``"velocity"`` (footsteps generated online from a velocity command).
         num_steps: footholds of the plan, the initial and final stance included (≥ 4).
-        step_length: [m] distance between consecutive footholds along the path.
+        step_length: [m] distance between consecutive footholds along the path (None:
+            :data:`STEP_LENGTH` scaled to the robot, see :func:`robot_defaults`).
         turn_radius: [m] path radius of ``"curved"`` (> 0 turns left).
         yaw_per_step: [rad] heading change per pair of steps of ``"turn_in_place"``.
-        stair_heights: [m] height changes of ``"stairs"`` (Fig. 5.12).
-        tread_length: [m] tread length of ``"stairs"``.
+        stair_heights: [m] height changes of ``"stairs"`` (None: those of Fig. 5.12 scaled
+            to the robot).
+        tread_length: [m] tread length of ``"stairs"`` (None: :data:`TREAD_LENGTH` scaled
+            to the robot).
         velocity_segments: rows ``[t_start s, v_x m/s, v_y m/s, ω_z rad/s]`` of the
             piecewise-constant command of ``"velocity"``.
         step_time: [s] duration of a step (double plus single support).
@@ -49,12 +56,11 @@ class FootstepsConfig:
 
     kind: str = "straight"
     num_steps: int = 14
-    step_length: float = 0.25
+    step_length: float | None = None
     turn_radius: float = 1.5
     yaw_per_step: float = 0.35
-    stair_heights: list[float] = field(
-        default_factory=lambda: list(steps.FIG_5_12_HEIGHT_CHANGES))
-    tread_length: float = 0.32
+    stair_heights: list[float] | None = None
+    tread_length: float | None = None
     velocity_segments: list[list[float]] = field(default_factory=list)
     step_time: float = 0.8
     double_support_time: float = 0.2
@@ -65,10 +71,11 @@ class FootstepsConfig:
         if self.num_steps < 4:
             raise ConfigError(f"footsteps.num_steps={self.num_steps!r} must be an integer >= 4")
         for name in ("step_length", "step_time", "double_support_time", "tread_length"):
-            check_positive(f"footsteps.{name}", getattr(self, name))
+            if getattr(self, name) is not None:
+                check_positive(f"footsteps.{name}", getattr(self, name))
         for name in ("turn_radius", "yaw_per_step"):
             _check_finite(f"footsteps.{name}", getattr(self, name))
-        for i, height in enumerate(self.stair_heights):
+        for i, height in enumerate(self.stair_heights or ()):
             _check_finite(f"footsteps.stair_heights[{i}]", height)
         for i, row in enumerate(self.velocity_segments):
             if len(row) != 4 or not all(math.isfinite(v) for v in row):
@@ -136,14 +143,16 @@ class SwingConfig:
     """The swing feet.
 
     Attributes:
-        clearance: [m] mid-swing height of the swing sole above the higher foothold.
+        clearance: [m] mid-swing height of the swing sole above the higher foothold
+            (None: :data:`SWING_CLEARANCE` scaled to the robot).
     """
 
-    clearance: float = 0.08
+    clearance: float | None = None
 
     def validate(self) -> None:
         """Raise :class:`ConfigError` naming the first invalid field."""
-        check_positive("swing.clearance", self.clearance)
+        if self.clearance is not None:
+            check_positive("swing.clearance", self.clearance)
 
     def params(self) -> SwingParams:
         """The swing-foot planner's parameters."""
@@ -218,7 +227,8 @@ class WalkScenario:
         pipelined_controller: compute the QP in a second process, overlapping the plant
             step (one period more actuation latency; see ``WholeBodyController``).
         duration: [s] simulated time; 0: until 1.5 s after the last step begins.
-        fall_height: [m] pelvis height above the ground under which the robot has fallen.
+        fall_height: [m] pelvis height above the ground under which the robot has fallen
+            (None: :data:`FALL_HEIGHT` scaled to the robot).
         wbc: whole-body QP parameters.
         errors: how the simulated robot, floor and state measurement differ from the
             controller's model (none by default).
@@ -236,7 +246,7 @@ class WalkScenario:
     simulation: SimulationConfig = field(default_factory=SimulationConfig)
     pipelined_controller: bool = False
     duration: float = 0.0
-    fall_height: float = 0.5
+    fall_height: float | None = None
     wbc: WbcConfig = field(default_factory=WbcConfig)
     errors: ModelErrorsConfig = field(default_factory=ModelErrorsConfig)
 
@@ -246,8 +256,34 @@ class WalkScenario:
     def validate(self) -> None:
         """Raise :class:`ConfigError` naming the first invalid field."""
         check_types(self)
-        check_positive("fall_height", self.fall_height)
+        if self.fall_height is not None:
+            check_positive("fall_height", self.fall_height)
         check_duration("duration", self.duration, allow_zero=True)
         for part in (self.footsteps, self.dcm, self.swing, self.observer, self.lean,
                      self.push, self.simulation, self.wbc, self.errors):
             part.validate()
+
+
+def robot_defaults(scenario: "WalkScenario", robot) -> "WalkScenario":
+    """``scenario`` with every length left None set from the robot: :data:`STEP_LENGTH`,
+    :data:`TREAD_LENGTH`, the Fig. 5.12 stair heights, :data:`SWING_CLEARANCE` and
+    :data:`FALL_HEIGHT` times ``robot.length_scale`` (its leg length over the bundled
+    humanoid's, exactly 1 for the bundled robots)."""
+    import dataclasses
+
+    scale = robot.length_scale
+    footsteps = scenario.footsteps
+    footsteps = dataclasses.replace(
+        footsteps,
+        step_length=_or_scaled(footsteps.step_length, STEP_LENGTH, scale),
+        tread_length=_or_scaled(footsteps.tread_length, TREAD_LENGTH, scale),
+        stair_heights=list(footsteps.stair_heights) if footsteps.stair_heights is not None
+        else [scale * h for h in steps.FIG_5_12_HEIGHT_CHANGES])
+    swing = dataclasses.replace(scenario.swing, clearance=_or_scaled(
+        scenario.swing.clearance, SWING_CLEARANCE, scale))
+    return dataclasses.replace(scenario, footsteps=footsteps, swing=swing,
+                               fall_height=_or_scaled(scenario.fall_height, FALL_HEIGHT, scale))
+
+
+def _or_scaled(value, default: float, scale: float) -> float:
+    return float(value) if value is not None else default * scale
