@@ -154,8 +154,7 @@ def campaign_spec(args):
     Raises:
         ConfigError: no experiment, an unreadable option value or an invalid spec.
     """
-    from loco_drake.campaigns.spec import BisectionSpec, PushCampaignSpec, load_spec, \
-        parse_setting
+    from loco_drake.campaigns.spec import BisectionSpec, PushCampaignSpec, load_spec, parse_setting
 
     if args.spec is None and args.experiment is None:
         raise ConfigError("--experiment (stand or walk) or --spec FILE.yaml is required")

@@ -28,7 +28,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from loco_drake.errors import ConfigError
-from loco_drake.experiments.config import check_duration, check_finite_number, check_types
+from loco_drake.experiments.config import check_finite_number, check_types
 from loco_drake.tools.validation import check_choice, check_nonnegative
 
 #: Experiments whose config has the ``errors`` group a Monte-Carlo campaign varies.
@@ -127,22 +127,14 @@ class RandomCampaignSpec:
 
     def validate(self) -> None:
         """Raise :class:`ConfigError` naming the first invalid field."""
-        from loco_drake.campaigns.spec import check_settings
+        from loco_drake.campaigns.spec import check_campaign_fields, check_settings
 
-        check_types(self)
-        check_choice("experiment", self.experiment, RANDOM_EXPERIMENTS)
-        for name in ("scenario", "robot"):
-            if getattr(self, name) is not None and not getattr(self, name).strip():
-                raise ConfigError(f"{name}={getattr(self, name)!r} must not be empty")
-        if self.duration is not None:
-            check_duration("duration", self.duration)
+        check_campaign_fields(self, RANDOM_EXPERIMENTS)
         if not 1 <= self.samples <= MAX_SAMPLES:
             raise ConfigError(f"samples={self.samples!r} must be an integer in "
                               f"[1, {MAX_SAMPLES}]")
         if self.seed < 0:
             raise ConfigError(f"seed={self.seed!r} must be an integer >= 0")
-        if self.max_retries < 0:
-            raise ConfigError(f"max_retries={self.max_retries!r} must be >= 0")
         check_settings(dict.fromkeys(self.distributions, 0.0), ("robot", "duration"),
                        "distributions")
         for path, distribution in self.distributions.items():
@@ -150,7 +142,6 @@ class RandomCampaignSpec:
                 raise ConfigError(f"distributions.{path}={distribution!r} must be a "
                                   "Distribution (kind, low, high, mean, std, values)")
             distribution.validate(f"distributions.{path}")
-        check_settings(self.settings, ("robot", "duration"))
         both = sorted(set(self.settings) & set(self.distributions))
         if both:
             raise ConfigError(f"settings.{both[0]} is also distributed (distributions."

@@ -119,20 +119,11 @@ class PushCampaignSpec:
 
     def validate(self) -> None:
         """Raise :class:`ConfigError` naming the first invalid field."""
-        check_types(self)
-        check_choice("experiment", self.experiment, CAMPAIGN_EXPERIMENTS)
-        for name in ("scenario", "robot"):
-            if getattr(self, name) is not None and not getattr(self, name).strip():
-                raise ConfigError(f"{name}={getattr(self, name)!r} must not be empty")
+        check_campaign_fields(self, CAMPAIGN_EXPERIMENTS, reserved=PUSH_OWN_FIELDS)
         self._validate_directions()
         self._validate_magnitudes()
         self._validate_phases()
         _check_list("durations", self.durations, check_duration)
-        if self.duration is not None:
-            check_duration("duration", self.duration)
-        if self.max_retries < 0:
-            raise ConfigError(f"max_retries={self.max_retries!r} must be >= 0")
-        check_settings(self.settings, reserved=PUSH_OWN_FIELDS)
 
     def _validate_directions(self) -> None:
         if self.directions is not None and self.angles:
@@ -176,6 +167,26 @@ class PushCampaignSpec:
 #: Fields of the experiment's config a push campaign sets in each case itself.
 PUSH_OWN_FIELDS = ("push", "robot", "duration")
 _SETTING_PATH = re.compile(r"[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*)*")
+
+
+def check_campaign_fields(spec, experiments, reserved=("robot", "duration")) -> None:
+    """The fields every campaign spec has: types, ``experiment`` one of ``experiments``,
+    ``scenario`` and ``robot`` not empty, ``duration`` a duration, ``max_retries`` >= 0
+    and ``settings`` (:func:`check_settings`, none under ``reserved``).
+
+    Raises:
+        ConfigError: naming the first invalid field.
+    """
+    check_types(spec)
+    check_choice("experiment", spec.experiment, experiments)
+    for name in ("scenario", "robot"):
+        if getattr(spec, name) is not None and not getattr(spec, name).strip():
+            raise ConfigError(f"{name}={getattr(spec, name)!r} must not be empty")
+    if spec.duration is not None:
+        check_duration("duration", spec.duration)
+    if spec.max_retries < 0:
+        raise ConfigError(f"max_retries={spec.max_retries!r} must be >= 0")
+    check_settings(spec.settings, reserved)
 
 
 def check_settings(settings, reserved=(), name: str = "settings") -> None:

@@ -32,7 +32,7 @@ import numpy as np
 
 from loco_drake.campaigns.random_spec import Distribution
 from loco_drake.errors import ConfigError
-from loco_drake.experiments.config import check_duration, check_finite_number, check_types
+from loco_drake.experiments.config import check_finite_number, check_types
 from loco_drake.tools.validation import check_choice, check_positive
 
 #: Objectives of a study and their directions.
@@ -130,19 +130,14 @@ class TuneCampaignSpec:
     def validate(self) -> None:
         """Raise :class:`ConfigError` naming the first invalid field."""
         from loco_drake.campaigns.random_spec import RandomCampaignSpec
-        from loco_drake.campaigns.spec import check_settings
+        from loco_drake.campaigns.spec import check_campaign_fields, check_settings
 
-        check_types(self)
-        check_choice("experiment", self.experiment, ("walk",))
+        check_campaign_fields(self, ("walk",))
         check_choice("objective", self.objective, tuple(OBJECTIVES))
-        if self.duration is not None:
-            check_duration("duration", self.duration)
         if not 1 <= self.trials <= 10_000:
             raise ConfigError(f"trials={self.trials!r} must be an integer in [1, 10000]")
         if self.seed < 0:
             raise ConfigError(f"seed={self.seed!r} must be an integer >= 0")
-        if self.max_retries < 0:
-            raise ConfigError(f"max_retries={self.max_retries!r} must be >= 0")
         check_positive("fall_penalty", self.fall_penalty)
         check_settings(dict.fromkeys(self.parameters, 0.0), ("robot", "duration", "push"),
                        "parameters")
@@ -151,7 +146,6 @@ class TuneCampaignSpec:
                 raise ConfigError(f"parameters.{path}={bounds!r} must be a range "
                                   "(low, high, log)")
             bounds.validate(f"parameters.{path}")
-        check_settings(self.settings, ("robot", "duration"))
         for path in sorted(set(self.settings) | set(self.distributions)):
             if path in self.parameters:
                 raise ConfigError(f"parameters.{path} is also set by settings or "
@@ -244,7 +238,7 @@ def run_tune_campaign(spec: TuneCampaignSpec, out, *, workers: int | None = None
         ConfigError: invalid spec, field, ``out`` or scheduler (before any trial runs).
     """
     try:
-        import optuna  # noqa: F401 - the optional extra
+        import optuna
     except ImportError:
         raise ConfigError("campaign tune needs Optuna: pip install 'loco-drake[tune]'") \
             from None

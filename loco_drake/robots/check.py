@@ -135,13 +135,13 @@ def format_report(report: RobotReport) -> list[str]:
     measured = "-" if report.leg_length_measured is None else \
         f"{report.leg_length_measured:.3f} m"
     lines = [f"robot {report.name}: {report.model}",
-             f"  mass {report.mass:.1f} kg, height {report.height:.2f} m (soles to the "
-             f"highest link origin), pelvis {report.pelvis_height:.3f} m",
-             f"  leg length {report.leg_length_config:.3f} m (measured hip pitch to ankle "
-             f"{measured})",
-             f"  nominal stance: CoM {report.com_height:.3f} m above the soles, "
-             f"{report.com_offset[0]:+.3f} m ahead, {report.com_offset[1]:+.3f} m left of "
-             f"their centre; soles {report.sole_distance:.3f} m apart",
+             (f"  mass {report.mass:.1f} kg, height {report.height:.2f} m (soles to the "
+              f"highest link origin), pelvis {report.pelvis_height:.3f} m"),
+             (f"  leg length {report.leg_length_config:.3f} m (measured hip pitch to ankle "
+              f"{measured})"),
+             (f"  nominal stance: CoM {report.com_height:.3f} m above the soles, "
+              f"{report.com_offset[0]:+.3f} m ahead, {report.com_offset[1]:+.3f} m left of "
+              f"their centre; soles {report.sole_distance:.3f} m apart"),
              "  contact points: " + ", ".join(f"{k} {v}" for k, v in
                                              report.contact_points.items()),
              f"  actuated joints ({len(report.actuated)}): {', '.join(report.actuated)}",

@@ -188,8 +188,8 @@ def prepare_urdf(config, path: Path, package_map=None) -> PreparedModel:
         ("joint dry friction dropped, Drake's plant does not model it", dropped["friction"]),
         (f"transmissions other than SimpleTransmission dropped (Drake takes no others), "
          f"their joints {fate}", dropped["transmission"]),
-        (f"collision meshes dropped, Drake's contact takes only "
-         f"{', '.join(CONTACT_MESH_TYPES)}", dropped["mesh"]),
+        ("collision meshes dropped, Drake's contact takes only "
+         + ", ".join(CONTACT_MESH_TYPES), dropped["mesh"]),
         (f"visual meshes converted to OBJ for Meshcat (cached in {mesh_cache_dir()})",
          converted),
         ("visual meshes Meshcat cannot draw, not converted (pip install trimesh)",

@@ -21,9 +21,9 @@ MASS = {"errors.mass_scale": Distribution(low=0.9, high=1.1)}
 
 
 def _spec(**fields):
-    defaults = dict(experiment="walk", scenario="flat", trials=14, seed=1, samples=3,
-                    parameters={"dcm.k_xi": ParameterRange(1.0, 6.0)}, distributions=MASS,
-                    settings={"footsteps.num_steps": 4})
+    defaults = {"experiment": "walk", "scenario": "flat", "trials": 14, "seed": 1,
+                "samples": 3, "parameters": {"dcm.k_xi": ParameterRange(1.0, 6.0)},
+                "distributions": MASS, "settings": {"footsteps.num_steps": 4}}
     return TuneCampaignSpec(**{**defaults, **fields})
 
 

@@ -92,7 +92,7 @@ def test_a_model_without_transmissions_warns_of_its_passive_joints(tmp_path):
     """actuation: model on a model without transmissions: a warning naming the passive
     joints, and no actuators."""
     config = load_robot_config(write_published_robot(tmp_path, actuation="model"))
-    plant, _, instance, notes = _add(config)
+    plant, _, _, notes = _add(config)
     assert plant.num_actuators() == 0
     assert any("have no actuator and stay passive" in n and "'left_knee'" in n
                for n in notes)
