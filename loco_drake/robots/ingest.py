@@ -186,8 +186,8 @@ def prepare_urdf(config, path: Path, package_map=None) -> PreparedModel:
     notes = [f"{text} ({len(names)}): {_listing(names)}" for text, names in (
         ("<mimic> on fixed joints dropped, Drake refuses it", dropped["mimic"]),
         ("joint dry friction dropped, Drake's plant does not model it", dropped["friction"]),
-        (f"transmissions other than SimpleTransmission dropped (Drake takes no others), "
-         f"their joints {fate}", dropped["transmission"]),
+        ("transmissions other than SimpleTransmission dropped (Drake takes no others), "
+         + f"their joints {fate}", dropped["transmission"]),
         ("collision meshes dropped, Drake's contact takes only "
          + ", ".join(CONTACT_MESH_TYPES), dropped["mesh"]),
         (f"visual meshes converted to OBJ for Meshcat (cached in {mesh_cache_dir()})",
