@@ -169,6 +169,16 @@ def actuated_joint_names(
     return list(_actuated_joint_map(plant, _instance(plant, model_instance)))
 
 
+def model_actuated_joints(config: RobotConfig) -> list[str]:
+    """Names of the actuated joints of ``config``'s model as :func:`AddHumanoid` takes it
+    in (its own transmissions, or every joint with ``actuation: all_joints``)."""
+    plant = MultibodyPlant(0.0)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # the notes were given when the robot was added
+        instance = AddHumanoid(plant, config)
+    return list(_actuated_joint_map(plant, instance))
+
+
 def torque_limits(
     plant: MultibodyPlant,
     config: RobotConfig,

@@ -362,12 +362,15 @@ class RunScenario:
         return self.gait.speed_for(self.joystick.speed)
 
     def robot_config(self):
-        """The robot config, with every torque limit :data:`UNLIMITED_TORQUE` when
-        ``torque_limits="off"``."""
+        """The robot config, with the torque limit of every actuated joint of its model
+        :data:`UNLIMITED_TORQUE` when ``torque_limits="off"`` (not only of the joints its
+        ``torque_limits`` lists)."""
+        from loco_drake.robots.model import model_actuated_joints
+
         robot = load_robot_config(self.robot)
         if self.torque_limits == "off":
-            robot = dataclasses.replace(
-                robot, torque_limits={k: UNLIMITED_TORQUE for k in robot.torque_limits})
+            robot = dataclasses.replace(robot, torque_limits=dict.fromkeys(
+                model_actuated_joints(robot), UNLIMITED_TORQUE))
         return robot
 
     def gait_design(self, robot):

@@ -220,3 +220,21 @@ def test_stance_limit_metrics_count_saturation_force_ratio_and_landing_height():
     assert out["touchdown_sole_height_mm"]["max"] == pytest.approx(20.0)
     assert out["touchdown_sole_height_mm"]["median"] == pytest.approx(15.0)
     assert "hip_yaw" not in out["saturated_in_stance"]
+
+
+def test_torque_limits_off_lifts_every_actuated_joint():
+    """torque_limits: off gives every actuated joint of the model the unlimited torque,
+    also the joints the robot's YAML gives no limit (a model actuated with all_joints)."""
+    import dataclasses
+
+    from loco_drake.experiments.run.scenario import UNLIMITED_TORQUE
+    from loco_drake.robots.config import load_robot_config
+    from loco_drake.robots.model import model_actuated_joints
+
+    scenario = RUN.make_config("flat")
+    robot = scenario.robot_config()
+    bundled = load_robot_config("loco_humanoid")
+    assert set(robot.torque_limits) == set(model_actuated_joints(bundled))
+    assert set(robot.torque_limits.values()) == {UNLIMITED_TORQUE}
+    limited = dataclasses.replace(scenario, torque_limits="model").robot_config()
+    assert limited.torque_limits == load_robot_config("loco_humanoid").torque_limits
