@@ -195,14 +195,23 @@ def case_config(case: PushCase):
 
 def run_case(case: PushCase) -> dict:
     """Simulate ``case`` (on a worker); its row of ``results.csv``
-    (:func:`~.results.case_row`). Any exception, of the config or of the simulation, is
+    (:func:`~.results.case_row`); see :func:`simulate_case`."""
+    from loco_drake.campaigns.results import case_row
+
+    return simulate_case(case, case_config, case_row)
+
+
+def simulate_case(case, config_of, row_of) -> dict:
+    """Run the experiment of ``case`` on the config ``config_of(case)`` and return
+    ``row_of(case, metrics, error, wall_time_s)``; Python's and numpy's global generators are
+    seeded with ``case.seed`` first. Any exception, of the config or of the simulation, is
     caught and recorded in the row's ``error``: a case never stops the campaign."""
     import random
     import time
 
     import numpy as np
 
-    from loco_drake.campaigns.results import case_row, one_line
+    from loco_drake.campaigns.results import one_line
     from loco_drake.experiments.base import run_experiment
     from loco_drake.experiments.registry import get_experiment
 
@@ -210,10 +219,10 @@ def run_case(case: PushCase) -> dict:
     random.seed(case.seed)
     np.random.seed(case.seed)
     try:
-        config = case_config(case)
+        config = config_of(case)
         result = run_experiment(get_experiment(case.context.experiment), config,
                                 html=False, progress=False)
     except Exception as exc:  # noqa: BLE001 - recorded in the row
-        return case_row(case, {}, f"{type(exc).__name__}: {one_line(exc)}",
-                        time.perf_counter() - start)
-    return case_row(case, result.metrics, None, time.perf_counter() - start)
+        return row_of(case, {}, f"{type(exc).__name__}: {one_line(exc)}",
+                      time.perf_counter() - start)
+    return row_of(case, result.metrics, None, time.perf_counter() - start)

@@ -21,6 +21,25 @@ DESCRIPTION = ("Push the robot of an experiment at every direction, magnitude (a
                "push-recovery plots. A rerun into the same --out skips the finished cases.")
 
 
+def add_settings_option(parser) -> None:
+    """``--set FIELD=VALUE`` (repeatable) into ``args.settings``."""
+    parser.add_argument("--set", action="append", default=[], metavar="FIELD=VALUE",
+                        dest="settings", help="a dotted field of the experiment's config set "
+                        "in every case (repeatable), e.g. dcm.step_adjustment=false")
+
+
+def add_cluster_options(parser, retries: bool = True) -> None:
+    """``--workers N`` or ``--scheduler ADDRESS``, and ``--max-retries``."""
+    cluster = parser.add_mutually_exclusive_group()
+    cluster.add_argument("--workers", type=int,
+                         help="worker processes of the local cluster (default: the cores)")
+    cluster.add_argument("--scheduler", metavar="ADDRESS",
+                         help="use the Dask scheduler at ADDRESS (e.g. tcp://host:8786)")
+    if retries:
+        parser.add_argument("--max-retries", type=int,
+                            help="resubmissions of a case whose worker died or that raised")
+
+
 def add_campaign_parser(subparsers, parser_class) -> None:
     """Add ``campaign push``, ``random`` and ``tune`` to ``subparsers`` (sub-subparsers made
     with ``parser_class``)."""
@@ -44,17 +63,9 @@ def add_campaign_parser(subparsers, parser_class) -> None:
                                        "the mid-walk step in [0, 1); stand: times [s]")
     push.add_argument("--push-durations", help="push lengths [s], comma-separated")
     push.add_argument("--duration", type=float, help="simulated time of each case [s]")
-    push.add_argument("--set", action="append", default=[], metavar="FIELD=VALUE",
-                      dest="settings", help="a dotted field of the experiment's config set in "
-                      "every case (repeatable), e.g. dcm.step_adjustment=false")
+    add_settings_option(push)
     push.add_argument("--spec", type=Path, help="a campaign spec YAML file")
-    cluster = push.add_mutually_exclusive_group()
-    cluster.add_argument("--workers", type=int,
-                         help="worker processes of the local cluster (default: the cores)")
-    cluster.add_argument("--scheduler", metavar="ADDRESS",
-                         help="use the Dask scheduler at ADDRESS (e.g. tcp://host:8786)")
-    push.add_argument("--max-retries", type=int,
-                      help="resubmissions of a case whose worker died or that raised")
+    add_cluster_options(push)
     push.add_argument("--out", type=Path, required=True, help="the campaign's directory")
     add_random_parser(kinds)
     add_tune_parser(kinds)
@@ -80,16 +91,8 @@ def add_random_parser(kinds) -> None:
     random.add_argument("--samples", type=int, help="runs of the campaign")
     random.add_argument("--seed", type=int, help="the campaign's seed")
     random.add_argument("--duration", type=float, help="simulated time of each case [s]")
-    random.add_argument("--set", action="append", default=[], metavar="FIELD=VALUE",
-                        dest="settings", help="a dotted field of the experiment's config set "
-                        "in every case (repeatable)")
-    cluster = random.add_mutually_exclusive_group()
-    cluster.add_argument("--workers", type=int,
-                         help="worker processes of the local cluster (default: the cores)")
-    cluster.add_argument("--scheduler", metavar="ADDRESS",
-                         help="use the Dask scheduler at ADDRESS (e.g. tcp://host:8786)")
-    random.add_argument("--max-retries", type=int,
-                        help="resubmissions of a case whose worker died or that raised")
+    add_settings_option(random)
+    add_cluster_options(random)
     random.add_argument("--out", type=Path, required=True, help="the campaign's directory")
 
 
@@ -109,11 +112,7 @@ def add_tune_parser(kinds) -> None:
                       help="the study's spec YAML file (objective, parameters)")
     tune.add_argument("--trials", type=int, help="complete trials the study should have")
     tune.add_argument("--seed", type=int, help="seed of the sampler and the error draws")
-    cluster = tune.add_mutually_exclusive_group()
-    cluster.add_argument("--workers", type=int,
-                         help="worker processes of the local cluster (default: the cores)")
-    cluster.add_argument("--scheduler", metavar="ADDRESS",
-                         help="use the Dask scheduler at ADDRESS (e.g. tcp://host:8786)")
+    add_cluster_options(tune, retries=False)
     tune.add_argument("--out", type=Path, required=True, help="the study's directory")
 
 

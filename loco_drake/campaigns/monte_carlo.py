@@ -15,7 +15,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from loco_drake.campaigns.cases import CampaignContext, apply_campaign_settings, context_identity
+from loco_drake.campaigns.cases import (
+    CampaignContext,
+    apply_campaign_settings,
+    context_identity,
+    simulate_case,
+)
 from loco_drake.campaigns.random_spec import (
     check_distributed_fields,
     draw,
@@ -121,23 +126,9 @@ def case_config(case: RandomCase):
 
 
 def run_random_case(case: RandomCase) -> dict:
-    """Simulate ``case`` (on a worker); its row. Any exception is recorded in the row's
-    ``error``: a case never stops the campaign."""
-    import time
-
-    from loco_drake.campaigns.results import one_line
-    from loco_drake.experiments.base import run_experiment
-    from loco_drake.experiments.registry import get_experiment
-
-    start = time.perf_counter()
-    try:
-        config = case_config(case)
-        result = run_experiment(get_experiment(case.context.experiment), config,
-                                html=False, progress=False)
-    except Exception as exc:  # noqa: BLE001 - recorded in the row
-        return random_row(case, {}, f"{type(exc).__name__}: {one_line(exc)}",
-                          time.perf_counter() - start)
-    return random_row(case, result.metrics, None, time.perf_counter() - start)
+    """Simulate ``case`` (on a worker); its row (:func:`random_row`); see
+    :func:`~.cases.simulate_case`."""
+    return simulate_case(case, case_config, random_row)
 
 
 def random_row(case: RandomCase, metrics: dict, error, wall_time_s: float) -> dict:
