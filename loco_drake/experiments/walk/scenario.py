@@ -100,6 +100,8 @@ class DcmWalkingConfig:
         k_xi: [1/s] DCM tracking gain (5.61).
         preview_steps: steps previewed by the planner (≥ 3).
         step_adjustment: adjust the next foothold (5.64)–(5.67).
+        adjustment_freeze_time: [s] the adjusted foothold is held in the last part of the
+            swing (≥ 0).
         heel_offset: [m] eCMP heel point from the sole centre along the foot.
         toe_offset: [m] eCMP toe point from the sole centre along the foot.
         com_height_offset: [m] CoM (VRP) height relative to the nominal stance's; < 0 walks
@@ -113,6 +115,7 @@ class DcmWalkingConfig:
     k_xi: float = 3.0
     preview_steps: int = 3
     step_adjustment: bool = True
+    adjustment_freeze_time: float = 0.05
     heel_offset: float = -0.03
     toe_offset: float = 0.05
     com_height_offset: float = 0.0
@@ -124,6 +127,7 @@ class DcmWalkingConfig:
             check_positive(f"dcm.{name}", getattr(self, name))
         for name in ("heel_offset", "toe_offset", "com_height_offset"):
             _check_finite(f"dcm.{name}", getattr(self, name))
+        check_nonnegative("dcm.adjustment_freeze_time", self.adjustment_freeze_time)
 
     def planner_params(self, dz_vrp: float, robot, stance_offset: float = 0.0
                        ) -> WalkingPlanParams:
@@ -135,6 +139,7 @@ class DcmWalkingConfig:
             toe_offset=self.toe_offset, stance_offset=stance_offset,
             preview_steps=self.preview_steps, k_xi=self.k_xi,
             step_adjustment=self.step_adjustment,
+            adjustment_freeze_time=self.adjustment_freeze_time,
             limits=steps.FootstepLimits.from_robot(robot))
 
 

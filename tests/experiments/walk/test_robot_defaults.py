@@ -41,3 +41,14 @@ def test_another_robot_gets_them_scaled_and_explicit_values_stay():
     assert given.footsteps.step_length == 0.3
     assert given.swing.clearance == pytest.approx(walk_scenario.SWING_CLEARANCE * scale)
     assert robot_defaults(given, robot) == given  # resolving twice changes nothing
+
+
+def test_the_adjustment_freeze_time_reaches_the_planner():
+    """dcm.adjustment_freeze_time (default 0.05 s) is the walking planner's freeze time."""
+    from loco_drake.robots.config import load_robot_config
+
+    robot = load_robot_config("loco_humanoid")
+    assert WALK.make_config("flat").dcm.planner_params(0.9, robot).adjustment_freeze_time \
+        == 0.05
+    config = WALK.make_config("flat", dcm={"adjustment_freeze_time": 0.15})
+    assert config.dcm.planner_params(0.9, robot).adjustment_freeze_time == 0.15
