@@ -21,6 +21,26 @@ DESCRIPTION = ("Push the robot of an experiment at every direction, magnitude (a
                "push-recovery plots. A rerun into the same --out skips the finished cases.")
 
 
+def given_options(args, spec, names) -> dict:
+    """The fields of ``spec`` that the options ``names`` of ``args`` replace (those given),
+    with ``--set`` merged into the spec's own ``settings``."""
+    from loco_drake.campaigns.spec import parse_setting
+
+    fields = {name: getattr(args, name) for name in names if getattr(args, name) is not None}
+    if getattr(args, "settings", None):
+        fields["settings"] = {**spec.settings,
+                              **dict(parse_setting("--set", text) for text in args.settings)}
+    return fields
+
+
+def add_context_options(parser, experiments: str) -> None:
+    """``--experiment``, ``--scenario``, ``--robot`` and ``--duration``."""
+    parser.add_argument("--experiment", help=experiments)
+    parser.add_argument("--scenario", help="the experiment's preset (default: its default)")
+    parser.add_argument("--robot", help="robot YAML or bundled robot name")
+    parser.add_argument("--duration", type=float, help="simulated time of each case [s]")
+
+
 def add_settings_option(parser) -> None:
     """``--set FIELD=VALUE`` (repeatable) into ``args.settings``."""
     parser.add_argument("--set", action="append", default=[], metavar="FIELD=VALUE",
@@ -47,9 +67,7 @@ def add_campaign_parser(subparsers, parser_class) -> None:
     kinds = campaign.add_subparsers(dest="campaign", required=True, parser_class=parser_class)
     push = kinds.add_parser("push", help="push-recovery map of stand or walk",
                             description=DESCRIPTION)
-    push.add_argument("--experiment", help="stand or walk")
-    push.add_argument("--scenario", help="the experiment's preset (default: its default)")
-    push.add_argument("--robot", help="robot YAML or bundled robot name")
+    add_context_options(push, "stand or walk")
     directions = push.add_mutually_exclusive_group()
     directions.add_argument("--directions", type=int,
                             help="N directions evenly around the robot from +x (default 8)")
@@ -62,7 +80,6 @@ def add_campaign_parser(subparsers, parser_class) -> None:
     push.add_argument("--phases", help="push onsets, comma-separated: walk: fractions of "
                                        "the mid-walk step in [0, 1); stand: times [s]")
     push.add_argument("--push-durations", help="push lengths [s], comma-separated")
-    push.add_argument("--duration", type=float, help="simulated time of each case [s]")
     add_settings_option(push)
     push.add_argument("--spec", type=Path, help="a campaign spec YAML file")
     add_cluster_options(push)
@@ -85,12 +102,9 @@ def add_random_parser(kinds) -> None:
                               description=RANDOM_DESCRIPTION)
     random.add_argument("--spec", type=Path, required=True,
                         help="the campaign spec YAML file (its distributions)")
-    random.add_argument("--experiment", help="walk")
-    random.add_argument("--scenario", help="the experiment's preset (default: its default)")
-    random.add_argument("--robot", help="robot YAML or bundled robot name")
+    add_context_options(random, "walk")
     random.add_argument("--samples", type=int, help="runs of the campaign")
     random.add_argument("--seed", type=int, help="the campaign's seed")
-    random.add_argument("--duration", type=float, help="simulated time of each case [s]")
     add_settings_option(random)
     add_cluster_options(random)
     random.add_argument("--out", type=Path, required=True, help="the campaign's directory")
@@ -122,9 +136,7 @@ def tune_spec(args):
     from loco_drake.campaigns.tune import TuneCampaignSpec
 
     spec = load_spec(TuneCampaignSpec, args.spec)
-    fields = {name: getattr(args, name) for name in ("trials", "seed")
-              if getattr(args, name) is not None}
-    return dataclasses.replace(spec, **fields)
+    return dataclasses.replace(spec, **given_options(args, spec, ("trials", "seed")))
 
 
 def random_spec(args):
@@ -134,17 +146,11 @@ def random_spec(args):
         ConfigError: an unreadable or invalid spec or option.
     """
     from loco_drake.campaigns.random_spec import RandomCampaignSpec
-    from loco_drake.campaigns.spec import load_spec, parse_setting
+    from loco_drake.campaigns.spec import load_spec
 
     spec = load_spec(RandomCampaignSpec, args.spec)
-    fields = {name: getattr(args, name) for name in ("experiment", "scenario", "robot",
-                                                     "samples", "seed", "duration",
-                                                     "max_retries")
-              if getattr(args, name) is not None}
-    if args.settings:
-        fields["settings"] = {**spec.settings,
-                              **dict(parse_setting("--set", text) for text in args.settings)}
-    return dataclasses.replace(spec, **fields)
+    return dataclasses.replace(spec, **given_options(args, spec, (
+        "experiment", "scenario", "robot", "samples", "seed", "duration", "max_retries")))
 
 
 def campaign_spec(args):
@@ -153,15 +159,14 @@ def campaign_spec(args):
     Raises:
         ConfigError: no experiment, an unreadable option value or an invalid spec.
     """
-    from loco_drake.campaigns.spec import BisectionSpec, PushCampaignSpec, load_spec, parse_setting
+    from loco_drake.campaigns.spec import BisectionSpec, PushCampaignSpec, load_spec
 
     if args.spec is None and args.experiment is None:
         raise ConfigError("--experiment (stand or walk) or --spec FILE.yaml is required")
     spec = load_spec(PushCampaignSpec, args.spec) if args.spec is not None \
         else PushCampaignSpec()
-    fields = {name: getattr(args, name) for name in ("experiment", "scenario", "robot",
-                                                     "duration", "max_retries")
-              if getattr(args, name) is not None}
+    fields = given_options(args, spec, ("experiment", "scenario", "robot", "duration",
+                                        "max_retries"))
     if args.directions is not None:
         fields.update(directions=args.directions, angles=[])
     if args.angles is not None:
@@ -175,9 +180,6 @@ def campaign_spec(args):
         fields["phases"] = parse_floats("--phases", args.phases)
     if args.push_durations is not None:
         fields["durations"] = parse_floats("--push-durations", args.push_durations)
-    if args.settings:
-        fields["settings"] = {**spec.settings,
-                              **dict(parse_setting("--set", text) for text in args.settings)}
     return dataclasses.replace(spec, **fields)
 
 
