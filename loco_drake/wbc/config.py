@@ -3,6 +3,7 @@
 No ``from __future__ import annotations``: ``yaml_load_typed`` reads the field types.
 """
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -13,6 +14,9 @@ from loco_drake.tools.validation import check_choice, check_nonnegative, check_p
 
 #: Solver names accepted by :class:`WbcConfig` (see ``loco_drake.wbc.solvers``).
 SOLVER_NAMES = ("daqp", "osqp", "clarabel")
+#: [kg] mass of the bundled humanoids, the robot :class:`WbcConfig`'s weights and force
+#: bound are stated for (with its leg length, ``robots.config.REFERENCE_LEG_LENGTH``).
+REFERENCE_MASS = 70.4
 
 
 @dataclass
@@ -20,6 +24,10 @@ class WbcConfig:
     """Whole-body QP parameters (Sec. 4.2-4.3).
 
     Weights are the diagonal entries of ``W_i`` in (4.30) (units: 1/unit² of the task).
+    They are stated for the bundled humanoid (:data:`REFERENCE_MASS`, leg length 0.83 m);
+    with ``scale_to_robot`` the controller rescales those in force and torque units to the
+    robot it controls (:meth:`scaled_to_robot`), so that every task keeps its share of the
+    cost on a lighter or heavier humanoid.
     Gains are given as one double real eigenvalue ``λ < 0`` per PD loop, i.e.
     ``k_p = λ²``, ``k_d = -2λ`` (pole placement (3.7), critically damped).
 
@@ -49,6 +57,9 @@ class WbcConfig:
         aca_position_eigenvalue: [1/s] double eigenvalue of the position attractor (3.9).
         aca_velocity_eigenvalue: [1/s] eigenvalue of the velocity attractor (3.10).
         solver: ``"daqp"`` (default), ``"osqp"`` or ``"clarabel"``.
+        scale_to_robot: Rescale the weights and ``max_force`` from the bundled humanoid to
+            the controlled robot's mass and leg length (:meth:`scaled_to_robot`; exact
+            identity for the bundled robots).
     """
 
     com_force_weight: float = 1.0
@@ -71,6 +82,7 @@ class WbcConfig:
     aca_position_eigenvalue: float = -20.0
     aca_velocity_eigenvalue: float = -50.0
     solver: str = "daqp"
+    scale_to_robot: bool = True
 
     def __post_init__(self) -> None:
         self.validate()
@@ -92,6 +104,37 @@ class WbcConfig:
         if margin > 1.0:
             raise ConfigError(f"friction_margin={margin!r} must be <= 1")
         check_choice("solver", self.solver, SOLVER_NAMES)
+
+    def scaled_to_robot(self, mass: float, length_scale: float) -> "WbcConfig":
+        """The config for a robot of ``mass`` [kg] and leg length ``length_scale`` times the
+        bundled humanoid's.
+
+        With ``s_m = mass / REFERENCE_MASS`` and ``s_l = length_scale``, forces scale like
+        ``s_m`` (weight) and torques like ``s_m s_l`` (weight times lever arm), so their
+        weights scale like ``1/s_m²`` (``com_force_weight``, ``force_damping_weight``) and
+        ``1/(s_m s_l)²`` (``com_torque_weight``, ``torque_damping_weight``); the squared
+        lever arm ``foot_angular_scale`` scales like ``s_l²`` and the force bound
+        ``max_force`` like ``s_m``. Acceleration-level weights (feet, torso, posture) and
+        the gains are the same for every robot. Unchanged if ``scale_to_robot`` is False.
+
+        Raises:
+            ConfigError: ``mass`` or ``length_scale`` not finite and positive.
+        """
+        check_positive("mass", mass)
+        check_positive("length_scale", length_scale)
+        if not self.scale_to_robot:
+            return self
+        s_m, s_l = float(mass) / REFERENCE_MASS, float(length_scale)
+        if abs(s_m - 1.0) < 1e-9 and abs(s_l - 1.0) < 1e-9:
+            return self
+        return dataclasses.replace(
+            self,
+            com_force_weight=self.com_force_weight / s_m**2,
+            force_damping_weight=self.force_damping_weight / s_m**2,
+            com_torque_weight=self.com_torque_weight / (s_m * s_l) ** 2,
+            torque_damping_weight=self.torque_damping_weight / (s_m * s_l) ** 2,
+            foot_angular_scale=self.foot_angular_scale * s_l**2,
+            max_force=self.max_force * s_m)
 
     @staticmethod
     def pd_gains(eigenvalue: float) -> tuple[float, float]:

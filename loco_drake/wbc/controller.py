@@ -80,7 +80,9 @@ class WholeBodyControl:
 
     Args:
         robot: Robot description.
-        config: QP weights, gains and solver.
+        config: QP weights, gains and solver, stated for the bundled humanoid; ``config``
+            (the attribute) holds them as applied, rescaled to ``robot``
+            (:meth:`WbcConfig.scaled_to_robot`).
 
     Raises:
         ConfigError: invalid robot names/limits/friction or config values.
@@ -90,11 +92,12 @@ class WholeBodyControl:
     """
 
     def __init__(self, robot: RobotConfig, config: WbcConfig | None = None) -> None:
-        self.config = cfg = config if config is not None else WbcConfig()
+        cfg = config if config is not None else WbcConfig()
         cfg.validate()
         robot.validate()
         self.robot = robot
         self.model = m = ControllerModel(robot)
+        self.config = cfg = cfg.scaled_to_robot(m.mass, robot.length_scale)
         self.layout = lay = DecisionLayout(m.num_actuators,
                                             corners_per_foot=len(robot.sole_corners))
         self.edges = pyramid_edges(robot.friction * cfg.friction_margin)

@@ -6,8 +6,9 @@ from loco_drake.experiments.base import Experiment
 from loco_drake.experiments.run import metrics as run_metrics
 from loco_drake.experiments.run.diagram import MakeRunningDiagram
 from loco_drake.experiments.run.plots import write_plots
-from loco_drake.experiments.run.scenario import RunScenario
+from loco_drake.experiments.run.scenario import RunScenario, robot_defaults
 from loco_drake.experiments.walk_run_walk.diagram import MakeWalkRunWalkDiagram
+from loco_drake.robots.config import load_robot_config
 
 #: Index of the floating base's z in the robot's positions ``[qw qx qy qz x y z ...]``.
 BASE_Z = 6
@@ -26,6 +27,11 @@ class RunExperiment(Experiment):
     summary = ("whole-body BID running of the humanoid (walk → run → walk with "
                "walk_run_walk.walk_steps)")
     check_interval = 0.25
+
+    def prepare(self, config):
+        """The config with its fall height set from the robot
+        (:func:`~loco_drake.experiments.run.scenario.robot_defaults`)."""
+        return robot_defaults(config, load_robot_config(config.robot)), {}
 
     def build(self, config, meshcat=None):
         if config.walk_run_walk.walk_steps:

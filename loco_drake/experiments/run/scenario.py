@@ -38,6 +38,9 @@ from loco_drake.wbc.config import WbcConfig
 
 #: Torque limit used for every joint when ``torque_limits="off"`` [N m].
 UNLIMITED_TORQUE = 1.0e4
+#: Pelvis height under which the bundled humanoid has fallen [m] (other robots: times their
+#: ``length_scale``).
+FALL_HEIGHT = 0.5
 #: The joystick reference is integrated this long beyond the simulated time [s].
 REFERENCE_MARGIN = 5.0
 
@@ -310,7 +313,9 @@ class RunScenario:
         forces: rows ``[t_start s, t_end s, F_x N, F_y N, F_z N]`` on the pelvis.
         duration: simulated time [s].
         simulation: plant (discrete SAP) and the QP, planner and gait-state-machine period.
-        fall_height: pelvis height under which the robot has fallen [m].
+        fall_height: pelvis height under which the robot has fallen [m] (None:
+            :data:`FALL_HEIGHT` times the robot's ``length_scale``, see
+            :func:`robot_defaults`).
         wbc: whole-body QP parameters.
     """
 
@@ -327,7 +332,7 @@ class RunScenario:
     forces: list[list[float]] = field(default_factory=list)
     duration: float = 10.0
     simulation: SimulationConfig = field(default_factory=SimulationConfig)
-    fall_height: float = 0.5
+    fall_height: float | None = None
     wbc: WbcConfig = field(default_factory=WbcConfig)
 
     def __post_init__(self) -> None:
@@ -339,7 +344,8 @@ class RunScenario:
         make feasible)."""
         check_types(self)
         check_duration("duration", self.duration)
-        check_positive("fall_height", self.fall_height)
+        if self.fall_height is not None:
+            check_positive("fall_height", self.fall_height)
         check_choice("torque_limits", self.torque_limits, ("model", "off"))
         for i, row in enumerate(self.forces):
             if len(row) != 5 or not all(math.isfinite(v) for v in row) or row[1] <= row[0]:
@@ -410,3 +416,11 @@ def straight_leg_length(robot) -> float:
     com = plant.CalcCenterOfMassPositionInWorld(context, [instance])
     sole = plant.GetFrameByName(robot.left_sole_frame, instance).CalcPoseInWorld(context)
     return float(com[2] - sole.translation()[2])
+
+
+def robot_defaults(scenario: RunScenario, robot) -> RunScenario:
+    """``scenario`` with ``fall_height`` (if None) set to :data:`FALL_HEIGHT` times
+    ``robot.length_scale`` (exactly :data:`FALL_HEIGHT` for the bundled robots)."""
+    if scenario.fall_height is not None:
+        return scenario
+    return dataclasses.replace(scenario, fall_height=FALL_HEIGHT * robot.length_scale)

@@ -9,7 +9,7 @@ from loco_drake.experiments.search import SearchResult, bisect_boundary
 from loco_drake.experiments.stand import metrics as stand_metrics
 from loco_drake.experiments.stand.diagram import MakeStandDiagram
 from loco_drake.experiments.stand.plots import write_plots
-from loco_drake.experiments.stand.scenario import StandScenario
+from loco_drake.experiments.stand.scenario import StandScenario, robot_defaults
 
 
 class StandExperiment(Experiment):
@@ -22,6 +22,13 @@ class StandExperiment(Experiment):
 
     def default_preset(self) -> str:
         return "still"
+
+    def prepare(self, config):
+        """The config with its fall height set from the robot
+        (:func:`~loco_drake.experiments.stand.scenario.robot_defaults`)."""
+        from loco_drake.robots.config import load_robot_config
+
+        return robot_defaults(config, load_robot_config(config.robot)), {}
 
     def build(self, config, meshcat=None):
         return MakeStandDiagram(config, meshcat)

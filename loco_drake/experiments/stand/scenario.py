@@ -3,6 +3,7 @@
 No ``from __future__ import annotations``: ``yaml_load_typed`` reads the field types.
 """
 
+import dataclasses
 from dataclasses import dataclass, field
 
 from loco_drake.experiments.config import (
@@ -13,6 +14,10 @@ from loco_drake.experiments.config import (
 )
 from loco_drake.tools.validation import check_positive
 from loco_drake.wbc.config import WbcConfig
+
+#: [m] CoM height under which the bundled humanoid has fallen (other robots: times their
+#: ``length_scale``).
+FALL_HEIGHT = 0.55
 
 
 def _torso_push() -> PushConfig:
@@ -33,7 +38,9 @@ class StandScenario:
             step (one period more actuation latency; see ``WholeBodyController``).
         k_xi: [1/s] DCM tracking gain of (5.61)-(5.63).
         push: The torso push (``push.height`` [m] above the torso frame origin).
-        fall_height: [m] CoM height under which the robot counts as fallen.
+        fall_height: [m] CoM height under which the robot counts as fallen (None:
+            :data:`FALL_HEIGHT` times the robot's ``length_scale``, see
+            :func:`robot_defaults`).
         sim_joint_limits: The simulated plant enforces the URDF joint position limits
             (False only to verify the controller's own limit handling).
         log_period: [s] sampling period of the signal log.
@@ -48,7 +55,7 @@ class StandScenario:
     pipelined_controller: bool = False
     k_xi: float = 3.0
     push: PushConfig = field(default_factory=_torso_push)
-    fall_height: float = 0.55
+    fall_height: float | None = None
     sim_joint_limits: bool = True
     log_period: float = 0.005
     wbc: WbcConfig = field(default_factory=WbcConfig)
@@ -60,8 +67,18 @@ class StandScenario:
         """Raise :class:`ConfigError` naming the first invalid field."""
         check_types(self)
         check_duration("duration", self.duration)
-        for name in ("k_xi", "fall_height", "log_period"):
+        for name in ("k_xi", "log_period"):
             check_positive(name, getattr(self, name))
+        if self.fall_height is not None:
+            check_positive("fall_height", self.fall_height)
         self.simulation.validate()
         self.push.validate()
         self.wbc.validate()
+
+
+def robot_defaults(scenario: StandScenario, robot) -> StandScenario:
+    """``scenario`` with ``fall_height`` (if None) set to :data:`FALL_HEIGHT` times
+    ``robot.length_scale`` (exactly :data:`FALL_HEIGHT` for the bundled robots)."""
+    if scenario.fall_height is not None:
+        return scenario
+    return dataclasses.replace(scenario, fall_height=FALL_HEIGHT * robot.length_scale)
