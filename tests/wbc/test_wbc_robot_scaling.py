@@ -8,7 +8,6 @@ import pytest
 from wbc_helpers import perturbed_state, weight_force
 
 from loco_drake.errors import ConfigError
-from loco_drake.robots.config import load_robot_config
 from loco_drake.wbc.config import REFERENCE_MASS, WbcConfig
 from loco_drake.wbc.controller import WholeBodyControl
 from loco_drake.wbc.inputs import ControllerInputs
