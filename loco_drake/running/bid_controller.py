@@ -142,6 +142,8 @@ class BidRunningController:
             m = self._on_takeoff(m, time, com)
         elif not stance:
             m = m.replace(flight_max_z=max(m.flight_max_z, float(com[2])))
+        if not (touchdown or takeoff or self._replan_due(m, time, j, gait.phase)):
+            return self._publish(m, time, j, stance)  # sample the last plan
         times = self._touchdown_times(m, j, com, time)
         previous = (
             m.records[-1].foothold
@@ -212,6 +214,16 @@ class BidRunningController:
                 apex_target=float(targets[0, 2] + p.apex_height),
             )
         return self._publish(m.replace(**changes), time, j, stance)
+
+    def _replan_due(self, m: RunMemory, time: float, j: int, phase) -> bool:
+        """Whether this tick solves the preview again: always without a plan of the current
+        phase and stance (or, in stance, without a frozen profile), else once
+        ``params.replan_period`` has passed since the last plan."""
+        if m.plan is None or m.phase != phase or m.index != j or m.plan_index != j:
+            return True
+        if phase == STANCE and m.frozen is None:
+            return True
+        return time - m.plan_time >= self.params.replan_period - 1e-9
 
     def _terminal_velocity(self, feet_xy: np.ndarray, beyond: np.ndarray,
                            perturbation=None) -> np.ndarray | None:

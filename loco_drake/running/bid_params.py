@@ -7,7 +7,12 @@ from math import sqrt
 
 from loco_drake.errors import ConfigError
 from loco_drake.running.flight import GRAVITY
-from loco_drake.tools.validation import check_choice, check_fraction, check_positive
+from loco_drake.tools.validation import (
+    check_choice,
+    check_fraction,
+    check_nonnegative,
+    check_positive,
+)
 
 TERMINALS = ("stop", "velocity", "periodic")
 
@@ -32,6 +37,10 @@ class BidPlannerParams:
         max_touchdown_leg_length: if set, the touch-down height reduction (6.53) [m].
         propagate_velocity_error: stance-feedback variant of (6.43).
         period: control period [s].
+        replan_period: the preview is solved again at most this often [s] between the
+            events that always replan (a touch-down, a take-off, a stance without a frozen
+            profile, a failed plan); in between, each tick samples the last plan, whose
+            times are absolute. 0: every tick (the thesis' per-tick replanning).
         swing_height: height of the swing-foot arc [m] (visual only).
         preview_perturbation: plan with an estimate of the perturbation force passed to
             :meth:`BidRunningController.step` as a known force, constant over the preview
@@ -60,6 +69,7 @@ class BidPlannerParams:
     max_touchdown_leg_length: float | None = None  # [m]
     propagate_velocity_error: bool = False
     period: float = 1e-3  # [s]
+    replan_period: float = 0.0  # [s]
     swing_height: float = 0.1  # [m]
     preview_perturbation: bool = True
     preview_stance_share: float = 1.0
@@ -75,6 +85,7 @@ class BidPlannerParams:
             "period",
         ):
             check_positive(name, getattr(self, name))
+        check_nonnegative("replan_period", self.replan_period)
         check_choice("terminal", self.terminal, TERMINALS)
         check_fraction("preview_stance_share", self.preview_stance_share)
         if int(self.num_stances) != self.num_stances or self.num_stances < 2:

@@ -46,7 +46,7 @@ DIAGNOSTICS = (
     "failures",  # planning failures so far
     "stance_index",  # current (stance) or upcoming (flight) stance
     "leg_length_iterations",  # (6.53) re-plannings of the last plan
-    "safeguard_ticks",  # ticks with an active touch-down safeguard (6.8)
+    "safeguard_ticks",  # plans (ticks that replan) with an active touch-down safeguard (6.8)
     "reference_offset_x",  # re-anchoring of the joystick reference [m] (reference_leash)
     "reference_offset_y",
 )

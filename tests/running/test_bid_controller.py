@@ -122,3 +122,54 @@ def test_kernel_reanchors_the_targets_at_touchdown():
                              PreplannedTargets([[0, 0.1, 0], [1, -0.1, 0], [2, 0.1, 0]]))
     with pytest.raises(ConfigError, match="reference_leash"):
         BidPlannerParams(reference_leash=(0.1,))
+
+
+def test_replanning_less_often_samples_the_same_plan_on_a_ballistic_flight():
+    """With ``replan_period`` 20 ms the preview is solved every 20 ms and at the touch-down;
+    the ticks in between keep the plan (the same object). On an exact ballistic flight the
+    per-tick replanning of the thesis finds that same plan again (after its first tick,
+    whose targets the first plan's timing still moves), so both give the same touch-down
+    time, aim points, feet and, after the touch-down, the same frozen stance profile and
+    leg force."""
+    ref = JoystickReference(speed_points=[(0.0, 2.0)], horizon=10.0)
+    every = BidRunningController(BidPlannerParams(), JoystickTargets(ref, 0.2))
+    sparse = BidRunningController(BidPlannerParams(replan_period=0.02),
+                                  JoystickTargets(ref, 0.2))
+    x0, v0 = np.array([0.0, 0.0, 1.0]), np.array([2.0, 0.0, 0.5])
+    soles = [[0, 0.1, 0], [0, -0.1, 0]]
+    fast = every.initial_memory(np.concatenate([x0, v0]), soles)
+    fast = every.step(fast, 0.0, np.concatenate([x0, v0]), GaitState(FLIGHT, 0.0, 0))
+    slow = None  # from the plan of the second tick on
+    solved_at = []
+    t, dt = 1e-3, 1e-3
+    while True:
+        com = np.concatenate([x0 + v0 * t + 0.5 * np.array([0, 0, -G]) * t * t,
+                              v0 + np.array([0, 0, -G]) * t])
+        plan_before = None if slow is None else slow.plan
+        fast = every.step(fast, t, com, GaitState(FLIGHT, 0.0, 0))
+        slow = fast if slow is None else sparse.step(slow, t, com, GaitState(FLIGHT, 0.0, 0))
+        if slow.plan is not plan_before:
+            solved_at.append(round(t, 6))
+        t_td = fast.plan_time + fast.plan.touchdown_times[0]
+        assert slow.plan_time + slow.plan.touchdown_times[0] == pytest.approx(t_td, abs=1e-9)
+        np.testing.assert_allclose(slow.aim, fast.aim, atol=1e-8)
+        np.testing.assert_allclose(slow.feet, fast.feet, atol=1e-8)
+        if t + dt > t_td:
+            break
+        t += dt
+    assert solved_at == pytest.approx(np.arange(0.001, t + 1e-9, 0.02))
+    td = fast.plan.touchdown_states[0].ravel()
+    fast = every.step(fast, t_td, td, GaitState(STANCE, t_td, 1))
+    slow = sparse.step(slow, t_td, td, GaitState(STANCE, t_td, 1))
+    np.testing.assert_allclose(slow.frozen, fast.frozen, atol=1e-9)
+    for tau in (0.03, 0.1):
+        state = np.concatenate([fast.plan.position(tau), fast.plan.velocity(tau)])
+        fast = every.step(fast, t_td + tau, state, GaitState(STANCE, t_td, 1))
+        slow = sparse.step(slow, t_td + tau, state, GaitState(STANCE, t_td, 1))
+        np.testing.assert_allclose(stance_leg_force(slow, t_td + tau, 50.0, True),
+                                   stance_leg_force(fast, t_td + tau, 50.0, True), atol=1e-7)
+
+
+def test_a_negative_replan_period_names_the_field():
+    with pytest.raises(ConfigError, match="replan_period=-0.01"):
+        BidPlannerParams(replan_period=-0.01)

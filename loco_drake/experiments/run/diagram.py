@@ -214,6 +214,7 @@ def add_running_chain(builder, scenario: RunScenario, plant, instance, robot, de
         max_touchdown_leg_length=(design.max_touchdown_leg_length
                                   if scenario.gait.leg_length_limit else None),
         period=scenario.simulation.controller_period,
+        replan_period=planner_config.replan_period,
         preview_perturbation=scenario.observer.preview,
         preview_stance_share=scenario.observer.stance_share,
         reference_leash=joystick.leash())

@@ -165,11 +165,15 @@ class BidPlannerConfig:
             ``"stop"``.
         num_stances: previewed stances N [-] (an integer >= 2).
         project_to_leg: command the point-foot projection (6.46) of the force.
+        replan_period: [s] solve the preview at most this often between touch-downs and
+            take-offs (which always replan), sampling the last plan in between; 0: every
+            control tick.
     """
 
     terminal: str = "velocity"
     num_stances: int = 3
     project_to_leg: bool = False
+    replan_period: float = 0.0
 
     def validate(self) -> None:
         """Raise :class:`ConfigError` naming the first invalid field."""
@@ -177,6 +181,7 @@ class BidPlannerConfig:
         if self.num_stances < 2:
             raise ConfigError(f"planner.num_stances={self.num_stances!r} must be an integer "
                               ">= 2")
+        check_nonnegative("planner.replan_period", self.replan_period)
 
 
 @dataclass
