@@ -29,6 +29,11 @@ with them for the split (whose own RTF is reported too).
 
 ``plant alone``: the same plant and ground with the controller replaced by a constant
 torque source (the nominal standing torques), for the cost of the simulation itself.
+
+``closed loop / plant alone``: a run's wall time per tick (without the timers) over the
+plant alone's per step, both in this run: what the controllers cost on top of the plant,
+free of the machine's speed. ``default`` is the mode an experiment runs in unless told
+(synchronous: ``pipelined_controller`` is off by default), ``pipelined`` the QP in a worker.
 """
 
 from __future__ import annotations
@@ -49,6 +54,10 @@ import loco_drake.systems
 CONTROLLER = "WholeBodyController"
 TARGET_STAND_RTF = 1.5
 TARGET_WALK_RTF = 1.0
+#: Targets of closed loop / plant alone per (kind, mode): the default mode, and synchronous
+#: walking where it is not the default.
+TARGET_PLANT_RATIO = {("walk", "default"): 1.8, ("run", "default"): 2.0,
+                      ("stand", "default"): 1.4, ("walk", "synchronous"): 2.5}
 
 
 def _project_systems() -> list[type]:
@@ -259,26 +268,48 @@ def simulation_rows(res: dict, case: str | None = None, untimed: dict | None = N
     return rows
 
 
+def plant_ratio_row(kind: str, mode: str, res: dict, alone: dict) -> dict:
+    """The row ``closed loop / plant alone`` of an untimed :func:`simulate` result ``res``
+    in ``mode`` (``"default (synchronous)"`` or ``"pipelined"``)."""
+    tick_us = res["wall"] / res["ticks"] * 1e6
+    ratio = tick_us / alone["step_us"]
+    row = {"case": f"{kind}, {mode}", "metric": "closed loop / plant alone", "unit": "×",
+           "value": ratio,
+           "note": f"{tick_us:.1f} µs per tick over the plant alone's {alone['step_us']:.1f} "
+                   f"µs per step ({res['robot']}, {res['duration']:g} s); QP failures "
+                   f"{res['failures']}"}
+    targets = [TARGET_PLANT_RATIO.get((kind, word)) for word in mode.replace("(", " ")
+               .replace(")", " ").split()]
+    target = next((t for t in targets if t is not None), None)
+    if target is not None:
+        row.update(target=f"≤ {target}", target_met=ratio <= target)
+        if mode.startswith("default") and (kind, "synchronous") in TARGET_PLANT_RATIO:
+            row["note"] += f"; synchronous target ≤ {TARGET_PLANT_RATIO[(kind, 'synchronous')]}"
+    return row
+
+
 def run(quick: bool) -> list[dict]:
     """RTF and tick split of standing, walking and running; the plant alone."""
     durations = {"stand": 0.05, "walk": 0.05, "run": 0.05} if quick else \
         {"stand": 4.0, "walk": 4.0, "run": 3.0}
     rows = []
+    alone = plant_alone(0.05 if quick else 0.5)
     for kind, duration in durations.items():
         # each run twice, without the timers (the RTF) and with them (the split)
         sync = simulate(kind, duration, timed=False)
         rows += simulation_rows(simulate(kind, duration), untimed=sync)
+        rows.append(plant_ratio_row(kind, "default (synchronous)", sync, alone))
         if kind in ("stand", "walk"):
             # The same runs with the QP in a second process, right after (one ratio).
             piped = simulate(kind, duration, pipelined=True, timed=False)
             rows += simulation_rows(simulate(kind, duration, pipelined=True), untimed=piped)
+            rows.append(plant_ratio_row(kind, "pipelined", piped, alone))
             rows.append({"case": f"{kind}, loco_humanoid, {duration:g} s",
                          "metric": "real-time factor, pipelined QP vs synchronous",
                          "unit": "×", "value": piped["rtf"] / sync["rtf"],
                          "note": "pipelined: the QP in a worker process overlapping the plant "
                                  "step, one control period more latency; both without the "
                                  "split timers"})
-    alone = plant_alone(0.05 if quick else 0.5)
     rows.append({"case": f"plant alone, loco_humanoid, {alone['duration']:g} s",
                  "metric": "real-time factor, constant torques (no controller)", "unit": "×",
                  "value": alone["rtf"],

@@ -210,3 +210,23 @@ def test_eight_contact_points_give_the_same_torques(quick_results):
     assert next(r for r in rows if r["metric"].startswith("max |τ_4"))["value"] < 0.5
     assert next(r for r in rows if r["metric"].startswith("QP failures"))["value"] == 0.0
     assert any("loco_humanoid_no_arms" in r["case"] for r in rows)
+
+
+def test_closed_loop_over_plant_alone_rows(quick_results):
+    """Each of stand, walk and run reports ``closed loop / plant alone`` in its default
+    mode (stand and walk also pipelined): the untimed run's wall time per 1 ms tick over the
+    plant alone's per step, with the targets of the default modes."""
+    rows = quick_results[0]["benchmarks"]["simulation"]["rows"]
+    ratios = {r["case"]: r for r in rows if r["metric"] == "closed loop / plant alone"}
+    assert set(ratios) == {"stand, default (synchronous)", "walk, default (synchronous)",
+                           "run, default (synchronous)", "stand, pipelined", "walk, pipelined"}
+    step = next(r["value"] for r in rows if r["metric"] == "wall time per plant step (1 ms)")
+    for case, row in ratios.items():
+        kind, mode = case.split(", ")
+        rtf = next(r["value"] for r in rows
+                   if r["metric"] == "real-time factor (simulated / wall time)"
+                   and r["case"].split(",")[0] == kind
+                   and ("pipelined QP" in r["case"]) == (mode == "pipelined"))
+        assert row["value"] == pytest.approx(1e3 / rtf / step, rel=1e-9)
+        if mode.startswith("default"):
+            assert row["target"].startswith("≤ ") and isinstance(row["target_met"], bool)
