@@ -316,6 +316,8 @@ def _config_path(path_or_name) -> Path:
     path = Path(text)
     try:
         if path.is_dir():
+            if text in bundled_robot_names():  # e.g. an output folder named like the robot
+                return bundled_config_path(text)
             raise ConfigError(f"robot config {text!r} is a directory, not a YAML file")
         if not (path.suffix in (".yaml", ".yml") or path.is_file()):
             path = bundled_config_path(text)

@@ -129,6 +129,17 @@ def test_missing_file_and_directory(tmp_path):
     assert "directory" in load_error(tmp_path)
 
 
+def test_a_folder_named_like_a_bundled_robot_does_not_hide_it(tmp_path, monkeypatch):
+    """In a working directory holding a folder ``loco_humanoid`` (say, an output folder),
+    the name still loads the bundled robot."""
+    from loco_drake.robots.config import load_robot_config
+
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "loco_humanoid").mkdir()
+    config = load_robot_config("loco_humanoid")
+    assert config.name == "loco_humanoid" and Path(config.source_file).name == "loco_humanoid.yaml"
+
+
 def test_unreadable_file(tmp_path, monkeypatch):
     """A file that cannot be read raises ConfigError naming it and the OS reason."""
     path = write_yaml(tmp_path, TEXT)
