@@ -58,10 +58,10 @@ def boundary_table(maps: dict) -> list[str]:
 def campaign_lines(label: str, summary: dict) -> list[str]:
     """One line of counts and wall time."""
     c = summary["counts"]
-    return [f"- **{label}**: {c['cases']} simulations ({c['survived']} survived, "
+    return [(f"- **{label}**: {c['cases']} simulations ({c['survived']} survived, "
             f"{c['cases'] - c['survived']} not, {c['errors']} errors) on "
             f"{summary['workers']} workers in {summary['wall_time_s'] / 60:.1f} min "
-            f"(this run: {c['ran']} simulated, {c['resumed']} read back)"]
+            f"(this run: {c['ran']} simulated, {c['resumed']} read back)")]
 
 
 def random_lines(label: str, summary: dict) -> list[str]:
@@ -95,8 +95,8 @@ def main(argv=None) -> int:
                       "walking push recovery of the bundled humanoid, 0.1 s pushes at the "
                       "pelvis")
     lines = ["# Robustness campaigns of the bundled humanoid", "",
-             "Written by `python -m benchmarks.campaign_report` from the campaigns' "
-             "`summary.json` (copied here).", "", "![push map](walk_push_map.png)", "",
+             ("Written by `python -m benchmarks.campaign_report` from the campaigns' "
+             "`summary.json` (copied here)."), "", "![push map](walk_push_map.png)", "",
              "## Walking push map", ""]
     for label, summary in maps.items():
         lines += campaign_lines(label, summary)

@@ -46,7 +46,8 @@ class _DevTools:
                "about:blank"]
         self.process = subprocess.Popen(cmd, stdout=subprocess.DEVNULL,
                                         stderr=subprocess.DEVNULL, pass_fds=(3, 4),
-                                        preexec_fn=wire_pipes, start_new_session=True)
+                                        preexec_fn=wire_pipes,  # noqa: PLW1509 (only dup2)
+                                        start_new_session=True)
         os.close(to_browser_r)
         os.close(from_browser_w)
         os.set_blocking(self._from_browser, False)
