@@ -51,6 +51,29 @@ def quintic_step(p0, v0, a0, p1, v1, duration: float, dt: float):
     return p, v, a
 
 
+def quintic_step_scalar(p0: float, v0: float, a0: float, p1: float, v1: float,
+                        duration: float, dt: float) -> tuple[float, float, float]:
+    """:func:`quintic_step` of one coordinate in plain floats (a swing tick calls it once
+    per axis and foot: no small-array overhead)."""
+    T = float(duration)
+    if T <= dt or T <= 1e-9:
+        return float(p1), float(v1), 0.0
+    TT = T * T
+    h = p1 - p0 - v0 * T - 0.5 * a0 * TT
+    dv = v1 - v0 - a0 * T
+    da = -a0
+    c3 = (20.0 * h - 8.0 * dv * T + da * TT) / (2.0 * TT * T)
+    c4 = (-30.0 * h + 14.0 * dv * T - 2.0 * da * TT) / (2.0 * TT * TT)
+    c5 = (12.0 * h - 6.0 * dv * T + da * TT) / (2.0 * TT * TT * T)
+    t = float(dt)
+    t2 = t * t
+    t3 = t2 * t
+    p = p0 + v0 * t + 0.5 * a0 * t2 + c3 * t3 + c4 * t3 * t + c5 * t3 * t2
+    v = v0 + a0 * t + 3.0 * c3 * t2 + 4.0 * c4 * t3 + 5.0 * c5 * t3 * t
+    a = a0 + 6.0 * c3 * t + 12.0 * c4 * t2 + 20.0 * c5 * t3
+    return p, v, a
+
+
 @dataclass(frozen=True)
 class RunningSwingParams:
     """Swing-foot shaping of whole-body running.
@@ -133,20 +156,22 @@ def swing_step(
     else:
         goal = state.goal
     T = max(remaining, params.min_duration)
-    p, v, a = state.position, state.velocity, state.acceleration
-    xy = quintic_step(p[:2], v[:2], a[:2], goal[:2], np.zeros(2), T, dt)
+    p, v, a = state.position.tolist(), state.velocity.tolist(), state.acceleration.tolist()
+    g = goal.tolist()
+    x = quintic_step_scalar(p[0], v[0], a[0], g[0], 0.0, T, dt)
+    y = quintic_step_scalar(p[1], v[1], a[1], g[1], 0.0, T, dt)
     t_mid = 0.5 * (state.lift_time + touchdown_time)
     if time < t_mid:
         apex = floor_height + params.clearance
-        z = quintic_step(p[2], v[2], a[2], apex, 0.0, max(t_mid - time, dt), dt)
+        z = quintic_step_scalar(p[2], v[2], a[2], apex, 0.0, max(t_mid - time, dt), dt)
     else:
-        z = quintic_step(p[2], v[2], a[2], goal[2], 0.0, T, dt)
-    if z[0] < goal[2]:  # a shrinking horizon must not drive the sole into the floor
-        z = (goal[2], 0.0, 0.0)
+        z = quintic_step_scalar(p[2], v[2], a[2], g[2], 0.0, T, dt)
+    if z[0] < g[2]:  # a shrinking horizon must not drive the sole into the floor
+        z = (g[2], 0.0, 0.0)
     return FootSwingState(
-        np.array([xy[0][0], xy[0][1], float(z[0])]),
-        np.array([xy[1][0], xy[1][1], float(z[1])]),
-        np.array([xy[2][0], xy[2][1], float(z[2])]),
+        np.array([x[0], y[0], z[0]]),
+        np.array([x[1], y[1], z[1]]),
+        np.array([x[2], y[2], z[2]]),
         state.lift_time,
         goal,
     )

@@ -14,6 +14,7 @@ from loco_drake.running.wb_swing import (
     FootSwingState,
     RunningSwingParams,
     quintic_step,
+    quintic_step_scalar,
     swing_step,
 )
 
@@ -40,6 +41,18 @@ def test_quintic_step_derivatives_agree_with_finite_differences():
     _, v, a = quintic_step(*args, t)
     assert abs((p_plus[0] - p_minus[0]) / (2 * h) - v) < 1e-6
     assert abs((p_plus[1] - p_minus[1]) / (2 * h) - a) < 1e-5
+
+
+def test_the_scalar_quintic_is_the_array_quintic_per_coordinate():
+    """quintic_step_scalar (used by swing_step) gives quintic_step's state to rounding, also
+    at and past the end of the horizon."""
+    rng = np.random.default_rng(5)
+    for _ in range(200):
+        p0, v0, a0, p1, v1 = rng.normal(size=5)
+        T, dt = rng.uniform(0.002, 0.5), rng.choice([1e-3, 0.01, 0.6])
+        expected = [float(x) for x in quintic_step(p0, v0, a0, p1, v1, T, dt)]
+        got = quintic_step_scalar(p0, v0, a0, p1, v1, T, dt)
+        np.testing.assert_allclose(got, expected, rtol=1e-12, atol=1e-12)
 
 
 def test_receding_swing_reaches_a_fixed_aim_at_touchdown():
