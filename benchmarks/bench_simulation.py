@@ -293,7 +293,7 @@ def run(quick: bool) -> list[dict]:
     durations = {"stand": 0.05, "walk": 0.05, "run": 0.05} if quick else \
         {"stand": 4.0, "walk": 4.0, "run": 3.0}
     rows = []
-    alone = plant_alone(0.05 if quick else 0.5)
+    alone = plant_alone(0.05 if quick else 2.0)  # the ratios' denominator: long enough to be steady
     for kind, duration in durations.items():
         # each run twice, without the timers (the RTF) and with them (the split)
         sync = simulate(kind, duration, timed=False)

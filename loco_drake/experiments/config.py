@@ -87,6 +87,15 @@ def check_finite_number(name: str, value) -> float:
     return float(value)
 
 
+def with_robot_fall_height(scenario, default: float, robot):
+    """``scenario`` with its ``fall_height`` [m], if None, set to ``default`` times
+    ``robot.length_scale`` (exactly ``default`` for the bundled robots); a given value
+    stays."""
+    if scenario.fall_height is not None:
+        return scenario
+    return dataclasses.replace(scenario, fall_height=default * robot.length_scale)
+
+
 def check_types(config, prefix: str = "") -> None:
     """Raise :class:`ConfigError` unless every field of the dataclass ``config`` holds a
     value of its annotated type (numbers for ``float``, ``list`` for ``list[...]``,

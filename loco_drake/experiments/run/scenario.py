@@ -23,6 +23,7 @@ from loco_drake.experiments.config import (
     check_duration,
     check_finite_number,
     check_types,
+    with_robot_fall_height,
 )
 from loco_drake.robots.config import load_robot_config
 from loco_drake.running.joystick_targets import JoystickReference
@@ -429,6 +430,4 @@ def straight_leg_length(robot) -> float:
 def robot_defaults(scenario: RunScenario, robot) -> RunScenario:
     """``scenario`` with ``fall_height`` (if None) set to :data:`FALL_HEIGHT` times
     ``robot.length_scale`` (exactly :data:`FALL_HEIGHT` for the bundled robots)."""
-    if scenario.fall_height is not None:
-        return scenario
-    return dataclasses.replace(scenario, fall_height=FALL_HEIGHT * robot.length_scale)
+    return with_robot_fall_height(scenario, FALL_HEIGHT, robot)

@@ -3,7 +3,6 @@
 No ``from __future__ import annotations``: ``yaml_load_typed`` reads the field types.
 """
 
-import dataclasses
 from dataclasses import dataclass, field
 
 from loco_drake.experiments.config import (
@@ -11,6 +10,7 @@ from loco_drake.experiments.config import (
     SimulationConfig,
     check_duration,
     check_types,
+    with_robot_fall_height,
 )
 from loco_drake.tools.validation import check_positive
 from loco_drake.wbc.config import WbcConfig
@@ -79,6 +79,4 @@ class StandScenario:
 def robot_defaults(scenario: StandScenario, robot) -> StandScenario:
     """``scenario`` with ``fall_height`` (if None) set to :data:`FALL_HEIGHT` times
     ``robot.length_scale`` (exactly :data:`FALL_HEIGHT` for the bundled robots)."""
-    if scenario.fall_height is not None:
-        return scenario
-    return dataclasses.replace(scenario, fall_height=FALL_HEIGHT * robot.length_scale)
+    return with_robot_fall_height(scenario, FALL_HEIGHT, robot)
