@@ -96,6 +96,49 @@ def model_size_rows(quick: bool) -> list[dict]:
                  "value": big["total_us"] / small["total_us"],
                  "note": "22 vs 14 actuated joints (28 vs 20 velocities); run one after "
                          "the other"})
+    if not quick:
+        rows += imported_robot_rows(duration, big)
+    return rows
+
+
+def _robots_extra_installed() -> bool:
+    import importlib.metadata
+
+    try:
+        importlib.metadata.distribution("example-robot-data")
+    except importlib.metadata.PackageNotFoundError:
+        return False
+    return True
+
+
+def imported_robot_rows(duration: float, bundled: dict) -> list[dict]:
+    """Standing ticks of the published humanoids (``talos``, ``g1``; the ``robots`` extra)
+    against the bundled humanoid's ``bundled`` result of the same run."""
+    import warnings
+
+    from loco_drake.robots.config import load_robot_config
+    from loco_drake.wbc.model import ControllerModel
+
+    if not _robots_extra_installed():
+        return [{"case": "stand, published humanoids", "metric": "wall time per tick",
+                 "unit": "-", "value": 0.0,
+                 "note": "skipped: example-robot-data is not installed (the robots extra)"}]
+    ours = ControllerModel(load_robot_config("loco_humanoid"))
+    rows = []
+    for robot in ("talos", "g1"):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # the ingestion notes of the published models
+            model = ControllerModel(load_robot_config(robot))
+            res = simulate("stand", duration, robot)
+        rows += [r for r in simulation_rows(res, f"stand, {robot}, {duration:g} s")
+                 if r["metric"].startswith(("wall time", "  plant", "  controller"))]
+        rows.append({"case": f"stand, {robot} / loco_humanoid",
+                     "metric": "wall time per tick", "unit": "×",
+                     "value": res["total_us"] / bundled["total_us"],
+                     "note": f"{model.num_actuators} vs {ours.num_actuators} actuated joints "
+                             f"({model.num_velocities} vs {ours.num_velocities} velocities), "
+                             f"mass {model.mass:.1f} kg; run right after the bundled one; "
+                             f"QP failures {res['failures']}"})
     return rows
 
 
