@@ -31,7 +31,8 @@ with them for the split (whose own RTF is reported too).
 torque source (the nominal standing torques), for the cost of the simulation itself.
 
 ``closed loop / plant alone``: a run's wall time per tick (without the timers) over the
-plant alone's per step, both in this run: what the controllers cost on top of the plant,
+plant alone's per step, the mean of two 0.5 s runs of the plant alone right before and right
+after it: what the controllers cost on top of the plant,
 free of the machine's speed. ``default`` is the mode an experiment runs in unless told
 (synchronous: ``pipelined_controller`` is off by default), ``pipelined`` the QP in a worker.
 """
@@ -268,16 +269,19 @@ def simulation_rows(res: dict, case: str | None = None, untimed: dict | None = N
     return rows
 
 
-def plant_ratio_row(kind: str, mode: str, res: dict, alone: dict) -> dict:
+def plant_ratio_row(kind: str, mode: str, res: dict, alone_us: tuple) -> dict:
     """The row ``closed loop / plant alone`` of an untimed :func:`simulate` result ``res``
-    in ``mode`` (``"default (synchronous)"`` or ``"pipelined"``)."""
+    in ``mode`` (``"default (synchronous)"`` or ``"pipelined"``); ``alone_us`` the plant
+    alone's time per step [µs] measured right before and right after ``res`` (their mean is
+    the denominator, so that a machine whose speed drifts over minutes cancels out)."""
     tick_us = res["wall"] / res["ticks"] * 1e6
-    ratio = tick_us / alone["step_us"]
+    plant_us = 0.5 * (alone_us[0] + alone_us[1])
+    ratio = tick_us / plant_us
     row = {"case": f"{kind}, {mode}", "metric": "closed loop / plant alone", "unit": "×",
            "value": ratio,
-           "note": f"{tick_us:.1f} µs per tick over the plant alone's {alone['step_us']:.1f} "
-                   f"µs per step ({res['robot']}, {res['duration']:g} s); QP failures "
-                   f"{res['failures']}"}
+           "note": f"{tick_us:.1f} µs per tick over the plant alone's {plant_us:.1f} µs per "
+                   f"step (before {alone_us[0]:.1f}, after {alone_us[1]:.1f}; "
+                   f"{res['robot']}, {res['duration']:g} s); QP failures {res['failures']}"}
     targets = [TARGET_PLANT_RATIO.get((kind, word)) for word in mode.replace("(", " ")
                .replace(")", " ").split()]
     target = next((t for t in targets if t is not None), None)
@@ -288,28 +292,37 @@ def plant_ratio_row(kind: str, mode: str, res: dict, alone: dict) -> dict:
     return row
 
 
+def _bracketed(quick: bool, *args, **kwargs):
+    """``(simulate(*args, **kwargs), (plant alone µs/step before, after))``."""
+    duration = 0.05 if quick else 0.5
+    before = plant_alone(duration)["step_us"]
+    result = simulate(*args, **kwargs)
+    return result, (before, plant_alone(duration)["step_us"])
+
+
 def run(quick: bool) -> list[dict]:
     """RTF and tick split of standing, walking and running; the plant alone."""
     durations = {"stand": 0.05, "walk": 0.05, "run": 0.05} if quick else \
         {"stand": 4.0, "walk": 4.0, "run": 3.0}
     rows = []
-    alone = plant_alone(0.05 if quick else 2.0)  # the ratios' denominator: long enough to be steady
     for kind, duration in durations.items():
-        # each run twice, without the timers (the RTF) and with them (the split)
-        sync = simulate(kind, duration, timed=False)
+        # each run twice, without the timers (the RTF) and with them (the split); the
+        # untimed one between two runs of the plant alone (the ratio's denominator)
+        sync, alone_us = _bracketed(quick, kind, duration, timed=False)
         rows += simulation_rows(simulate(kind, duration), untimed=sync)
-        rows.append(plant_ratio_row(kind, "default (synchronous)", sync, alone))
+        rows.append(plant_ratio_row(kind, "default (synchronous)", sync, alone_us))
         if kind in ("stand", "walk"):
             # The same runs with the QP in a second process, right after (one ratio).
-            piped = simulate(kind, duration, pipelined=True, timed=False)
+            piped, alone_us = _bracketed(quick, kind, duration, pipelined=True, timed=False)
             rows += simulation_rows(simulate(kind, duration, pipelined=True), untimed=piped)
-            rows.append(plant_ratio_row(kind, "pipelined", piped, alone))
+            rows.append(plant_ratio_row(kind, "pipelined", piped, alone_us))
             rows.append({"case": f"{kind}, loco_humanoid, {duration:g} s",
                          "metric": "real-time factor, pipelined QP vs synchronous",
                          "unit": "×", "value": piped["rtf"] / sync["rtf"],
                          "note": "pipelined: the QP in a worker process overlapping the plant "
                                  "step, one control period more latency; both without the "
                                  "split timers"})
+    alone = plant_alone(0.05 if quick else 2.0)
     rows.append({"case": f"plant alone, loco_humanoid, {alone['duration']:g} s",
                  "metric": "real-time factor, constant torques (no controller)", "unit": "×",
                  "value": alone["rtf"],

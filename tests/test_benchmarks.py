@@ -215,18 +215,25 @@ def test_eight_contact_points_give_the_same_torques(quick_results):
 def test_closed_loop_over_plant_alone_rows(quick_results):
     """Each of stand, walk and run reports ``closed loop / plant alone`` in its default
     mode (stand and walk also pipelined): the untimed run's wall time per 1 ms tick over the
-    plant alone's per step, with the targets of the default modes."""
+    mean of the plant alone's per step just before and after it, with the targets of the
+    default modes."""
+    import re
+
     rows = quick_results[0]["benchmarks"]["simulation"]["rows"]
     ratios = {r["case"]: r for r in rows if r["metric"] == "closed loop / plant alone"}
     assert set(ratios) == {"stand, default (synchronous)", "walk, default (synchronous)",
                            "run, default (synchronous)", "stand, pipelined", "walk, pipelined"}
-    step = next(r["value"] for r in rows if r["metric"] == "wall time per plant step (1 ms)")
     for case, row in ratios.items():
         kind, mode = case.split(", ")
         rtf = next(r["value"] for r in rows
                    if r["metric"] == "real-time factor (simulated / wall time)"
                    and r["case"].split(",")[0] == kind
                    and ("pipelined QP" in r["case"]) == (mode == "pipelined"))
-        assert row["value"] == pytest.approx(1e3 / rtf / step, rel=1e-9)
+        tick, plant, before, after = (float(x) for x in re.match(
+            r"([\d.]+) µs per tick over the plant alone's ([\d.]+) µs per step "
+            r"\(before ([\d.]+), after ([\d.]+);", row["note"]).groups())
+        assert tick == pytest.approx(1e3 / rtf, abs=0.05)
+        assert plant == pytest.approx(0.5 * (before + after), abs=0.1)
+        assert row["value"] == pytest.approx(tick / plant, rel=2e-3)
         if mode.startswith("default"):
             assert row["target"].startswith("≤ ") and isinstance(row["target_met"], bool)
