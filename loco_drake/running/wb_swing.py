@@ -23,6 +23,25 @@ import numpy as np
 from loco_drake.tools.validation import check_nonnegative, check_positive
 
 
+def _quintic_state(p0, v0, a0, p1, v1, T: float, t: float):
+    """``(p, v, a)`` at ``t < T`` on the quintic from ``(p0, v0, a0)`` to ``(p1, v1, 0)``
+    in ``T`` [s]: plain arithmetic, so floats and numpy arrays alike (see
+    :func:`quintic_step` for the coefficients)."""
+    TT = T * T
+    h = p1 - p0 - v0 * T - 0.5 * a0 * TT
+    dv = v1 - v0 - a0 * T
+    da = -a0
+    c3 = (20.0 * h - 8.0 * dv * T + da * TT) / (2.0 * TT * T)
+    c4 = (-30.0 * h + 14.0 * dv * T - 2.0 * da * TT) / (2.0 * TT * TT)
+    c5 = (12.0 * h - 6.0 * dv * T + da * TT) / (2.0 * TT * TT * T)
+    t2 = t * t
+    t3 = t2 * t
+    p = p0 + v0 * t + 0.5 * a0 * t2 + c3 * t3 + c4 * t3 * t + c5 * t3 * t2
+    v = v0 + a0 * t + 3.0 * c3 * t2 + 4.0 * c4 * t3 + 5.0 * c5 * t3 * t
+    a = a0 + 6.0 * c3 * t + 12.0 * c4 * t2 + 20.0 * c5 * t3
+    return p, v, a
+
+
 def quintic_step(p0, v0, a0, p1, v1, duration: float, dt: float):
     """State after ``dt`` [s] on the quintic from ``(p0, v0, a0)`` to ``(p1, v1, 0)`` in
     ``duration`` [s] (arrays of any common shape); at or beyond the end, the goal state.
@@ -38,17 +57,7 @@ def quintic_step(p0, v0, a0, p1, v1, duration: float, dt: float):
     T = float(duration)
     if T <= dt or T <= 1e-9:
         return p1.copy(), v1.copy(), np.zeros_like(p1)
-    h = p1 - p0 - v0 * T - 0.5 * a0 * T * T
-    dv = v1 - v0 - a0 * T
-    da = -a0
-    c3 = (20.0 * h - 8.0 * dv * T + da * T * T) / (2.0 * T**3)
-    c4 = (-30.0 * h + 14.0 * dv * T - 2.0 * da * T * T) / (2.0 * T**4)
-    c5 = (12.0 * h - 6.0 * dv * T + da * T * T) / (2.0 * T**5)
-    t = float(dt)
-    p = p0 + v0 * t + 0.5 * a0 * t * t + c3 * t**3 + c4 * t**4 + c5 * t**5
-    v = v0 + a0 * t + 3.0 * c3 * t * t + 4.0 * c4 * t**3 + 5.0 * c5 * t**4
-    a = a0 + 6.0 * c3 * t + 12.0 * c4 * t * t + 20.0 * c5 * t**3
-    return p, v, a
+    return _quintic_state(p0, v0, a0, p1, v1, T, float(dt))
 
 
 def quintic_step_scalar(p0: float, v0: float, a0: float, p1: float, v1: float,
@@ -58,20 +67,8 @@ def quintic_step_scalar(p0: float, v0: float, a0: float, p1: float, v1: float,
     T = float(duration)
     if T <= dt or T <= 1e-9:
         return float(p1), float(v1), 0.0
-    TT = T * T
-    h = p1 - p0 - v0 * T - 0.5 * a0 * TT
-    dv = v1 - v0 - a0 * T
-    da = -a0
-    c3 = (20.0 * h - 8.0 * dv * T + da * TT) / (2.0 * TT * T)
-    c4 = (-30.0 * h + 14.0 * dv * T - 2.0 * da * TT) / (2.0 * TT * TT)
-    c5 = (12.0 * h - 6.0 * dv * T + da * TT) / (2.0 * TT * TT * T)
-    t = float(dt)
-    t2 = t * t
-    t3 = t2 * t
-    p = p0 + v0 * t + 0.5 * a0 * t2 + c3 * t3 + c4 * t3 * t + c5 * t3 * t2
-    v = v0 + a0 * t + 3.0 * c3 * t2 + 4.0 * c4 * t3 + 5.0 * c5 * t3 * t
-    a = a0 + 6.0 * c3 * t + 12.0 * c4 * t2 + 20.0 * c5 * t3
-    return p, v, a
+    return _quintic_state(float(p0), float(v0), float(a0), float(p1), float(v1), T,
+                          float(dt))
 
 
 @dataclass(frozen=True)
