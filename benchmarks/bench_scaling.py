@@ -101,25 +101,16 @@ def model_size_rows(quick: bool) -> list[dict]:
     return rows
 
 
-def _robots_extra_installed() -> bool:
-    import importlib.metadata
-
-    try:
-        importlib.metadata.distribution("example-robot-data")
-    except importlib.metadata.PackageNotFoundError:
-        return False
-    return True
-
-
 def imported_robot_rows(duration: float, bundled: dict) -> list[dict]:
     """Standing ticks of the published humanoids (``talos``, ``g1``; the ``robots`` extra)
     against the bundled humanoid's ``bundled`` result of the same run."""
     import warnings
 
     from loco_drake.robots.config import load_robot_config
+    from loco_drake.robots.ingest import robots_extra_installed
     from loco_drake.wbc.model import ControllerModel
 
-    if not _robots_extra_installed():
+    if not robots_extra_installed():
         return [{"case": "stand, published humanoids", "metric": "wall time per tick",
                  "unit": "-", "value": 0.0,
                  "note": "skipped: example-robot-data is not installed (the robots extra)"}]

@@ -88,6 +88,18 @@ def make_package_map(config):
     return package_map
 
 
+def robots_extra_installed() -> bool:
+    """Whether the ``robots`` extra is installed: ``example-robot-data`` (the models of the
+    bundled ``talos`` and ``g1`` configs) and ``trimesh`` (their STL visuals for Meshcat)."""
+    import importlib.util
+
+    try:
+        importlib.metadata.distribution("example-robot-data")
+    except importlib.metadata.PackageNotFoundError:
+        return False
+    return importlib.util.find_spec("trimesh") is not None
+
+
 def _distribution_package_xmls(dist: str, name: str) -> list[Path]:
     try:
         distribution = importlib.metadata.distribution(dist)

@@ -7,6 +7,7 @@ from headless import CHROMIUM, screenshot
 
 from loco_drake.experiments import run_experiment
 from loco_drake.experiments.stand.experiment import STAND
+from loco_drake.robots.ingest import robots_extra_installed
 
 #: Link colours of the bundled humanoid's legs (left blue, right orange), RGB 0-255.
 LEG_COLOURS = ((51, 102, 191), (230, 128, 38))
@@ -38,19 +39,8 @@ def test_replay_html_draws_the_robot(tmp_path):
         assert _colour_pixels(blank, rgb) < 200, rgb
 
 
-def _robot_data_installed() -> bool:
-    import importlib.metadata
-    import importlib.util
-
-    try:
-        importlib.metadata.distribution("example-robot-data")
-    except importlib.metadata.PackageNotFoundError:
-        return False
-    return importlib.util.find_spec("trimesh") is not None
-
-
 @pytest.mark.skipif(CHROMIUM is None, reason="chromium is not installed (CI installs it)")
-@pytest.mark.skipif(not _robot_data_installed(), reason="needs the robots extra")
+@pytest.mark.skipif(not robots_extra_installed(), reason="needs the robots extra")
 def test_replay_html_of_a_talos_walk_shows_its_meshes(tmp_path):
     """Talos' visual meshes are STL files, which Drake's Meshcat does not draw: converted
     to OBJ they show in the replay of a short walk, many pixels away from the empty

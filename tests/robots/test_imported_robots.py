@@ -1,24 +1,14 @@
 """The published humanoids of ``example-robot-data`` (the ``robots`` extra) stand and walk
 under the unchanged controllers: Talos (90 kg) and Unitree G1 (33 kg)."""
 
-import importlib.metadata
-
 import pytest
 
 from loco_drake.experiments.base import run_experiment
 from loco_drake.experiments.registry import get_experiment
-
-
-def _installed() -> bool:
-    try:
-        importlib.metadata.distribution("example-robot-data")
-    except importlib.metadata.PackageNotFoundError:
-        return False
-    return True
-
+from loco_drake.robots.ingest import robots_extra_installed
 
 pytestmark = [pytest.mark.slow,
-              pytest.mark.skipif(not _installed(), reason="needs the robots extra "
+              pytest.mark.skipif(not robots_extra_installed(), reason="needs the robots extra "
                                  "(pip install -e '.[robots]')")]
 
 
