@@ -7,6 +7,8 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem, ValueProducer
 
+from loco_drake.errors import ConfigError
+from loco_drake.tools.com_kinematics import CenterOfMassKinematics
 from loco_drake.tools.validation import check_positive
 from loco_drake.walking.tracking import desired_external_force_xyz
 
@@ -29,8 +31,10 @@ class DcmStandingRegulator(LeafSystem):
         - com_dcm
 
     ``com_dcm`` is ``[x; ẋ; ξ]`` (9).  Both outputs come from one cache entry that depends
-    on ``plant_state`` only, so the CoM kinematics run once per plant state.  Keeps a
-    scratch plant Context: one Context only.
+    on ``plant_state`` only, so the CoM kinematics run once per plant state.  They run
+    compiled (:class:`~loco_drake.tools.com_kinematics.CenterOfMassKinematics`, the plant's
+    default masses) where the instance's joints allow it, otherwise on a scratch plant
+    Context kept on the system (one Context at a time).
     """
 
     def __init__(self, plant, robot_instance, com_reference, k_xi: float) -> None:
@@ -39,6 +43,10 @@ class DcmStandingRegulator(LeafSystem):
         self._instance = robot_instance
         self._instances = [robot_instance]
         self._scratch = plant.CreateDefaultContext()
+        try:
+            self._kinematics = CenterOfMassKinematics(plant, robot_instance)
+        except ConfigError:
+            self._kinematics = None
         self.com_reference = np.array(com_reference, dtype=float)
         self.gravity = float(-plant.gravity_field().gravity_vector()[2])
         self.b = math.sqrt(self.com_reference[2] / self.gravity)
@@ -59,10 +67,15 @@ class DcmStandingRegulator(LeafSystem):
 
     def _calc_com_dcm_cache(self, context, value) -> None:
         """``[x; ẋ; ξ]`` as 9 floats, ``ξ = x + b ẋ`` (5.20)."""
-        plant, ctx = self._plant, self._scratch
-        plant.SetPositionsAndVelocities(ctx, self._instance, self._state_port.Eval(context))
-        com = plant.CalcCenterOfMassPositionInWorld(ctx, self._instances).tolist()
-        vel = plant.CalcCenterOfMassTranslationalVelocityInWorld(ctx, self._instances).tolist()
+        if self._kinematics is not None:
+            state = self._kinematics.com_state(self._state_port.Eval(context))
+            com, vel = list(state[:3]), list(state[3:])
+        else:
+            plant, ctx = self._plant, self._scratch
+            plant.SetPositionsAndVelocities(ctx, self._instance, self._state_port.Eval(context))
+            com = plant.CalcCenterOfMassPositionInWorld(ctx, self._instances).tolist()
+            vel = plant.CalcCenterOfMassTranslationalVelocityInWorld(
+                ctx, self._instances).tolist()
         b = self.b
         value.set_value(com + vel + [com[i] + b * vel[i] for i in range(3)])
 

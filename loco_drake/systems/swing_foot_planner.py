@@ -1,14 +1,15 @@
-"""Swing-foot planner: sole-frame pose, velocity and acceleration references of both feet."""
+"""Swing-foot planner: sole-frame pose, velocity and acceleration references of both feet,
+re-solved at the planner's rate and sampled at the caller's."""
 
 from __future__ import annotations
 
 import numpy as np
 from pydrake.common.value import AbstractValue
-from pydrake.systems.framework import LeafSystem
+from pydrake.systems.framework import LeafSystem, ValueProducer
 
 from loco_drake.tools.validation import check_positive
 from loco_drake.walking.footsteps import FootstepPlan
-from loco_drake.walking.gait import check_gait_plan
+from loco_drake.walking.gait import check_gait_plan, swing_step
 from loco_drake.walking.swing import (
     FootReference,
     FootReferences,
@@ -19,19 +20,18 @@ from loco_drake.walking.swing import (
 
 
 class _SwingMemory:
-    """Abstract state: the current swing ``(trajectory, step)`` and the contact flags
-    ``(left, right)`` of the last update's references.
+    """Abstract state: the swing ``(trajectory, step)`` of the last update (``None`` before
+    the first).
 
-    Immutable (a new one is stored every tick and trajectories are never changed in place),
-    so a deep copy, which Drake makes of abstract state around each update, returns
-    ``self``.
+    Immutable (a new one is stored at every update and trajectories are never changed in
+    place), so a deep copy, which Drake makes of abstract state around each update,
+    returns ``self``.
     """
 
-    __slots__ = ("contact", "swing")
+    __slots__ = ("swing",)
 
-    def __init__(self, swing, contact: tuple = (True, True)):
+    def __init__(self, swing):
         self.swing = swing
-        self.contact = contact
 
     def __deepcopy__(self, memo):
         return self
@@ -53,12 +53,16 @@ class SwingFootPlanner(LeafSystem):
 
     ``footstep_plan`` is a ``FootstepPlan``; ``footholds`` the abstract (K, 3) array of
     adjusted footholds from the ``WalkingPlanner`` (the plan's footholds when unconnected).
-    A periodic unrestricted update every ``period`` [s] starts each swing at lift-off and
-    re-solves it from the current reference state when the target moves
-    (:class:`~loco_drake.walking.swing.FootTrajectoryPlanner`) and samples the references at
-    the update's time into the discrete state, which the outputs publish until the next
-    update (a sample and hold: no direct feedthrough, and the two vector outputs are state
-    output ports).
+
+    **Update** (a periodic unrestricted update every ``period`` [s], the planner's rate):
+    starts each swing at lift-off and re-solves it from its current reference state when
+    the target foothold moved (:class:`~loco_drake.walking.swing.FootTrajectoryPlanner`),
+    keeping the swing trajectory in the abstract state.
+
+    **Sample** (the outputs, at the caller's rate): the kept trajectory and the stance
+    footholds at the Context's time; a swing that started since the last update is sampled
+    from its trajectory at lift-off (the one the next update keeps), so lift-off needs no
+    update at that instant.  The outputs read ``footholds`` directly (direct feedthrough).
 
     ``foot_references`` is an abstract :class:`~loco_drake.walking.swing.FootReferences`:
     per foot (``left``, ``right``) the sole frame's ``X_WF`` (``RigidTransform``), spatial
@@ -77,7 +81,7 @@ class SwingFootPlanner(LeafSystem):
     def __init__(self, plan: FootstepPlan, params: SwingParams | None = None,
                  period: float = 1e-3):
         super().__init__()
-        check_positive("period", period)
+        self.period = check_positive("period", period)
         check_gait_plan(plan)
         self._core = FootTrajectoryPlanner(params)
         self._plan_port = self.DeclareAbstractInputPort(
@@ -86,19 +90,25 @@ class SwingFootPlanner(LeafSystem):
             "footholds", AbstractValue.Make(np.array(plan.footholds)))
         self._memory_index = self.DeclareAbstractState(AbstractValue.Make(_SwingMemory(None)))
         model = self._sample_model(plan)
-        left, right = model.left.to_wbc_vector(), model.right.to_wbc_vector()
-        self._feet_index = self.DeclareDiscreteState(np.concatenate([left, right]))
-        self._torso_index = self.DeclareDiscreteState(np.array(torso_row(left, right)))
         self._has_footholds = None  # whether footholds has a value, checked once per run
         self.DeclareInitializationUnrestrictedUpdateEvent(self._initialize)
         self.DeclarePeriodicUnrestrictedUpdateEvent(period, 0.0, self._update)
-        tickets = {self.abstract_state_ticket(self._memory_index),
-                   self.discrete_state_ticket(self._feet_index)}
+        prerequisites = {self.time_ticket(), self.abstract_state_ticket(self._memory_index),
+                         self.input_port_ticket(self._plan_port.get_index()),
+                         self.input_port_ticket(self._footholds_port.get_index())}
+        # one sample per evaluation, shared by the three outputs
+        self._rows_cache = self.DeclareCacheEntry(
+            "foot and torso rows at the Context's time",
+            ValueProducer(allocate=lambda: AbstractValue.Make(()), calc=self._calc_rows),
+            prerequisites)
+        rows = {self._rows_cache.ticket()}
         self.DeclareAbstractOutputPort(
             "foot_references", lambda: AbstractValue.Make(model),
-            self._calc_references, prerequisites_of_calc=tickets)
-        self.DeclareStateOutputPort("foot_reference_vector", self._feet_index)
-        self.DeclareStateOutputPort("torso_reference", self._torso_index)
+            self._calc_references, prerequisites_of_calc=rows)
+        self.DeclareVectorOutputPort("foot_reference_vector", 2 * 19, self._calc_feet,
+                                     prerequisites_of_calc=rows)
+        self.DeclareVectorOutputPort("torso_reference", 7, self._calc_torso,
+                                     prerequisites_of_calc=rows)
 
     def _sample_model(self, plan) -> FootReferences:
         return self._core.references(plan, plan.footholds, plan.start_time, None)
@@ -110,30 +120,46 @@ class SwingFootPlanner(LeafSystem):
         self._has_footholds = self._footholds_port.HasValue(context)
         self._update(context, state)
 
-    def _update(self, context, state):
+    def _inputs(self, context):
+        """The plan and the footholds (the plan's when unconnected or of another shape)."""
         plan = self._plan_port.Eval(context)
-        if self._has_footholds is None:  # an update without the initialization event
+        if self._has_footholds is None:  # an evaluation without the initialization event
             self._has_footholds = self._footholds_port.HasValue(context)
         footholds = self._footholds_port.Eval(context) if self._has_footholds else plan.footholds
-        # the planner publishes a new array every tick and the plan's is read-only: no copy
+        # the planner publishes a new array at each replan and the plan's is read-only:
+        # no copy
         footholds = np.asarray(footholds, dtype=float)
         if footholds.shape != plan.footholds.shape:  # e.g. a planner still on an old plan
             footholds = plan.footholds
+        return plan, footholds
+
+    def _update(self, context, state):
+        plan, footholds = self._inputs(context)
+        swing = self._core.update(plan, footholds, context.get_time(), self._memory(context).swing)
+        state.get_mutable_abstract_state(self._memory_index).set_value(_SwingMemory(swing))
+
+    def _calc_rows(self, context, value):
+        plan, footholds = self._inputs(context)
         t = context.get_time()
-        swing = self._core.update(plan, footholds, t, self._memory(context).swing)
+        swing = self._memory(context).swing
+        k = swing_step(plan, t)
+        if k >= 0 and (swing is None or swing[1] != k):  # lifted off since the last update
+            swing = self._core.update(plan, footholds, t, None)
         left, right, left_contact, right_contact = self._core.reference_rows(
             plan, footholds, t, swing)
-        state.get_mutable_abstract_state(self._memory_index).set_value(
-            _SwingMemory(swing, (left_contact, right_contact)))
-        discrete = state.get_mutable_discrete_state()
-        discrete.set_value(self._feet_index, left + right)
-        discrete.set_value(self._torso_index, torso_row(left, right))
+        value.set_value((left, right, left_contact, right_contact, torso_row(left, right)))
+
+    def _calc_feet(self, context, output):
+        left, right = self._rows_cache.Eval(context)[:2]
+        output.SetFromVector(left + right)
+
+    def _calc_torso(self, context, output):
+        output.SetFromVector(self._rows_cache.Eval(context)[4])
 
     def _calc_references(self, context, output):
-        rows = context.get_discrete_state(self._feet_index).get_value().tolist()
-        left_contact, right_contact = self._memory(context).contact
-        output.set_value(FootReferences(FootReference.from_row(rows[:19], left_contact),
-                                        FootReference.from_row(rows[19:], right_contact)))
+        left, right, left_contact, right_contact, _ = self._rows_cache.Eval(context)
+        output.set_value(FootReferences(FootReference.from_row(left, left_contact),
+                                        FootReference.from_row(right, right_contact)))
 
 
 def AddSwingFootPlanner(builder, plan, params=None, period=1e-3) -> SwingFootPlanner:

@@ -1,10 +1,11 @@
-"""DCM walking planner of the whole-body walk: references, step adjustment, CoM force."""
+"""DCM walking planner of the whole-body walk: replans and step adjustment at its own rate,
+references and CoM force sampled from the held plan."""
 
 from __future__ import annotations
 
 import numpy as np
 from pydrake.common.value import AbstractValue
-from pydrake.systems.framework import BasicVector, LeafSystem
+from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
 
 from loco_drake.tools.validation import check_positive
 from loco_drake.walking.footsteps import FootstepPlan
@@ -14,18 +15,21 @@ from loco_drake.walking.walking_plan import WalkingDcmPlanner, WalkingPlanParams
 
 
 class _PlannerMemory:
-    """Abstract state: footholds of the last tick (executed, adjusted, planned) and outputs.
+    """Abstract state: the last replan's footholds (executed, adjusted, planned) and plan.
 
-    Immutable (a new one is stored every tick and the footholds array is read-only), so a
-    deep copy, which Drake makes of abstract state around each update, returns ``self``.
+    Immutable (a new one is stored at every replan and the footholds array is read-only),
+    so a deep copy, which Drake makes of abstract state around each update, returns
+    ``self``.
     """
 
-    __slots__ = ("footholds", "updated", "vectors")
+    __slots__ = ("footholds", "plan", "plan_start", "updated")
 
-    def __init__(self, footholds: np.ndarray, vectors: dict, updated: bool = True):
+    def __init__(self, footholds: np.ndarray, plan=None, plan_start: float = 0.0,
+                 updated: bool = True):
         footholds.flags.writeable = False
         self.footholds = footholds
-        self.vectors = vectors  # output name -> list of floats
+        self.plan = plan  # the DcmPlan of the replan (None: not replanned yet)
+        self.plan_start = plan_start  # [s] global time of the plan's time 0
         self.updated = updated  # False: footholds are the model plan's, not yet executed
 
     def __deepcopy__(self, memo):
@@ -37,7 +41,8 @@ _VECTOR_OUTPUTS = (("com_force_desired", 3), ("dcm", 3), ("dcm_reference", 3),
 
 
 class WalkingPlanner(LeafSystem):
-    """Replans the DCM every tick, adjusts the next foothold and computes the CoM force.
+    """Replans the DCM at its own rate, adjusts the next foothold, and samples the plan and
+    computes the CoM force every evaluation.
 
     .. pydrake_system::
 
@@ -57,32 +62,44 @@ class WalkingPlanner(LeafSystem):
 
     ``com_state`` is ``[x; ẋ]`` (6) of the CoM in the world [m, m/s]; ``footstep_plan`` a
     ``FootstepPlan``; ``perturbation_estimate`` the observer's ``F̂`` [N] (zero when
-    unconnected).  Every ``period`` [s] a periodic unrestricted update runs
-    :meth:`~loco_drake.walking.walking_plan.WalkingDcmPlanner.update`
-    (step adjustment against the leaning-shifted reference ``ξ_ref - (b²/m) F̂``, (5.79)) and
-    the leaning force law (5.86)
+    unconnected).
+
+    **Replan** (a periodic unrestricted update every ``period`` [s], the planner's natural
+    rate): :meth:`~loco_drake.walking.walking_plan.WalkingDcmPlanner.update` merges the
+    executed footholds, adjusts the next one in single support against the
+    leaning-shifted reference ``ξ_ref - (b²/m) F̂`` (5.64)–(5.67), (5.79), and stores the
+    footholds and the receding-preview DCM plan over them in the abstract state.
+
+    **Sample** (the outputs, at the caller's rate, e.g. every control tick): the stored
+    plan is closed form over its whole preview, so its references at the Context's time
+    are exact between replans, across touch-downs and lift-offs (the footholds it was
+    planned on are the ones the next replan freezes).  The leaning force law (5.86)
 
         ``F_ext,des = (m/b²)(x - r_vrp,ref - (1 + b k_ξ)(ξ - ξ_ref)) - m g_vec
-        - (1 + b k_ξ) F̂``,
+        - (1 + b k_ξ) F̂``
 
-    and stores the results in the abstract state, which the outputs publish (no direct
-    feedthrough).  ``com_force_desired`` (3) [N] is ``F_ext,des``; ``dcm``,
-    ``dcm_reference``, ``vrp_reference``, ``ecmp_reference`` (3 each) [m];
+    uses this evaluation's CoM state and ``F̂`` (direct feedthrough from ``com_state`` and
+    ``perturbation_estimate`` to ``com_force_desired`` and ``dcm``).  A replan period equal
+    to the control period recovers replanning every tick.
+
+    ``com_force_desired`` (3) [N] is ``F_ext,des``; ``dcm`` the measured ``ξ = x + b ẋ``
+    (5.20), ``dcm_reference``, ``vrp_reference``, ``ecmp_reference`` (3 each) [m];
     ``footholds`` an abstract, read-only (K, 3) array [m] (executed, the adjusted next one,
-    planned ones after it); ``step_index`` (1).
+    planned ones after it, as of the last replan); ``step_index`` (1) the step active at the
+    Context's time.
 
     Args:
         params: planner parameters (``k_xi`` is the tracking gain).
         mass: robot mass [kg].
         plan: model value of the footstep plan.
         ground_height: ``h(x, y)`` [m] for adjusted footholds (None: planned heights).
-        period: update period [s].
+        period: replan period [s].
     """
 
     def __init__(self, params: WalkingPlanParams, mass: float, plan: FootstepPlan,
                  ground_height=None, period: float = 1e-3):
         super().__init__()
-        check_positive("period", period)
+        self.period = check_positive("period", period)
         self._mass = check_positive("mass", mass)
         check_gait_plan(plan)
         self._core = WalkingDcmPlanner(params, ground_height)
@@ -91,19 +108,26 @@ class WalkingPlanner(LeafSystem):
         self._plan_port = self.DeclareAbstractInputPort(
             "footstep_plan", AbstractValue.Make(plan))
         self._fhat_port = self.DeclareVectorInputPort("perturbation_estimate", 3)
-        zeros = {name: [0.0] * size for name, size in _VECTOR_OUTPUTS}
-        memory = _PlannerMemory(np.array(plan.footholds), zeros, updated=False)
+        memory = _PlannerMemory(np.array(plan.footholds), updated=False)
         self._memory_index = self.DeclareAbstractState(AbstractValue.Make(memory))
         self._has_fhat = None  # whether perturbation_estimate has a value, once per run
         self.DeclareInitializationUnrestrictedUpdateEvent(self._initialize)
-        self.DeclarePeriodicUnrestrictedUpdateEvent(period, 0.0, self._update)
-        ticket = {self.abstract_state_ticket(self._memory_index)}
+        self.DeclarePeriodicUnrestrictedUpdateEvent(period, 0.0, self._replan)
+        state = self.abstract_state_ticket(self._memory_index)
+        inputs = {self.input_port_ticket(port.get_index())
+                  for port in (self._com_port, self._plan_port, self._fhat_port)}
+        # one sample per evaluation, shared by the vector outputs
+        self._sample_cache = self.DeclareCacheEntry(
+            "references and CoM force at the Context's time",
+            ValueProducer(allocate=lambda: AbstractValue.Make({}), calc=self._calc_sample),
+            {self.time_ticket(), state} | inputs)
+        sample = {self._sample_cache.ticket()}
         for name, size in _VECTOR_OUTPUTS:
             self.DeclareVectorOutputPort(name, BasicVector(size), self._make_calc(name),
-                                         prerequisites_of_calc=ticket)
+                                         prerequisites_of_calc=sample)
         self.DeclareAbstractOutputPort(
             "footholds", lambda: AbstractValue.Make(np.array(plan.footholds)),
-            self._calc_footholds, prerequisites_of_calc=ticket)
+            self._calc_footholds, prerequisites_of_calc={state})
 
     @property
     def core(self) -> WalkingDcmPlanner:
@@ -115,40 +139,64 @@ class WalkingPlanner(LeafSystem):
 
     def _initialize(self, context, state):
         self._has_fhat = self._fhat_port.HasValue(context)
-        self._update(context, state)
+        self._replan(context, state)
 
-    def _update(self, context, state):
-        plan = self._plan_port.Eval(context)
-        com = self._com_port.Eval(context).tolist()
-        if self._has_fhat is None:  # an update without the initialization event
+    def _perturbation(self, context):
+        if self._has_fhat is None:  # an evaluation without the initialization event
             self._has_fhat = self._fhat_port.HasValue(context)
-        f_hat = self._fhat_port.Eval(context).tolist() if self._has_fhat else None
-        b, m, p = self._core.b, self._mass, self._params
-        x = com[:3]
-        xi = [com[i] + b * com[i + 3] for i in range(3)]  # (5.20)
+        return self._fhat_port.Eval(context).tolist() if self._has_fhat else None
+
+    def _dcm(self, context) -> list:
+        """Measured DCM ``ξ = x + b ẋ`` (5.20) [m] and the CoM position [m]."""
+        com = self._com_port.Eval(context).tolist()
+        b = self._core.b
+        return [com[i] + b * com[i + 3] for i in range(3)], com[:3]
+
+    def _replan(self, context, state):
+        plan = self._plan_port.Eval(context)
+        xi, _ = self._dcm(context)
+        f_hat = self._perturbation(context)
+        b, m = self._core.b, self._mass
         # leaning: track ξ_ref - (b²/m) F̂ (5.79)
         shift = None if f_hat is None else [0.0 - (b * b / m) * f for f in f_hat]
         memory = self._memory(context)
         previous = memory.footholds if memory.updated else np.zeros((0, 3))
         ref = self._core.update(plan, context.get_time(), previous, xi, shift)
-        force = desired_external_force_xyz(x, xi, ref.dcm.tolist(), ref.vrp.tolist(), b,
-                                           p.k_xi, m, p.gravity, f_perturb=f_hat)
-        vectors = {"com_force_desired": force, "dcm": xi, "dcm_reference": ref.dcm.tolist(),
-                   "vrp_reference": ref.vrp.tolist(), "ecmp_reference": ref.ecmp.tolist(),
-                   "step_index": [float(ref.step_index)]}
         state.get_mutable_abstract_state(self._memory_index).set_value(
-            _PlannerMemory(ref.footholds, vectors))
+            _PlannerMemory(ref.footholds, ref.plan, ref.plan_start))
+
+    def _calc_sample(self, context, value):
+        memory = self._memory(context)
+        plan = self._plan_port.Eval(context)
+        t = context.get_time()
+        if memory.plan is None:  # not replanned yet (no initialization event ran)
+            ref = self._core.reference(plan, t, memory.footholds)
+            dcm_plan, plan_start = ref.plan, ref.plan_start
+        else:
+            dcm_plan, plan_start = memory.plan, memory.plan_start
+        dcm_ref, _rate, vrp = dcm_plan.sample_floats(t - plan_start)
+        xi, x = self._dcm(context)
+        p = self._params
+        force = desired_external_force_xyz(x, xi, dcm_ref, vrp, self._core.b, p.k_xi,
+                                           self._mass, p.gravity,
+                                           f_perturb=self._perturbation(context))
+        value.set_value({
+            "com_force_desired": force, "dcm": xi, "dcm_reference": dcm_ref,
+            "vrp_reference": vrp, "ecmp_reference": (vrp[0], vrp[1], vrp[2] - p.dz_vrp),
+            "step_index": (float(plan.step_index(t)),)})
 
     def _make_calc(self, name):
+        cache = self._sample_cache
+
         def calc(context, output):
-            output.SetFromVector(self._memory(context).vectors[name])
+            output.SetFromVector(cache.Eval(context)[name])
         return calc
 
     def _calc_footholds(self, context, output):
         output.set_value(self._memory(context).footholds)  # read-only: shared, not copied
 
     def footholds(self, context) -> np.ndarray:
-        """Footholds of the last update (K, 3) [m]."""
+        """Footholds of the last replan (K, 3) [m]."""
         return self._memory(context).footholds.copy()
 
 

@@ -225,6 +225,8 @@ class CenterOfMassKinematics:
             if not progressed:
                 raise ConfigError("the model instance's bodies do not hang from the world")
         n = len(order)
+        #: The instance's body indices in the tree's (topological) order.
+        self.body_indices = list(order)
         slot = {b: i for i, b in enumerate(order)}
         self._parent = np.full(n, -1, dtype=np.int64)
         self._kind = np.zeros(n, dtype=np.int64)

@@ -10,6 +10,11 @@ own Context evaluates, in Drake's convention ``M v̇ + C v = τ_g + B τ + Σ J�
 * the torso's angular Jacobian and bias (4.22)-(4.23);
 * the CoM and the angular momentum about it (4.9).
 
+The terms come from two compiled calls (:class:`~loco_drake.tools.rigid_body_dynamics.
+TreeDynamics`, the same numbers as Drake's to rounding) where the robot's joints allow it,
+and otherwise from Drake's calls on the plant's Context; ``uses_compiled_dynamics`` says
+which, and ``compiled=False`` asks for Drake's.
+
 All work is in generalized velocities ``v`` (Drake's floating base has ``v = [ω_W; v_W]``
 and ``q̇ ≠ v`` for its quaternion), so every acceleration is ``v̇``.
 
@@ -40,6 +45,8 @@ class ControllerModel:
 
     Args:
         config: Robot description (names of feet, soles, torso, limits).
+        compiled: evaluate with the compiled tree dynamics where the joints allow it
+            (False: always Drake's calls).
 
     Raises:
         ConfigError: an unknown body/frame/joint in ``config`` or a non-positive limit.
@@ -49,7 +56,7 @@ class ControllerModel:
     next call (copy what must outlive a tick).
     """
 
-    def __init__(self, config: RobotConfig) -> None:
+    def __init__(self, config: RobotConfig, compiled: bool = True) -> None:
         config.validate()
         plant = MultibodyPlant(0.0)
         instance = AddHumanoid(plant, config)
@@ -102,9 +109,41 @@ class ControllerModel:
         self.corner_positions = np.zeros((2, self._corners_F.shape[1], 3))
         self.sole_positions = np.zeros((2, 3))
         self.sole_quaternions = np.zeros((2, 4))
+        self._dynamics = self._compiled_dynamics() if compiled else None
+
+    def _compiled_dynamics(self):
+        """The :class:`TreeDynamics` of the corners, soles and torso, or None where it does
+        not cover the robot."""
+        from loco_drake.tools.rigid_body_dynamics import TreeDynamics
+
+        frames = []
+        for foot in self._feet:
+            frames.append((foot.body().name(), self._corners_F.T))
+        orientations = []
+        for sole in self._soles:
+            X_BS = sole.GetFixedPoseInBodyFrame()
+            frames.append((sole.body().name(), X_BS.translation()))
+            orientations.append((sole.body().name(), X_BS.rotation().matrix()))
+        frames.append((self._torso.name(), np.zeros(3)))
+        orientations.append((self._torso.name(), np.eye(3)))
+        try:
+            dynamics = TreeDynamics(self.plant, self.instance, frames, orientations)
+        except ConfigError:
+            return None
+        nc = self._corners_F.shape[1]
+        self._rows = (slice(0, nc), slice(nc, 2 * nc), 2 * nc, 2 * nc + 1, 2 * nc + 2)
+        return dynamics
+
+    @property
+    def uses_compiled_dynamics(self) -> bool:
+        """True if :meth:`update` evaluates with the compiled tree dynamics."""
+        return self._dynamics is not None
 
     def update(self, q: np.ndarray, v: np.ndarray) -> None:
         """Evaluate every term at positions ``q`` [rad, m] and velocities ``v`` [rad/s, m/s]."""
+        if self._dynamics is not None:
+            self._update_compiled(q, v)
+            return
         plant, ctx, world, kv = self.plant, self.context, self._world, JacobianWrtVariable.kV
         zero, corners = self._zero3, self._corners_F
         x = self._x
@@ -146,6 +185,37 @@ class ControllerModel:
         self.com = plant.CalcCenterOfMassPositionInWorld(ctx)
         self.angular_momentum = plant.CalcSpatialMomentumInWorldAboutPoint(
             ctx, self.com).rotational()
+
+    def _update_compiled(self, q: np.ndarray, v: np.ndarray) -> None:
+        d = self._dynamics
+        x = self._x
+        nq = self.num_positions
+        x[:nq] = q
+        x[nq:] = v
+        self.q, self.v = x[:nq], x[nq:]
+        d.update(self.q, self.v)
+        self.M, self.bias = d.M, d.bias
+        left, right, left_sole, right_sole, torso = self._rows
+        J6, b6, P = d.frame_jacobians, d.frame_bias, d.frame_positions
+        n = self.num_velocities
+        self.corner_jacobians[0] = J6[left, 3:].reshape(-1, n)
+        self.corner_jacobians[1] = J6[right, 3:].reshape(-1, n)
+        self.corner_positions[0] = P[left]
+        self.corner_positions[1] = P[right]
+        J, b = self.task_jacobian, self.task_bias
+        J[0:6] = J6[left_sole]
+        J[6:12] = J6[right_sole]
+        J[12:15] = J6[torso, :3]
+        b[0:6] = b6[left_sole]
+        b[6:12] = b6[right_sole]
+        b[12:15] = b6[torso, :3]
+        np.matmul(J, self.v, out=self.task_velocity)
+        self.sole_positions[0] = P[left_sole]
+        self.sole_positions[1] = P[right_sole]
+        self.sole_quaternions[:] = d.frame_quaternions[:2]
+        self.torso_quaternion = d.frame_quaternions[2].copy()
+        self.com = d.com.copy()
+        self.angular_momentum = d.angular_momentum_about_com()
 
     @property
     def sole_jacobians(self) -> np.ndarray:

@@ -19,7 +19,7 @@ from loco_drake.walking.walking_plan import WalkingDcmPlanner, WalkingPlanParams
 MASS = 60.0
 
 
-def _diagram(source_kind="fixed", com=None, step_adjustment=True):
+def _diagram(source_kind="fixed", com=None, step_adjustment=True, period=0.005):
     builder = DiagramBuilder()
     plan = straight_walk(num_steps=6, step_length=0.25, step_time=0.6,
                          double_support_time=0.15)
@@ -36,8 +36,8 @@ def _diagram(source_kind="fixed", com=None, step_adjustment=True):
     com = np.concatenate([xi0, np.zeros(3)]) if com is None else com
     com_source = builder.AddSystem(ConstantVectorSource(com))
     gait = AddGaitStateMachine(builder, plan)
-    planner = AddWalkingPlanner(builder, params, MASS, plan, period=0.005)
-    swing = AddSwingFootPlanner(builder, plan, period=0.005)
+    planner = AddWalkingPlanner(builder, params, MASS, plan, period=period)
+    swing = AddSwingFootPlanner(builder, plan, period=period)
     plan_out = source.GetOutputPort("footstep_plan")
     builder.Connect(plan_out, gait.GetInputPort("footstep_plan"))
     builder.Connect(plan_out, planner.GetInputPort("footstep_plan"))
@@ -48,8 +48,10 @@ def _diagram(source_kind="fixed", com=None, step_adjustment=True):
     return diagram, {"gait": gait, "planner": planner, "swing": swing, "source": source, "plan": plan}
 
 
-def test_port_sizes_and_no_feedthrough():
-    """Outputs have the documented sizes; the stateful planners have no direct feedthrough."""
+def test_port_sizes_and_feedthrough():
+    """Outputs have the documented sizes.  The CoM force is computed from the CoM state of
+    the evaluation (direct feedthrough), the footholds only at replans (none), so the
+    footholds → swing planner chain has no loop."""
     _, s = _diagram()
     planner, swing, gait = s["planner"], s["swing"], s["gait"]
     sizes = {"com_force_desired": 3, "dcm": 3, "dcm_reference": 3, "vrp_reference": 3,
@@ -59,9 +61,42 @@ def test_port_sizes_and_no_feedthrough():
     assert swing.GetOutputPort("foot_reference_vector").size() == 38
     assert swing.GetOutputPort("torso_reference").size() == 7
     assert gait.GetOutputPort("contact_state").size() == 2
-    assert not planner.HasAnyDirectFeedthrough()
-    assert not swing.HasAnyDirectFeedthrough()
+    com_in = planner.GetInputPort("com_state").get_index()
+    for name in ("com_force_desired", "dcm"):
+        assert planner.HasDirectFeedthrough(com_in, planner.GetOutputPort(name).get_index())
+    footholds_out = planner.GetOutputPort("footholds").get_index()
+    for port in range(planner.num_input_ports()):
+        assert not planner.HasDirectFeedthrough(port, footholds_out)
+    assert swing.HasDirectFeedthrough(swing.GetInputPort("footholds").get_index(),
+                                      swing.GetOutputPort("foot_reference_vector").get_index())
     assert gait.HasDirectFeedthrough(0, 0)  # a pure function of plan and time
+
+
+@pytest.mark.parametrize("period", [0.004, 0.05, 0.3])
+def test_sampled_plan_equals_replanning_every_tick(period):
+    """Without step adjustment the held DCM plan is exact between replans: references,
+    CoM force and foot references sampled from a plan made up to ``period`` [s] earlier
+    (across touch-downs and lift-offs) equal those of replanning every millisecond."""
+    every, s_every = _diagram(step_adjustment=False, period=0.001)
+    held, s_held = _diagram(step_adjustment=False, period=period)
+    sims = [Simulator(d) for d in (every, held)]
+    for sim in sims:
+        sim.Initialize()
+    plan = s_every["plan"]
+    times = np.linspace(0.013, plan.step_start(4) + 0.07, 23)
+    names = ("com_force_desired", "dcm_reference", "vrp_reference", "ecmp_reference",
+             "step_index")
+    for t in times:
+        values = []
+        for sim, s in zip(sims, (s_every, s_held)):
+            sim.AdvanceTo(t)
+            ctx = sim.get_context()
+            pctx = s["planner"].GetMyContextFromRoot(ctx)
+            sctx = s["swing"].GetMyContextFromRoot(ctx)
+            values.append([s["planner"].GetOutputPort(n).Eval(pctx) for n in names]
+                          + [s["swing"].GetOutputPort("foot_reference_vector").Eval(sctx)])
+        for a, b in zip(*values):
+            np.testing.assert_allclose(b, a, rtol=1e-12, atol=1e-9)
 
 
 def test_simulation_through_a_swing():

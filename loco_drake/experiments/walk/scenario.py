@@ -108,8 +108,10 @@ class DcmWalkingConfig:
             with more bent knees (stairs, long steps: the legs keep their reach in double
             support).  The robot starts in the nominal stance and sinks during the first
             (standing) step.
-        planner_period: [s] period of the DCM planner, of the swing-foot planner and of the
-            velocity footstep source.
+        planner_period: [s] replan period of the DCM planner (step adjustment included) and
+            of the swing-foot planner, and the period of the velocity footstep source.  The
+            plans are sampled every control tick between replans (exact: they are closed
+            form over the preview), and the CoM force uses each tick's CoM state.
     """
 
     k_xi: float = 3.0
@@ -119,7 +121,7 @@ class DcmWalkingConfig:
     heel_offset: float = -0.03
     toe_offset: float = 0.05
     com_height_offset: float = 0.0
-    planner_period: float = 1e-3
+    planner_period: float = 0.01
 
     def validate(self) -> None:
         """Raise :class:`ConfigError` naming the first invalid field."""

@@ -54,10 +54,16 @@ def test_walk_writes_its_artifacts(short_flat_walk):
 
 
 def test_controller_outputs_have_no_direct_feedthrough():
-    """The planners and the QP controller publish from state (discrete updates)."""
+    """The QP controller publishes from state (discrete updates); the planner's footholds
+    come from its replans (state), while its CoM force uses each tick's CoM state."""
     built = MakeWalkingDiagram(_walk("flat", {"footsteps.num_steps": 6}))
-    for system in (built.controller, built.planner):
-        assert not system.HasAnyDirectFeedthrough(), system.get_name()
+    assert not built.controller.HasAnyDirectFeedthrough()
+    planner = built.planner
+    footholds = planner.GetOutputPort("footholds").get_index()
+    assert not any(planner.HasDirectFeedthrough(i, footholds)
+                   for i in range(planner.num_input_ports()))
+    assert planner.HasDirectFeedthrough(planner.GetInputPort("com_state").get_index(),
+                                        planner.GetOutputPort("com_force_desired").get_index())
 
 
 @pytest.mark.parametrize("overrides, match", [
