@@ -27,6 +27,7 @@ import time
 import numpy as np
 from pydrake.systems.analysis import Simulator
 
+from benchmarks.runner import timing_row
 from loco_drake.experiments import get_experiment
 from loco_drake.experiments.config import PushConfig
 from loco_drake.robots.config import load_robot_config
@@ -86,6 +87,37 @@ def bench_ticks(solver: str, states, ticks: int) -> dict:
             "model": _stats(model_t), "assembly_incl_model": _stats(assemble_t)}
 
 
+def bench_model_terms(states, rounds: int) -> tuple[dict, int]:
+    """Per-call times [µs] of the controller model's terms (``ControllerModel.update``):
+    the compiled tree dynamics against Drake's calls on a Context, taking turns over the
+    recorded states; and the worst difference between the two over those states."""
+    from benchmarks.runner import time_interleaved
+    from loco_drake.wbc.model import ControllerModel
+
+    robot = load_robot_config("loco_humanoid")
+    compiled, drake = ControllerModel(robot), ControllerModel(robot, compiled=False)
+    q, v, _ = states
+    counter = {"compiled": 0, "drake": 0}
+
+    def step(model, key):
+        def call():
+            k = counter[key] % len(q)
+            counter[key] += 1
+            model.update(q[k], v[k])
+        return call
+
+    times = time_interleaved({"compiled": step(compiled, "compiled"),
+                              "drake": step(drake, "drake")}, rounds)
+    worst = 0.0
+    for k in range(len(q)):
+        compiled.update(q[k], v[k])
+        drake.update(q[k], v[k])
+        for name in ("M", "bias", "task_jacobian", "task_bias", "corner_jacobians"):
+            a, b = np.asarray(getattr(compiled, name)), np.asarray(getattr(drake, name))
+            worst = max(worst, float(np.abs(a - b).max() / max(1.0, np.abs(b).max())))
+    return times, worst
+
+
 def bench_stand(duration: float) -> dict:
     """Real-time factor of the standing simulation (controller at 1 kHz, DAQP)."""
     stand = get_experiment("stand")
@@ -139,6 +171,15 @@ def run(quick: bool) -> list[dict]:
                          "value": r[key]["median_ms"] * 1e3, "p99": r[key]["p99_ms"] * 1e3})
         rows.append({"case": case, "metric": f"QP failures, solver {r['solver']}",
                      "unit": "count", "value": float(r["failures"])})
+    times, worst = bench_model_terms(states, 20 if quick else 400)
+    model_case = f"standing push states, {len(states[0])} states"
+    rows.append(timing_row(model_case, "model terms: compiled tree dynamics vs Drake's calls",
+                           times["compiled"], "Drake: CalcMassMatrix, CalcInverseDynamics, "
+                           "Jacobians, bias accelerations", times["drake"]))
+    rows.append({"case": model_case, "metric": "model terms, compiled − Drake, max relative",
+                 "unit": "-", "value": worst,
+                 "note": "M, bias, task Jacobians and J̇v, corner Jacobians; relative to the "
+                         "largest entry of each term (at least 1)"})
     stand = bench_stand(0.05 if quick else 5.0)
     rows.append({"case": f"standing, {stand['sim_time_s']:g} s", "metric": "real-time factor",
                  "unit": "×", "value": stand["realtime_factor"], "target": f"≥ {TARGET_RTF}",
