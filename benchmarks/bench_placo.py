@@ -38,6 +38,8 @@ from loco_drake.wbc.inputs import ControllerInputs
 
 URDF = Path(__file__).resolve().parents[1] / "models" / "loco_humanoid.urdf"
 SOLE_SIZE = (0.22, 0.10)  # [m] length, width (robot config sole corners)
+#: Target of the tick comparison: our tick at most as long as PlaCo's (ratio = PlaCo / ours).
+TARGET_RATIO = 1.0
 
 
 def _quat_to_matrix(w, x, y, z) -> np.ndarray:
@@ -169,8 +171,10 @@ def run(quick: bool) -> list[dict]:
                        "PlaCo update_kinematics + solve", t["ours"], "PlaCo DynamicsSolver",
                        t["placo"],
                        note=("one full tick each (model/dynamics, assembly, QP solve); "
-                             f"PlaCo {_placo_version()}, eiquadprog; ours: Drake model terms, "
-                             "compiled assembly, DAQP"))]
+                             f"PlaCo {_placo_version()}, eiquadprog; ours: compiled model "
+                             "terms (tools.rigid_body_dynamics), compiled assembly, DAQP"))]
+    rows[0].update(target=f"ratio ≥ {TARGET_RATIO:g}",
+                   target_met=bool(rows[0]["ratio"] >= TARGET_RATIO))
     rows += [
         {"case": case, "metric": "CoM difference Drake vs pinocchio model, max (mapping check)",
          "unit": "m", "value": float(max(com_err))},

@@ -58,7 +58,9 @@ class GaitState(NamedTuple):
     @staticmethod
     def from_vector(value) -> GaitState:
         """Inverse of :meth:`vector`."""
-        return GaitState(round(value[0]), float(value[1]), round(value[2]))
+        phase, start_time, touchdowns = (value.tolist() if hasattr(value, "tolist")
+                                         else value)
+        return GaitState(int(round(phase)), float(start_time), int(round(touchdowns)))
 
 
 #: Default start: in flight since t = 0, no touch-down yet.

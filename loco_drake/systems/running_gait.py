@@ -62,27 +62,39 @@ class RunningGaitStateMachine(LeafSystem):
         self._enabled_port = self.DeclareVectorInputPort("enabled", 1)
         self._sole_port = self.DeclareVectorInputPort("landing_sole_height", 1)
         self._state_index = self.DeclareDiscreteState(initial_state.vector())
-        self.DeclareVectorOutputPort("gait_state", 3, self._CalcGaitState)
+        self._has = None  # whether enabled and landing_sole_height have values, once per run
+        prerequisites = {self.time_ticket(), self.discrete_state_ticket(self._state_index)}
+        prerequisites |= {self.input_port_ticket(port.get_index()) for port in (
+            self._com_port, self._timing_port, self._enabled_port, self._sole_port)}
+        self.DeclareVectorOutputPort("gait_state", 3, self._CalcGaitState,
+                                     prerequisites_of_calc=prerequisites)
+        self.DeclareInitializationUnrestrictedUpdateEvent(self._Initialize)
         self.DeclarePeriodicUnrestrictedUpdateEvent(period, 0.0, self._Update)
 
     def stored_state(self, context) -> GaitState:
         """The gait state stored in ``context`` (as of the last update)."""
         return GaitState.from_vector(context.get_discrete_state(self._state_index).get_value())
 
+    def _Initialize(self, context, state) -> EventStatus:
+        self._has = None  # check the optional inputs again for this run
+        return EventStatus.DidNothing()
+
     def _current(self, context) -> GaitState:
+        if self._has is None:
+            self._has = (self._enabled_port.HasValue(context),
+                         self._sole_port.HasValue(context))
+        has_enabled, has_sole = self._has
         com = self._com_port.Eval(context)
-        z_td, stance_time = self._timing_port.Eval(context)
-        enabled = (not self._enabled_port.HasValue(context)
-                   or float(self._enabled_port.Eval(context)[0]) > 0.5)
-        sole = (float(self._sole_port.Eval(context)[0]) if self._sole_port.HasValue(context)
-                else None)
+        z_td, stance_time = self._timing_port.Eval(context).tolist()
+        enabled = not has_enabled or float(self._enabled_port.Eval(context)[0]) > 0.5
+        sole = float(self._sole_port.Eval(context)[0]) if has_sole else None
         return running_gait_transition(
             self.stored_state(context),
             context.get_time(),
             float(com[2]),
             float(com[5]),
-            float(z_td),
-            float(stance_time),
+            z_td,
+            stance_time,
             enabled,
             sole,
             self._contact_height,
