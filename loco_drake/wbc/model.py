@@ -112,26 +112,32 @@ class ControllerModel:
         self._dynamics = self._compiled_dynamics() if compiled else None
 
     def _compiled_dynamics(self):
-        """The :class:`TreeDynamics` of the corners, soles and torso, or None where it does
-        not cover the robot."""
+        """The :class:`TreeDynamics` of the soles, torso and corners, or None where it does
+        not cover the robot.  Its frame rows are ordered so that the task rows, corner and
+        sole positions and quaternions are views of its arrays."""
         from loco_drake.tools.rigid_body_dynamics import TreeDynamics
 
-        frames = []
-        for foot in self._feet:
-            frames.append((foot.body().name(), self._corners_F.T))
-        orientations = []
+        frames, orientations = [], []
         for sole in self._soles:
             X_BS = sole.GetFixedPoseInBodyFrame()
             frames.append((sole.body().name(), X_BS.translation()))
             orientations.append((sole.body().name(), X_BS.rotation().matrix()))
         frames.append((self._torso.name(), np.zeros(3)))
         orientations.append((self._torso.name(), np.eye(3)))
+        for foot in self._feet:
+            frames.append((foot.body().name(), self._corners_F.T))
         try:
             dynamics = TreeDynamics(self.plant, self.instance, frames, orientations)
         except ConfigError:
             return None
-        nc = self._corners_F.shape[1]
-        self._rows = (slice(0, nc), slice(nc, 2 * nc), 2 * nc, 2 * nc + 1, 2 * nc + 2)
+        n, nc = self.num_velocities, self._corners_F.shape[1]
+        # rows: left sole [ω; v], right sole [ω; v], torso [ω; (v)], then the corners
+        self.task_jacobian = dynamics.frame_jacobians[:3].reshape(18, n)[:15]
+        self.task_bias = dynamics.frame_bias[:3].reshape(18)[:15]
+        self.sole_positions = dynamics.frame_positions[:2]
+        self.corner_positions = dynamics.frame_positions[3:].reshape(2, nc, 3)
+        self.sole_quaternions = dynamics.frame_quaternions[:2]
+        self._corner_rows = self.corner_jacobians.reshape(2 * nc, 3, n)  # a view
         return dynamics
 
     @property
@@ -193,26 +199,10 @@ class ControllerModel:
         x[:nq] = q
         x[nq:] = v
         self.q, self.v = x[:nq], x[nq:]
-        d.update(self.q, self.v)
+        d.update(self.q, self.v)  # fills the task rows, sole and corner views
         self.M, self.bias = d.M, d.bias
-        left, right, left_sole, right_sole, torso = self._rows
-        J6, b6, P = d.frame_jacobians, d.frame_bias, d.frame_positions
-        n = self.num_velocities
-        self.corner_jacobians[0] = J6[left, 3:].reshape(-1, n)
-        self.corner_jacobians[1] = J6[right, 3:].reshape(-1, n)
-        self.corner_positions[0] = P[left]
-        self.corner_positions[1] = P[right]
-        J, b = self.task_jacobian, self.task_bias
-        J[0:6] = J6[left_sole]
-        J[6:12] = J6[right_sole]
-        J[12:15] = J6[torso, :3]
-        b[0:6] = b6[left_sole]
-        b[6:12] = b6[right_sole]
-        b[12:15] = b6[torso, :3]
-        np.matmul(J, self.v, out=self.task_velocity)
-        self.sole_positions[0] = P[left_sole]
-        self.sole_positions[1] = P[right_sole]
-        self.sole_quaternions[:] = d.frame_quaternions[:2]
+        self._corner_rows[:] = d.frame_jacobians[3:, 3:]
+        np.matmul(self.task_jacobian, self.v, out=self.task_velocity)
         self.torso_quaternion = d.frame_quaternions[2].copy()
         self.com = d.com.copy()
         self.angular_momentum = d.angular_momentum_about_com()
