@@ -133,7 +133,8 @@ def compute_metrics(scenario: RunScenario, built: RunDiagram, log: RunLog,
         **com_error_metrics(scenario, log, t_end),
         "stance_limits": stance_limit_metrics(log, kernel.model.joint_names,
                                               kernel.model.torque_limits, t_end,
-                                              leg_role_joints(built.robot_config)),
+                                              leg_role_joints(built.robot_config),
+                                              kernel.model.mass * kernel.model.gravity),
         **transition_metrics(built, log, root_context),
         "gait": gait_metrics(scenario, built),
         "planner_failures": int(memory.bid.failures),
@@ -197,8 +198,13 @@ def leg_role_joints(robot) -> dict[str, list[str]]:
     return joints
 
 
+#: Stance ticks whose planned vertical CoM force is at least this share of the weight enter
+#: the per-tick delivered-over-planned ratios (the ratio is meaningless near a zero plan).
+PLANNED_FORCE_SHARE = 0.25
+
+
 def stance_limit_metrics(log: RunLog, joint_names, torque_limits, t_end: float,
-                         leg_joints: dict[str, list[str]]) -> dict:
+                         leg_joints: dict[str, list[str]], weight: float | None = None) -> dict:
     """Figures of the stance under torque limits, up to ``t_end`` [s].
 
     ``saturated_in_stance``: per leg role of ``leg_joints`` (role → joint names, from
@@ -206,8 +212,12 @@ def stance_limit_metrics(log: RunLog, joint_names, torque_limits, t_end: float,
     stance ticks (a foot in contact by the planner's contact state) with the commanded
     torque at >= :data:`SATURATION_SHARE` of its limit; ``vertical_force_ratio``: the QP's
     vertical foot force summed over the stance ticks over the desired vertical CoM force
-    summed the same way (1: the QP delivers the BID force); ``touchdown_sole_height_mm``:
-    median and maximum height of the landing sole at the first stance tick [mm].
+    summed the same way (1: the QP delivers the BID force); ``vertical_force_delivered``:
+    the same ratio tick by tick over the stance ticks whose planned vertical force is at
+    least :data:`PLANNED_FORCE_SHARE` of the ``weight`` [N] (``m g``), its median, 5th
+    percentile and the number of ticks (None without ``weight`` or such ticks);
+    ``touchdown_sole_height_mm``: median and maximum height of the landing sole at the first
+    stance tick [mm].
     """
     keep = log.t <= t_end
     stance = (np.sum(log.contact_state > 0.5, axis=1) > 0) & keep
@@ -222,6 +232,14 @@ def stance_limit_metrics(log: RunLog, joint_names, torque_limits, t_end: float,
     wrenches = log.foot_wrenches.reshape(len(log.t), 2, 6)
     desired = float(np.sum(log.com_force_desired[stance, 2]))
     delivered = float(np.sum(wrenches[stance][:, :, 5]))
+    per_tick = None
+    if weight is not None:
+        planned = log.com_force_desired[:, 2]
+        loaded = stance & (planned >= PLANNED_FORCE_SHARE * weight)
+        if np.any(loaded):
+            ratio = np.sum(wrenches[loaded][:, :, 5], axis=1) / planned[loaded]
+            per_tick = {"median": float(np.median(ratio)),
+                        "p5": float(np.percentile(ratio, 5)), "ticks": int(ratio.size)}
     heights = []
     for k in range(2):
         contact = (log.contact_state[:, k] > 0.5) & keep
@@ -231,6 +249,7 @@ def stance_limit_metrics(log: RunLog, joint_names, torque_limits, t_end: float,
     return {
         "saturated_in_stance": share,
         "vertical_force_ratio": delivered / desired if desired > 0 else None,
+        "vertical_force_delivered": per_tick,
         "touchdown_sole_height_mm": ({"median": float(np.median(heights)),
                                       "max": float(np.max(heights))} if heights.size else None),
     }

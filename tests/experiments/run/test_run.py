@@ -220,6 +220,37 @@ def test_stance_limit_metrics_count_saturation_force_ratio_and_landing_height():
     assert out["touchdown_sole_height_mm"]["max"] == pytest.approx(20.0)
     assert out["touchdown_sole_height_mm"]["median"] == pytest.approx(15.0)
     assert "hip_yaw" not in out["saturated_in_stance"]
+    assert out["vertical_force_delivered"] is None  # no weight given
+
+
+def test_delivered_vertical_force_is_counted_tick_by_tick_over_loaded_stance():
+    """Per stance tick: the QP's vertical foot force over the planned one, over the ticks
+    planned at >= a quarter of the weight; median and 5th percentile."""
+    from types import SimpleNamespace
+
+    import numpy as np
+
+    from loco_drake.experiments.run.metrics import stance_limit_metrics
+
+    n = 21
+    contact = np.zeros((n, 2))
+    contact[1:, 0] = 1.0
+    planned = np.full(n, 800.0)
+    planned[1] = 100.0  # below a quarter of the 700 N weight: not counted
+    delivered = np.linspace(400.0, 800.0, n)  # ratios 0.5 … 1.0 over the loaded ticks
+    wrenches = np.zeros((n, 12))
+    wrenches[:, 5] = 0.6 * delivered
+    wrenches[:, 11] = 0.4 * delivered
+    log = SimpleNamespace(t=np.arange(n) * 0.002, contact_state=contact,
+                          actuation=np.zeros((n, 1)), foot_wrenches=wrenches,
+                          com_force_desired=np.column_stack([np.zeros((n, 2)), planned]),
+                          soles=np.zeros((n, 2, 3)))
+    out = stance_limit_metrics(log, ["left_knee"], [200.0], 1.0, {}, weight=700.0)
+    ratios = delivered[2:] / 800.0
+    assert out["vertical_force_delivered"]["ticks"] == n - 2
+    assert out["vertical_force_delivered"]["median"] == pytest.approx(np.median(ratios))
+    assert out["vertical_force_delivered"]["p5"] == pytest.approx(np.percentile(ratios, 5))
+    assert 0.5 < out["vertical_force_delivered"]["p5"] < out["vertical_force_delivered"]["median"]
 
 
 def test_torque_limits_off_lifts_every_actuated_joint():
