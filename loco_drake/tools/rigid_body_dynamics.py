@@ -61,6 +61,20 @@ def _cross3(a0, a1, a2, b0, b1, b2):
 
 
 @njit(cache=True, nogil=True)
+def _inertia_times(I, i, w0, w1, w2, u0, u1, u2):
+    """``I_i (ω, u) = (J_O ω + s × u, m u + ω × s)`` for row ``i`` of the inertias ``I``
+    (m, s, J_O row-major; module docstring)."""
+    s0, s1, s2 = I[i, 1], I[i, 2], I[i, 3]
+    k0, k1, k2 = _cross3(s0, s1, s2, u0, u1, u2)
+    k0 += I[i, 4] * w0 + I[i, 5] * w1 + I[i, 6] * w2
+    k1 += I[i, 7] * w0 + I[i, 8] * w1 + I[i, 9] * w2
+    k2 += I[i, 10] * w0 + I[i, 11] * w1 + I[i, 12] * w2
+    l0, l1, l2 = _cross3(w0, w1, w2, s0, s1, s2)
+    m = I[i, 0]
+    return k0, k1, k2, l0 + m * u0, l1 + m * u1, l2 + m * u2
+
+
+@njit(cache=True, nogil=True)
 def tree_dynamics_kernel(x, nq, parent, kind, R_MB, p_MB, axis, v_index, mass, com_B,
                          I_cm_B, gravity, damping, reflected, R_WB, p_WB, w_WB, v_WB,
                          S, V, A, Ic, F, M, bias, momentum):
@@ -163,31 +177,15 @@ def tree_dynamics_kernel(x, nq, parent, kind, R_MB, p_MB, axis, v_index, mass, c
         # momentum h = I V and force f = I (Â + a0) + V ×_f h, a0 = (0, -g_vec) = (0, 0, 0, 0, 0, g)
         w0, w1, w2 = V[i, 0], V[i, 1], V[i, 2]
         u0, u1, u2 = V[i, 3], V[i, 4], V[i, 5]
-        s0, s1, s2 = Ic[i, 1], Ic[i, 2], Ic[i, 3]
-        k0, k1, k2 = _cross3(s0, s1, s2, u0, u1, u2)
-        k0 += Ic[i, 4] * w0 + Ic[i, 5] * w1 + Ic[i, 6] * w2
-        k1 += Ic[i, 7] * w0 + Ic[i, 8] * w1 + Ic[i, 9] * w2
-        k2 += Ic[i, 10] * w0 + Ic[i, 11] * w1 + Ic[i, 12] * w2
-        l0, l1, l2 = _cross3(w0, w1, w2, s0, s1, s2)
-        l0 += mi * u0
-        l1 += mi * u1
-        l2 += mi * u2
+        k0, k1, k2, l0, l1, l2 = _inertia_times(Ic, i, w0, w1, w2, u0, u1, u2)
         momentum[0] += k0
         momentum[1] += k1
         momentum[2] += k2
         momentum[3] += l0
         momentum[4] += l1
         momentum[5] += l2
-        aw0, aw1, aw2 = A[i, 0], A[i, 1], A[i, 2]
-        au0, au1, au2 = A[i, 3], A[i, 4], A[i, 5] + gravity
-        fk0, fk1, fk2 = _cross3(s0, s1, s2, au0, au1, au2)
-        fk0 += Ic[i, 4] * aw0 + Ic[i, 5] * aw1 + Ic[i, 6] * aw2
-        fk1 += Ic[i, 7] * aw0 + Ic[i, 8] * aw1 + Ic[i, 9] * aw2
-        fk2 += Ic[i, 10] * aw0 + Ic[i, 11] * aw1 + Ic[i, 12] * aw2
-        fl0, fl1, fl2 = _cross3(aw0, aw1, aw2, s0, s1, s2)
-        fl0 += mi * au0
-        fl1 += mi * au1
-        fl2 += mi * au2
+        fk0, fk1, fk2, fl0, fl1, fl2 = _inertia_times(Ic, i, A[i, 0], A[i, 1], A[i, 2],
+                                                      A[i, 3], A[i, 4], A[i, 5] + gravity)
         # (ω, u) ×_f (k, l) = (ω × k + u × l, ω × l)
         x0, x1, x2 = _cross3(w0, w1, w2, k0, k1, k2)
         y0, y1, y2 = _cross3(u0, u1, u2, l0, l1, l2)
@@ -205,20 +203,12 @@ def tree_dynamics_kernel(x, nq, parent, kind, R_MB, p_MB, axis, v_index, mass, c
         if t != _WELD:
             a0 = v_index[i]
             na = 6 if t == _FLOATING else 1
-            mi = Ic[i, 0]
-            s0, s1, s2 = Ic[i, 1], Ic[i, 2], Ic[i, 3]
             for a in range(a0, a0 + na):
                 bias[a] += (S[a, 0] * F[i, 0] + S[a, 1] * F[i, 1] + S[a, 2] * F[i, 2]
                             + S[a, 3] * F[i, 3] + S[a, 4] * F[i, 4] + S[a, 5] * F[i, 5])
                 # Fa = I^c_i S_a
-                w0, w1, w2 = S[a, 0], S[a, 1], S[a, 2]
-                u0, u1, u2 = S[a, 3], S[a, 4], S[a, 5]
-                k0, k1, k2 = _cross3(s0, s1, s2, u0, u1, u2)
-                Fa[0] = k0 + Ic[i, 4] * w0 + Ic[i, 5] * w1 + Ic[i, 6] * w2
-                Fa[1] = k1 + Ic[i, 7] * w0 + Ic[i, 8] * w1 + Ic[i, 9] * w2
-                Fa[2] = k2 + Ic[i, 10] * w0 + Ic[i, 11] * w1 + Ic[i, 12] * w2
-                l0, l1, l2 = _cross3(w0, w1, w2, s0, s1, s2)
-                Fa[3], Fa[4], Fa[5] = l0 + mi * u0, l1 + mi * u1, l2 + mi * u2
+                Fa[0], Fa[1], Fa[2], Fa[3], Fa[4], Fa[5] = _inertia_times(
+                    Ic, i, S[a, 0], S[a, 1], S[a, 2], S[a, 3], S[a, 4], S[a, 5])
                 # down the path to the root: M_ab = S_b · Fa
                 j = i
                 while j >= 0:
@@ -407,6 +397,8 @@ class TreeDynamics:
         self.frame_positions = np.zeros((k, 3))
         self._com_state = np.zeros(6)
         self._x = np.zeros(self.num_positions + nv)
+        #: ``q`` and ``v`` of the last :meth:`update` (views of one state array).
+        self.q, self.v = self._x[:self.num_positions], self._x[self.num_positions:]
 
     @property
     def com(self) -> np.ndarray:
@@ -423,8 +415,8 @@ class TreeDynamics:
         t = self._tree
         x = self._x
         nq = self.num_positions
-        x[:nq] = q
-        x[nq:] = v
+        self.q[:] = q
+        self.v[:] = v
         R_WB, p_WB, w_WB, v_WB = t._work
         com_state_kernel(x, nq, t._parent, t._kind, t._R_PF, t._p_PF, t._R_MB, t._p_MB,
                          t._axis, t._q_index, t._v_index, t._mass, t._com, R_WB, p_WB, w_WB,

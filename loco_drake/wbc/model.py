@@ -194,12 +194,8 @@ class ControllerModel:
 
     def _update_compiled(self, q: np.ndarray, v: np.ndarray) -> None:
         d = self._dynamics
-        x = self._x
-        nq = self.num_positions
-        x[:nq] = q
-        x[nq:] = v
-        self.q, self.v = x[:nq], x[nq:]
-        d.update(self.q, self.v)  # fills the task rows, sole and corner views
+        d.update(q, v)  # fills the task rows, sole and corner views
+        self.q, self.v = d.q, d.v
         self.M, self.bias = d.M, d.bias
         self._corner_rows[:] = d.frame_jacobians[3:, 3:]
         np.matmul(self.task_jacobian, self.v, out=self.task_velocity)
