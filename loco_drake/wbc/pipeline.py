@@ -11,6 +11,10 @@ Used by :class:`~loco_drake.systems.whole_body_controller.WholeBodyController` w
 ``k - 1`` (one tick more latency than the synchronous controller, whose torques are applied
 from the next plant step).
 
+The worker needs only this package: it is started without importing the caller's main
+module again (``spawn`` would otherwise run a script's top level a second time), so a
+script needs no ``if __name__ == "__main__":`` guard to use it.
+
 A failure inside the worker (e.g. a NaN reference) is re-raised by ``collect`` with the
 worker's message.  The worker stops on :meth:`close`, when this object is garbage
 collected, or with the parent process (it is a daemon).
@@ -18,8 +22,10 @@ collected, or with the parent process (it is a daemon).
 
 from __future__ import annotations
 
+import contextlib
 import multiprocessing as mp
 import os
+import sys
 import time
 import traceback
 import weakref
@@ -117,6 +123,25 @@ def _serve(robot, config, shared_in, shared_out, request, done, errors) -> None:
         done.release()
 
 
+@contextlib.contextmanager
+def _main_module_hidden():
+    """Within the block, ``spawn`` does not import ``__main__`` in the child: its start-up
+    data name the main module by ``__spec__`` or ``__file__``, both hidden here (and put
+    back after).  The worker's target and arguments live in this package."""
+    main = sys.modules.get("__main__")
+    saved = {name: getattr(main, name) for name in ("__spec__", "__file__")
+             if main is not None and hasattr(main, name)}
+    try:
+        if "__spec__" in saved:
+            main.__spec__ = None
+        if "__file__" in saved:
+            del main.__file__
+        yield
+    finally:
+        for name, value in saved.items():
+            setattr(main, name, value)
+
+
 def _stop(process, shared_in, request, stop_index) -> None:
     """Ask the worker to stop and wait briefly; terminate it if it does not."""
     if process.is_alive():
@@ -169,7 +194,8 @@ class RemoteWholeBodyControl:
             target=_serve, name="loco-drake-wbc", daemon=True,
             args=(robot, config, self._shared_in, self._shared_out, self._request, self._done,
                   self._errors))
-        self._process.start()
+        with _main_module_hidden():
+            self._process.start()
         self._finalizer = weakref.finalize(
             self, _stop, self._process, self._shared_in, self._request,
             lay.inputs["flags"].start + _STOP)
@@ -179,10 +205,7 @@ class RemoteWholeBodyControl:
                 message = self._errors.get().strip().splitlines()[-1]
             elif not self._process.is_alive():
                 message = (f"the worker process exited with code {self._process.exitcode} "
-                           "while starting; a script that builds a pipelined controller must "
-                           "keep its top level under `if __name__ == \"__main__\":` "
-                           "(the worker is started with multiprocessing's 'spawn', which "
-                           "imports the main script again)")
+                           "while starting")
             else:
                 message = f"no answer within {START_TIMEOUT_S:g} s"
             self.close()

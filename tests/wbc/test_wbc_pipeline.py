@@ -107,3 +107,36 @@ def test_pipelined_stand_holds_the_robot_one_tick_behind():
     for k in range(40):
         expected = reference.compute(submitted[k]).torques
         np.testing.assert_allclose(collected[k], expected, atol=1e-6)
+
+
+def test_a_script_without_a_main_guard_runs_the_pipelined_controller(tmp_path):
+    """The worker is started without importing the caller's main module again, so a script
+    whose top level builds and simulates a pipelined stand (no ``__main__`` guard) runs once
+    and its worker answers every tick; the main module keeps its ``__file__``."""
+    import subprocess
+    import sys
+    import textwrap
+
+    script = tmp_path / "stand_script.py"
+    marker = tmp_path / "runs.txt"
+    script.write_text(textwrap.dedent(f"""
+        import sys
+        from pydrake.systems.analysis import Simulator
+        from loco_drake.experiments.stand.diagram import MakeStandDiagram
+        from loco_drake.experiments.stand.scenario import StandScenario
+        with open({str(marker)!r}, "a") as f:
+            f.write("top level\\n")
+        built = MakeStandDiagram(StandScenario(duration=0.05, pipelined_controller=True))
+        simulator = Simulator(built.diagram)
+        simulator.Initialize()
+        simulator.AdvanceTo(0.05)
+        kernel = built.controller.kernel
+        assert sys.modules["__main__"].__file__.endswith("stand_script.py")
+        print("solves", kernel.solves, "failures", kernel.failures)
+    """))
+    done = subprocess.run([sys.executable, str(script)], capture_output=True, text=True,
+                          timeout=300, cwd=tmp_path, check=False)
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert marker.read_text() == "top level\n"  # the worker did not run the script
+    solves = int(done.stdout.split()[1])
+    assert solves >= 50 and done.stdout.split()[3] == "0"
