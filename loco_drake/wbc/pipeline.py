@@ -17,7 +17,10 @@ script needs no ``if __name__ == "__main__":`` guard to use it.
 
 A failure inside the worker (e.g. a NaN reference) is re-raised by ``collect`` with the
 worker's message.  The worker stops on :meth:`close`, when this object is garbage
-collected, or with the parent process (it is a daemon).
+collected, with the parent process (it is a daemon), and after :data:`IDLE_EXIT_S` without
+a tick: a simulation that is no longer advanced (its diagram may outlive it, kept by its
+systems' callbacks) does not keep a process; the next tick starts a new worker, which
+begins without the last one's warm start.
 """
 
 from __future__ import annotations
@@ -34,6 +37,7 @@ import numpy as np
 
 from loco_drake.errors import ConfigError
 from loco_drake.robots.config import RobotConfig
+from loco_drake.tools.validation import check_positive
 from loco_drake.wbc.config import WbcConfig
 from loco_drake.wbc.controller import (
     FOOT_REFERENCE_SIZE,
@@ -46,6 +50,8 @@ from loco_drake.wbc.inputs import ControllerInputs
 #: Seconds to wait for the worker to start (imports, model, compiled kernels) or answer.
 START_TIMEOUT_S = 120.0
 TICK_TIMEOUT_S = 60.0
+#: Seconds without a tick after which the worker exits (a later tick starts a new one).
+IDLE_EXIT_S = 10.0
 
 
 #: Entries of the ``flags`` input block: which optional input was given, and the stop request.
@@ -63,7 +69,8 @@ class _Layout:
                     ("torso_reference", TORSO_REFERENCE_SIZE),
                     ("angular_momentum_reference", 3), ("flags", 4)]
         sizes_out = [("torques", num_actuators), ("forces", num_forces), ("wrenches", 12),
-                     ("info", 4)]  # success, solve time, tick time, error
+                     ("info", 4),  # success, solve time, tick time, error
+                     ("idle", 1)]  # 1: the worker exits (or has exited) for idleness
         self.inputs, self.num_in = self._offsets(sizes_in)
         self.outputs, self.num_out = self._offsets(sizes_out)
 
@@ -76,8 +83,10 @@ class _Layout:
         return out, k
 
 
-def _serve(robot, config, shared_in, shared_out, request, done, errors) -> None:
-    """Worker loop: wait for a tick, compute it, answer (runs in the worker process)."""
+def _serve(robot, config, shared_in, shared_out, request, done, errors,
+           idle_exit_s: float = IDLE_EXIT_S) -> None:
+    """Worker loop: wait for a tick, compute it, answer (runs in the worker process); exit
+    after ``idle_exit_s`` [s] without a tick, flagging it in the ``idle`` output first."""
     try:
         kernel = WholeBodyControl(robot, config)
         m = kernel.model
@@ -95,11 +104,19 @@ def _serve(robot, config, shared_in, shared_out, request, done, errors) -> None:
         return
     done.release()  # ready
     I, O = lay.inputs, lay.outputs
+    idle = O["idle"].start
     parent = os.getppid()
     while True:
-        while not request.acquire(timeout=1.0):
+        last = time.monotonic()
+        while not request.acquire(timeout=min(1.0, idle_exit_s)):
             if os.getppid() != parent:  # orphaned (the parent was killed): stop
                 return
+            if time.monotonic() - last >= idle_exit_s:
+                x_out[idle] = 1.0  # the parent restarts a worker from here on
+                if not request.acquire(block=False):
+                    return
+                x_out[idle] = 0.0  # a tick came in meanwhile: serve it
+                break
         data = x_in.copy()
         flags = data[I["flags"]]
         if flags[_STOP] > 0.0:
@@ -157,6 +174,8 @@ class RemoteWholeBodyControl:
 
     Args:
         robot, config: as for :class:`WholeBodyControl` (both are sent to the worker).
+        idle_exit_s: [s] the worker exits after this long without a tick; the next tick
+            starts a new one (counted in ``restarts``).
 
     Attributes:
         local: A :class:`WholeBodyControl` in this process for the model data (names,
@@ -168,8 +187,12 @@ class RemoteWholeBodyControl:
             worker that failed to start.
     """
 
-    def __init__(self, robot: RobotConfig, config: WbcConfig | None = None) -> None:
+    def __init__(self, robot: RobotConfig, config: WbcConfig | None = None,
+                 idle_exit_s: float = IDLE_EXIT_S) -> None:
         config = config if config is not None else WbcConfig()
+        self.idle_exit_s = check_positive("idle_exit_s", idle_exit_s)
+        #: Workers started again after an exit for idleness.
+        self.restarts = 0
         self.local = local = WholeBodyControl(robot, config)
         m = local.model
         self._lay = lay = _Layout(m.num_positions, m.num_velocities, m.num_actuators,
@@ -188,14 +211,25 @@ class RemoteWholeBodyControl:
         self._info = lay.outputs["info"]
         self._torques = self._out[lay.outputs["torques"]]
         self._wrenches = self._out[lay.outputs["wrenches"]]
+        self._ctx, self._args = ctx, (robot, config)
+        self._finalizer = None
+        self._start()
+        self.pending = False
+
+    def _start(self) -> None:
+        """Start a worker and wait until it is ready (raises ConfigError if it fails)."""
+        ctx, lay = self._ctx, self._lay
+        self._out[lay.outputs["idle"]] = 0.0
         self._request, self._done = ctx.Semaphore(0), ctx.Semaphore(0)
         self._errors = ctx.SimpleQueue()
         self._process = ctx.Process(
             target=_serve, name="loco-drake-wbc", daemon=True,
-            args=(robot, config, self._shared_in, self._shared_out, self._request, self._done,
-                  self._errors))
+            args=(*self._args, self._shared_in, self._shared_out, self._request, self._done,
+                  self._errors, self.idle_exit_s))
         with _main_module_hidden():
             self._process.start()
+        if self._finalizer is not None:
+            self._finalizer.detach()
         self._finalizer = weakref.finalize(
             self, _stop, self._process, self._shared_in, self._request,
             lay.inputs["flags"].start + _STOP)
@@ -210,7 +244,19 @@ class RemoteWholeBodyControl:
                 message = f"no answer within {START_TIMEOUT_S:g} s"
             self.close()
             raise ConfigError(f"the whole-body controller worker did not start: {message}")
-        self.pending = False
+
+    def _exited_idle(self) -> bool:
+        """True once the worker has flagged its exit for idleness (it then exits, if it has
+        not yet)."""
+        return self._out[self._lay.outputs["idle"].start] > 0.0
+
+    def _restart(self) -> None:
+        """Replace a worker that exited for idleness."""
+        self._process.join(timeout=5.0)
+        if self._process.is_alive():
+            self._process.terminate()
+        self.restarts += 1
+        self._start()
 
     def submit(self, inputs: ControllerInputs) -> None:
         """Hand one tick's inputs (as for :meth:`WholeBodyControl.compute`) to the worker.
@@ -238,6 +284,8 @@ class RemoteWholeBodyControl:
         flags[_HAS_TORSO] = 0.0 if torso is None else 1.0
         flags[_HAS_MOMENTUM] = 0.0 if momentum is None else 1.0
         flags[_STOP] = 0.0
+        if self._exited_idle():
+            self._restart()
         self._request.release()
         self.pending = True
 
@@ -254,7 +302,12 @@ class RemoteWholeBodyControl:
         that the next tick overwrites (copy them before the next :meth:`submit`)."""
         if not self.pending:
             raise RuntimeError("collect() called without submit()")
-        if not self._wait_done(TICK_TIMEOUT_S):
+        answered = self._wait_done(TICK_TIMEOUT_S)
+        if not answered and self._exited_idle():  # it left just as the tick was handed over
+            self._restart()
+            self._request.release()  # the inputs are still in the shared array
+            answered = self._wait_done(TICK_TIMEOUT_S)
+        if not answered:
             raise RuntimeError("the whole-body controller worker did not answer (exit code "
                                f"{self._process.exitcode})")
         self.pending = False

@@ -140,3 +140,36 @@ def test_a_script_without_a_main_guard_runs_the_pipelined_controller(tmp_path):
     assert marker.read_text() == "top level\n"  # the worker did not run the script
     solves = int(done.stdout.split()[1])
     assert solves >= 50 and done.stdout.split()[3] == "0"
+
+
+def test_an_idle_worker_exits_and_the_next_tick_starts_a_new_one(robot):
+    """After ``idle_exit_s`` without a tick the worker process exits; the next tick starts
+    a new worker transparently (counted in ``restarts``), which answers like a local
+    controller; a tick handed over just as the worker left is answered by the new one."""
+
+    local = WholeBodyControl(robot, WbcConfig())
+    remote = RemoteWholeBodyControl(robot, WbcConfig(), idle_exit_s=0.3)
+    try:
+        rng = np.random.default_rng(3)
+        q, v = perturbed_state(local, rng)
+        inputs = ControllerInputs(q, v, (1, 1), weight_force(local))
+        first = remote.compute(inputs)
+        process = remote._process
+        process.join(timeout=10.0)
+        assert not process.is_alive() and process.exitcode == 0
+        second = remote.compute(inputs)
+        assert remote.restarts == 1 and remote._process.is_alive()
+        np.testing.assert_allclose(second.torques, local.compute(inputs).torques, atol=1e-9)
+        np.testing.assert_allclose(second.torques, first.torques, atol=1e-9)
+        # the worker leaves after the check of the idle flag, before the tick is handed over
+        remote._process.join(timeout=10.0)
+        idle = remote._lay.outputs["idle"]
+        remote._out[idle] = 0.0  # the flag as submit() read it, before the worker set it
+        remote.submit(inputs)
+        remote._out[idle] = 1.0  # as the worker left it
+        np.testing.assert_allclose(remote.collect().torques, first.torques, atol=1e-9)
+        assert remote.restarts == 2
+    finally:
+        remote.close()
+    with pytest.raises(ConfigError, match="idle_exit_s"):
+        RemoteWholeBodyControl(robot, WbcConfig(), idle_exit_s=0.0)
