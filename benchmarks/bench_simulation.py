@@ -34,7 +34,8 @@ torque source (the nominal standing torques), for the cost of the simulation its
 plant alone's per step, the mean of two 0.5 s runs of the plant alone right before and right
 after it: what the controllers cost on top of the plant,
 free of the machine's speed. ``default`` is the mode an experiment runs in unless told
-(synchronous: ``pipelined_controller`` is off by default), ``pipelined`` the QP in a worker.
+(``pipelined_controller`` None: pipelined on a machine with 2 or more cores, synchronous
+otherwise; running is synchronous), the other row the other mode.
 """
 
 from __future__ import annotations
@@ -51,6 +52,7 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import LeafSystem
 
 import loco_drake.systems
+from loco_drake.wbc.pipeline import resolve_pipelined
 
 CONTROLLER = "WholeBodyController"
 TARGET_STAND_RTF = 1.5
@@ -136,8 +138,8 @@ def _build(kind: str, duration: float, robot: str, pipelined: bool = False):
 
     experiment = get_experiment(kind)  # the default preset: still, flat, flat
     overrides = {"robot": robot, "duration": duration}
-    if pipelined:
-        overrides["pipelined_controller"] = True
+    if kind in ("stand", "walk"):  # the mode asked for, not the machine's default
+        overrides["pipelined_controller"] = bool(pipelined)
     built = experiment.build(experiment.make_config(None, **overrides))
     return built.diagram, built.controller
 
@@ -271,7 +273,7 @@ def simulation_rows(res: dict, case: str | None = None, untimed: dict | None = N
 
 def plant_ratio_row(kind: str, mode: str, res: dict, alone_us: tuple) -> dict:
     """The row ``closed loop / plant alone`` of an untimed :func:`simulate` result ``res``
-    in ``mode`` (``"default (synchronous)"`` or ``"pipelined"``); ``alone_us`` the plant
+    in ``mode`` (:func:`mode_name`); ``alone_us`` the plant
     alone's time per step [µs] measured right before and right after ``res`` (their mean is
     the denominator, so that a machine whose speed drifts over minutes cancels out)."""
     tick_us = res["wall"] / res["ticks"] * 1e6
@@ -292,6 +294,15 @@ def plant_ratio_row(kind: str, mode: str, res: dict, alone_us: tuple) -> dict:
     return row
 
 
+def mode_name(kind: str, pipelined: bool) -> str:
+    """The mode of a ratio row: ``"default (pipelined)"`` or ``"default (synchronous)"``
+    for the mode an experiment runs in unless told (pipelined with 2 or more cores; running
+    is always synchronous), else ``"pipelined"`` or ``"synchronous"``."""
+    name = "pipelined" if pipelined else "synchronous"
+    default = resolve_pipelined(None) if kind in ("stand", "walk") else False
+    return f"default ({name})" if pipelined == default else name
+
+
 def _bracketed(quick: bool, *args, **kwargs):
     """``(simulate(*args, **kwargs), (plant alone µs/step before, after))``."""
     duration = 0.05 if quick else 0.5
@@ -310,12 +321,12 @@ def run(quick: bool) -> list[dict]:
         # untimed one between two runs of the plant alone (the ratio's denominator)
         sync, alone_us = _bracketed(quick, kind, duration, timed=False)
         rows += simulation_rows(simulate(kind, duration), untimed=sync)
-        rows.append(plant_ratio_row(kind, "default (synchronous)", sync, alone_us))
+        rows.append(plant_ratio_row(kind, mode_name(kind, False), sync, alone_us))
         if kind in ("stand", "walk"):
             # The same runs with the QP in a second process, right after (one ratio).
             piped, alone_us = _bracketed(quick, kind, duration, pipelined=True, timed=False)
             rows += simulation_rows(simulate(kind, duration, pipelined=True), untimed=piped)
-            rows.append(plant_ratio_row(kind, "pipelined", piped, alone_us))
+            rows.append(plant_ratio_row(kind, mode_name(kind, True), piped, alone_us))
             rows.append({"case": f"{kind}, loco_humanoid, {duration:g} s",
                          "metric": "real-time factor, pipelined QP vs synchronous",
                          "unit": "×", "value": piped["rtf"] / sync["rtf"],

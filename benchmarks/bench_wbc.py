@@ -44,6 +44,7 @@ def record_states(duration: float = 1.5) -> tuple[np.ndarray, np.ndarray, np.nda
     stand = get_experiment("stand")
     push = PushConfig(force=100.0, direction="x", start=0.5, duration=0.1, height=0.25)
     built = stand.build(stand.make_config("push", duration=duration, push=push,
+                                          pipelined_controller=False,
                                           log_period=0.005))
     simulator = Simulator(built.diagram)
     simulator.Initialize()
@@ -121,7 +122,8 @@ def bench_model_terms(states, rounds: int) -> tuple[dict, int]:
 def bench_stand(duration: float) -> dict:
     """Real-time factor of the standing simulation (controller at 1 kHz, DAQP)."""
     stand = get_experiment("stand")
-    built = stand.build(stand.make_config("still", duration=duration))
+    built = stand.build(stand.make_config("still", duration=duration,
+                                          pipelined_controller=False))
     simulator = Simulator(built.diagram)
     simulator.Initialize()
     start = time.perf_counter()

@@ -85,11 +85,12 @@ def record(kind: str, start: float, stop: float, stride: int = 1,
         stand = get_experiment("stand")
         push = PushConfig(force=100.0, direction="x", start=0.5, duration=0.1, height=0.25)
         built = stand.build(stand.make_config("push", robot=robot, duration=stop, push=push,
-                                              log_period=0.05))
+                                              log_period=0.05, pipelined_controller=False))
         period = built.controller.period
     elif kind == "walk":
         walk = get_experiment("walk")
-        built = walk.build(walk.make_config("flat", robot=robot, duration=stop))
+        built = walk.build(walk.make_config("flat", robot=robot, duration=stop,
+                                            pipelined_controller=False))
         period = built.controller.period
     else:
         raise ValueError(f"kind={kind!r} must be 'stand' or 'walk'")

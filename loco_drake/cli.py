@@ -28,8 +28,11 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"loco-drake: error: {message}\n")
 
 
-PIPELINED_HELP = ("compute the whole-body QP in a second process (uses a second"
-                  " CPU core; one control period more latency)")
+PIPELINED_HELP = ("compute the whole-body QP in a second process (uses a second CPU"
+                  " core; one control period more latency): the default with 2 or more"
+                  " cores")
+SYNCHRONOUS_HELP = ("compute the whole-body QP in the simulation's process, the torques"
+                    " acting from the next plant step (the default with one core)")
 
 #: Per simulating command: its experiment, output folder and options. An option is
 #: ``(flags, argparse keywords, config field path, value)``; ``value`` None takes the
@@ -43,6 +46,8 @@ COMMANDS = {
          "observer.enabled", False),
         (("--pipelined",), {"action": "store_true", "help": PIPELINED_HELP},
          "pipelined_controller", True),
+        (("--synchronous",), {"action": "store_true", "help": SYNCHRONOUS_HELP},
+         "pipelined_controller", False),
     ]),
     "run": ("run", "run", [
         (("--speed",), {"type": float, "help": "target speed [m/s]"}, "joystick.speed", None),
@@ -60,6 +65,8 @@ COMMANDS = {
         (("--robot",), {"help": "robot YAML or bundled robot name"}, "robot", None),
         (("--pipelined",), {"action": "store_true", "help": PIPELINED_HELP},
          "pipelined_controller", True),
+        (("--synchronous",), {"action": "store_true", "help": SYNCHRONOUS_HELP},
+         "pipelined_controller", False),
     ]),
     "pointmass walk": ("pointmass-walk", "pointmass-walk", [
         (("--no-observer",), {"action": "store_true",
@@ -89,13 +96,18 @@ def _add_simulation(p, command: str, out_dir: str, options, live: bool, bisect: 
     if bisect:
         p.add_argument("--bisect-push", action="store_true",
                        help="find the largest survived push forward and sideways")
+    modes = p.add_mutually_exclusive_group()  # --pipelined / --synchronous
     for flags, kwargs, field, value in options:
-        p.add_argument(*flags, dest=_dest(field), default=None, **kwargs)
+        group = modes if field == "pipelined_controller" else p
+        if kwargs.get("action") != "store_true":
+            kwargs = {"metavar": "SET_" + field.replace(".", "__").upper(), **kwargs}
+        group.add_argument(*flags, dest=_dest(field, flags), default=None, **kwargs)
     p.set_defaults(command_key=command)
 
 
-def _dest(field: str) -> str:
-    return "set_" + field.replace(".", "__")
+def _dest(field: str, flags) -> str:
+    """The parsed attribute of one option (one per flag: two flags may set one field)."""
+    return "set_" + field.replace(".", "__") + "__" + flags[0].lstrip("-").replace("-", "_")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -131,8 +143,8 @@ def build_parser() -> argparse.ArgumentParser:
 
 def _settings(args, options) -> dict:
     settings = {}
-    for _, _, field, value in options:
-        parsed = getattr(args, _dest(field))
+    for flags, _, field, value in options:
+        parsed = getattr(args, _dest(field, flags))
         if parsed is None or parsed is False:
             continue
         settings[field] = parsed if value is None else value

@@ -219,16 +219,21 @@ def test_closed_loop_over_plant_alone_rows(quick_results):
     default modes."""
     import re
 
+    from loco_drake.wbc.pipeline import resolve_pipelined
+
     rows = quick_results[0]["benchmarks"]["simulation"]["rows"]
     ratios = {r["case"]: r for r in rows if r["metric"] == "closed loop / plant alone"}
-    assert set(ratios) == {"stand, default (synchronous)", "walk, default (synchronous)",
-                           "run, default (synchronous)", "stand, pipelined", "walk, pipelined"}
+    piped_default = resolve_pipelined(None)  # pipelined with 2 or more cores
+    names = {True: "default (pipelined)", False: "pipelined"}[piped_default], \
+        {True: "synchronous", False: "default (synchronous)"}[piped_default]
+    assert set(ratios) == {f"{kind}, {name}" for kind in ("stand", "walk") for name in names} \
+        | {"run, default (synchronous)"}
     for case, row in ratios.items():
         kind, mode = case.split(", ")
         rtf = next(r["value"] for r in rows
                    if r["metric"] == "real-time factor (simulated / wall time)"
                    and r["case"].split(",")[0] == kind
-                   and ("pipelined QP" in r["case"]) == (mode == "pipelined"))
+                   and ("pipelined QP" in r["case"]) == ("pipelined" in mode))
         tick, plant, before, after = (float(x) for x in re.match(
             r"([\d.]+) µs per tick over the plant alone's ([\d.]+) µs per step "
             r"\(before ([\d.]+), after ([\d.]+);", row["note"]).groups())

@@ -34,6 +34,7 @@ def test_readme_lists_the_commands_tested_here():
     (["stand", "--duration", "0.5", "--push-force", "50", "--push-time", "0.1",
       "--no-html"], "com_error_end_m"),
     (["stand", "--duration", "0.5", "--no-html", "--pipelined"], "controller_pipelined"),
+    (["stand", "--duration", "0.5", "--no-html", "--synchronous"], "controller_pipelined"),
     (["run", "--duration", "0.6", "--no-html"], "flight_fraction"),
     (["pointmass", "walk", "--scenario", "crater", "--duration", "1.0", "--no-html"],
      "foothold_error_final_m"),
@@ -46,10 +47,14 @@ def test_simulating_command_writes_metrics(args, metric, tmp_path):
     _loco([*args, "--out", str(out)], tmp_path)
     metrics = json.loads((out / "metrics.json").read_text())
     assert metric in metrics and "realtime_factor" in metrics
+    from loco_drake.wbc.pipeline import resolve_pipelined
+
     if "--pipelined" in args:
         assert metrics["controller_pipelined"] is True
-    elif "controller_pipelined" in metrics:  # whole-body commands
+    elif "--synchronous" in args or args[0] == "run":
         assert metrics["controller_pipelined"] is False
+    elif "controller_pipelined" in metrics:  # walk, stand: pipelined with 2 or more cores
+        assert metrics["controller_pipelined"] is resolve_pipelined(None)
 
 
 @pytest.mark.skipif(shutil.which("dot") is None, reason="graphviz 'dot' not installed")

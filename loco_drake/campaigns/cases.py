@@ -201,8 +201,19 @@ def run_case(case: PushCase) -> dict:
     return simulate_case(case, case_config, case_row)
 
 
+def synchronous(config):
+    """``config`` with its whole-body QP in the simulation's process: a campaign already
+    gives every core a case (and its workers may not start processes of their own)."""
+    import dataclasses
+
+    if any(f.name == "pipelined_controller" for f in dataclasses.fields(config)):
+        return dataclasses.replace(config, pipelined_controller=False)
+    return config
+
+
 def simulate_case(case, config_of, row_of) -> dict:
-    """Run the experiment of ``case`` on the config ``config_of(case)`` and return
+    """Run the experiment of ``case`` on the config ``config_of(case)`` (its QP
+    :func:`synchronous`) and return
     ``row_of(case, metrics, error, wall_time_s)``; Python's and numpy's global generators are
     seeded with ``case.seed`` first. Any exception, of the config or of the simulation, is
     caught and recorded in the row's ``error``: a case never stops the campaign."""
@@ -219,7 +230,7 @@ def simulate_case(case, config_of, row_of) -> dict:
     random.seed(case.seed)
     np.random.seed(case.seed)
     try:
-        config = config_of(case)
+        config = synchronous(config_of(case))
         result = run_experiment(get_experiment(case.context.experiment), config,
                                 html=False, progress=False)
     except Exception as exc:  # noqa: BLE001 - recorded in the row

@@ -60,7 +60,7 @@ class GaitState(NamedTuple):
         """Inverse of :meth:`vector`."""
         phase, start_time, touchdowns = (value.tolist() if hasattr(value, "tolist")
                                          else value)
-        return GaitState(int(round(phase)), float(start_time), int(round(touchdowns)))
+        return GaitState(round(phase), float(start_time), round(touchdowns))
 
 
 #: Default start: in flight since t = 0, no touch-down yet.

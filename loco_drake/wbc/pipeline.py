@@ -140,6 +140,20 @@ def _serve(robot, config, shared_in, shared_out, request, done, errors,
         done.release()
 
 
+def usable_cores() -> int:
+    """CPU cores this process may run on."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # not on Linux
+        return os.cpu_count() or 1
+
+
+def resolve_pipelined(pipelined: bool | None) -> bool:
+    """The controller mode of a scenario's ``pipelined_controller``: as given, or (None)
+    pipelined where this process has 2 or more CPU cores, synchronous otherwise."""
+    return usable_cores() >= 2 if pipelined is None else bool(pipelined)
+
+
 @contextlib.contextmanager
 def _main_module_hidden():
     """Within the block, ``spawn`` does not import ``__main__`` in the child: its start-up
@@ -182,9 +196,12 @@ class RemoteWholeBodyControl:
             sizes, limits) and the statistics: every collected tick appends its solve and
             tick times and counts its solve/failure there, so metrics read it as usual.
 
+    The worker starts with the first tick (a diagram that is built but never simulated
+    starts no process).
+
     Raises:
-        ConfigError: invalid robot/config (checked here before starting the worker) or a
-            worker that failed to start.
+        ConfigError: invalid robot/config (checked here, before any worker starts); a
+            worker that failed to start (at the first tick).
     """
 
     def __init__(self, robot: RobotConfig, config: WbcConfig | None = None,
@@ -213,7 +230,7 @@ class RemoteWholeBodyControl:
         self._wrenches = self._out[lay.outputs["wrenches"]]
         self._ctx, self._args = ctx, (robot, config)
         self._finalizer = None
-        self._start()
+        self._process = None  # started by the first tick
         self.pending = False
 
     def _start(self) -> None:
@@ -284,7 +301,9 @@ class RemoteWholeBodyControl:
         flags[_HAS_TORSO] = 0.0 if torso is None else 1.0
         flags[_HAS_MOMENTUM] = 0.0 if momentum is None else 1.0
         flags[_STOP] = 0.0
-        if self._exited_idle():
+        if self._process is None:
+            self._start()
+        elif self._exited_idle():
             self._restart()
         self._request.release()
         self.pending = True
@@ -338,4 +357,5 @@ class RemoteWholeBodyControl:
 
     def close(self) -> None:
         """Stop the worker (idempotent)."""
-        self._finalizer()
+        if self._finalizer is not None:
+            self._finalizer()

@@ -12,7 +12,8 @@ def _elbow_run(joint_limits: bool, duration: float = 0.8):
     """Stand with the left elbow's posture reference 0.8 rad beyond its lower limit (0) and
     the simulated plant's own joint limits removed; return (elbow angles, lower, kernel)."""
     scenario = StandScenario(duration=duration, sim_joint_limits=False,
-                             wbc=WbcConfig(joint_limits=joint_limits))
+                             wbc=WbcConfig(joint_limits=joint_limits),
+                             pipelined_controller=False)  # the kernel is changed in place
     built = MakeStandDiagram(scenario)
     kernel = built.controller.kernel
     m = kernel.model

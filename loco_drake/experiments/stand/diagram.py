@@ -20,6 +20,7 @@ from loco_drake.robots.model import AddGround, nominal_positions
 from loco_drake.systems.dcm_standing_regulator import DcmStandingRegulator
 from loco_drake.systems.torso_push import TorsoPush
 from loco_drake.systems.whole_body_controller import AddWholeBodyController
+from loco_drake.wbc.pipeline import resolve_pipelined
 
 
 @dataclass
@@ -53,7 +54,7 @@ def MakeStandDiagram(scenario: StandScenario, meshcat=None) -> StandDiagram:
     com_reference = plant.CalcCenterOfMassPositionInWorld(context, [instance])
     controller = AddWholeBodyController(builder, plant, instance, robot, scenario.wbc,
                                         scenario.simulation.controller_period,
-                                        scenario.pipelined_controller)
+                                        resolve_pipelined(scenario.pipelined_controller))
     regulator = builder.AddSystem(DcmStandingRegulator(plant, instance, com_reference,
                                                        scenario.k_xi))
     regulator.set_name("dcm_regulator")

@@ -35,7 +35,9 @@ class StandScenario:
         duration: [s] simulated time.
         simulation: Plant (discrete SAP) and controller period.
         pipelined_controller: Compute the QP in a second process, overlapping the plant
-            step (one period more actuation latency; see ``WholeBodyController``).
+            step (one control period more actuation latency; see ``WholeBodyController``);
+            None (the default): pipelined on a machine with 2 or more CPU cores,
+            synchronous otherwise (:func:`~loco_drake.wbc.pipeline.resolve_pipelined`).
         k_xi: [1/s] DCM tracking gain of (5.61)-(5.63).
         push: The torso push (``push.height`` [m] above the torso frame origin).
         fall_height: [m] CoM height under which the robot counts as fallen (None:
@@ -52,7 +54,7 @@ class StandScenario:
     robot: str = "loco_humanoid"
     duration: float = 10.0
     simulation: SimulationConfig = field(default_factory=SimulationConfig)
-    pipelined_controller: bool = False
+    pipelined_controller: bool | None = None
     k_xi: float = 3.0
     push: PushConfig = field(default_factory=_torso_push)
     fall_height: float | None = None

@@ -44,6 +44,7 @@ from loco_drake.systems.walking_planner import AddWalkingPlanner
 from loco_drake.systems.whole_body_controller import AddWholeBodyController
 from loco_drake.walking import footstep_generation as steps
 from loco_drake.walking.footsteps import FootstepPlan
+from loco_drake.wbc.pipeline import resolve_pipelined
 from loco_drake.world.ground import AddTerrain
 from loco_drake.world.terrain import Terrain
 
@@ -133,7 +134,8 @@ def MakeWalkingDiagram(scenario: WalkScenario, meshcat=None) -> WalkDiagram:
     period = scenario.simulation.controller_period
     measured = AddMeasuredState(builder, plant, instance, scenario.errors, period)
     controller = AddWholeBodyController(builder, plant, instance, robot, scenario.wbc,
-                                        period, scenario.pipelined_controller, measured.port)
+                                        period, resolve_pipelined(scenario.pipelined_controller),
+                                        measured.port)
     com_state = AddCenterOfMassState(builder, plant, instance, measured.port)
     source = _add_footstep_source(builder, scenario, plan, step_width, limits, terrain)
     gait, planner = _add_walking_chain(builder, scenario, params, mass, plan, terrain,

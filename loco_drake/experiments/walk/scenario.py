@@ -232,7 +232,9 @@ class WalkScenario:
             the push and of the lean force, one scheduled force).
         simulation: plant (discrete SAP) and whole-body QP period.
         pipelined_controller: compute the QP in a second process, overlapping the plant
-            step (one period more actuation latency; see ``WholeBodyController``).
+            step (one control period more actuation latency; see ``WholeBodyController``);
+            None (the default): pipelined on a machine with 2 or more CPU cores,
+            synchronous otherwise (:func:`~loco_drake.wbc.pipeline.resolve_pipelined`).
         duration: [s] simulated time; 0: until 1.5 s after the last step begins.
         fall_height: [m] pelvis height above the ground under which the robot has fallen
             (None: :data:`FALL_HEIGHT` scaled to the robot).
@@ -251,7 +253,7 @@ class WalkScenario:
     lean: LeanConfig = field(default_factory=LeanConfig)
     push: PushConfig = field(default_factory=_pelvis_push)
     simulation: SimulationConfig = field(default_factory=SimulationConfig)
-    pipelined_controller: bool = False
+    pipelined_controller: bool | None = None
     duration: float = 0.0
     fall_height: float | None = None
     wbc: WbcConfig = field(default_factory=WbcConfig)

@@ -152,7 +152,8 @@ def test_qp_failures_during_a_walk_are_survived_and_counted(monkeypatch):
         return result
 
     monkeypatch.setattr(WholeBodyQp, "solve", flaky)
-    metrics = run_experiment(WALK, _walk("flat", {"footsteps.num_steps": 6, "duration": 3.0}),
+    metrics = run_experiment(WALK, _walk("flat", {"footsteps.num_steps": 6, "duration": 3.0,
+                                                  "pipelined_controller": False}),
                              html=False, progress=False).metrics
     assert metrics["fell"] is False
     assert metrics["qp"]["solves"] == calls["n"]
