@@ -90,6 +90,7 @@ def tree_dynamics_kernel(x, nq, parent, kind, R_MB, p_MB, axis, v_index, mass, c
             S[a, c] = 0.0
     for k in range(6):
         momentum[k] = 0.0
+    R_WM, ax, o = np.empty((3, 3)), np.empty(3), np.empty(3)
     # forward: joint twists, body twists and bias accelerations, body inertias and forces
     for i in range(n):
         j = parent[i]
@@ -99,24 +100,16 @@ def tree_dynamics_kernel(x, nq, parent, kind, R_MB, p_MB, axis, v_index, mass, c
             A[i, c] = 0.0 if j < 0 else A[j, c]
         if t == _REVOLUTE or t == _PRISMATIC:
             # joint axis in the world: R_WM axis (R_WM = R_WB R_MBᵀ), origin p_WM
-            ax = np.zeros(3)
             for r in range(3):
-                acc = 0.0
                 for m in range(3):
-                    R_WM_rm = (R_WB[i, r, 0] * R_MB[i, m, 0] + R_WB[i, r, 1] * R_MB[i, m, 1]
-                               + R_WB[i, r, 2] * R_MB[i, m, 2])
-                    acc += R_WM_rm * axis[i, m]
-                ax[r] = acc
+                    R_WM[r, m] = (R_WB[i, r, 0] * R_MB[i, m, 0] + R_WB[i, r, 1] * R_MB[i, m, 1]
+                                  + R_WB[i, r, 2] * R_MB[i, m, 2])
+                ax[r] = R_WM[r, 0] * axis[i, 0] + R_WM[r, 1] * axis[i, 1] + R_WM[r, 2] * axis[i, 2]
             a = v_index[i]
             if t == _REVOLUTE:
-                o = np.empty(3)
                 for r in range(3):
-                    acc = p_WB[i, r]
-                    for m in range(3):
-                        R_WM_rm = (R_WB[i, r, 0] * R_MB[i, m, 0] + R_WB[i, r, 1] * R_MB[i, m, 1]
-                                   + R_WB[i, r, 2] * R_MB[i, m, 2])
-                        acc -= R_WM_rm * p_MB[i, m]
-                    o[r] = acc
+                    o[r] = p_WB[i, r] - (R_WM[r, 0] * p_MB[i, 0] + R_WM[r, 1] * p_MB[i, 1]
+                                         + R_WM[r, 2] * p_MB[i, 2])
                 u0, u1, u2 = _cross3(o[0], o[1], o[2], ax[0], ax[1], ax[2])
                 S[a, 0], S[a, 1], S[a, 2] = ax[0], ax[1], ax[2]
                 S[a, 3], S[a, 4], S[a, 5] = u0, u1, u2

@@ -228,6 +228,7 @@ class RemoteWholeBodyControl:
         self._info = lay.outputs["info"]
         self._torques = self._out[lay.outputs["torques"]]
         self._wrenches = self._out[lay.outputs["wrenches"]]
+        self._idle = lay.outputs["idle"].start
         self._ctx, self._args = ctx, (robot, config)
         self._finalizer = None
         self._process = None  # started by the first tick
@@ -236,7 +237,7 @@ class RemoteWholeBodyControl:
     def _start(self) -> None:
         """Start a worker and wait until it is ready (raises ConfigError if it fails)."""
         ctx, lay = self._ctx, self._lay
-        self._out[lay.outputs["idle"]] = 0.0
+        self._out[self._idle] = 0.0
         self._request, self._done = ctx.Semaphore(0), ctx.Semaphore(0)
         self._errors = ctx.SimpleQueue()
         self._process = ctx.Process(
@@ -265,7 +266,7 @@ class RemoteWholeBodyControl:
     def _exited_idle(self) -> bool:
         """True once the worker has flagged its exit for idleness (it then exits, if it has
         not yet)."""
-        return self._out[self._lay.outputs["idle"].start] > 0.0
+        return self._out[self._idle] > 0.0
 
     def _restart(self) -> None:
         """Replace a worker that exited for idleness."""
