@@ -96,7 +96,9 @@ def _add_simulation(p, command: str, out_dir: str, options, live: bool, bisect: 
     if bisect:
         p.add_argument("--bisect-push", action="store_true",
                        help="find the largest survived push forward and sideways")
-    modes = p.add_mutually_exclusive_group()  # --pipelined / --synchronous
+    # --pipelined / --synchronous (argparse cannot format an empty group: only with them)
+    modes = (p.add_mutually_exclusive_group()
+             if any(o[2] == "pipelined_controller" for o in options) else None)
     for flags, kwargs, field, value in options:
         group = modes if field == "pipelined_controller" else p
         if kwargs.get("action") != "store_true":

@@ -51,3 +51,28 @@ def test_scenarios_lists_every_scenario(capsys):
     out = capsys.readouterr().out
     for name in ("flat", "push", "crater"):
         assert f"--scenario {name}" in out
+
+
+def _subcommands(parser, prefix=()):
+    """Every leaf command of ``parser`` as its argv prefix."""
+    import argparse
+
+    actions = [a for a in parser._actions if isinstance(a, argparse._SubParsersAction)]
+    if not actions:
+        yield list(prefix)
+        return
+    for name, sub in actions[0].choices.items():
+        yield from _subcommands(sub, (*prefix, name))
+
+
+def test_every_command_prints_its_help(capsys):
+    """`--help` of every command and subcommand exits 0 with its usage line."""
+    from loco_drake.cli import build_parser
+
+    commands = list(_subcommands(build_parser()))
+    assert ["run"] in commands and ["pointmass", "run"] in commands
+    for argv in commands:
+        with pytest.raises(SystemExit) as exit_info:
+            main([*argv, "--help"])
+        assert exit_info.value.code == 0, argv
+        assert f"usage: loco-drake {' '.join(argv)}" in capsys.readouterr().out, argv
