@@ -130,16 +130,13 @@ def timed_systems():
 
 def _build(kind: str, duration: float, robot: str, pipelined: bool = False):
     """``(diagram, controller system)`` of scenario ``kind``."""
-    if pipelined and kind not in ("stand", "walk"):
-        raise ValueError(f"pipelined={pipelined!r} is available for stand and walk")
     if kind not in ("stand", "walk", "run"):
         raise ValueError(f"kind={kind!r} must be 'stand', 'walk' or 'run'")
     from loco_drake.experiments import get_experiment
 
     experiment = get_experiment(kind)  # the default preset: still, flat, flat
-    overrides = {"robot": robot, "duration": duration}
-    if kind in ("stand", "walk"):  # the mode asked for, not the machine's default
-        overrides["pipelined_controller"] = bool(pipelined)
+    # the mode asked for, not the machine's default
+    overrides = {"robot": robot, "duration": duration, "pipelined_controller": bool(pipelined)}
     built = experiment.build(experiment.make_config(None, **overrides))
     return built.diagram, built.controller
 
@@ -296,10 +293,10 @@ def plant_ratio_row(kind: str, mode: str, res: dict, alone_us: tuple) -> dict:
 
 def mode_name(kind: str, pipelined: bool) -> str:
     """The mode of a ratio row: ``"default (pipelined)"`` or ``"default (synchronous)"``
-    for the mode an experiment runs in unless told (pipelined with 2 or more cores; running
-    is always synchronous), else ``"pipelined"`` or ``"synchronous"``."""
+    for the mode an experiment runs in unless told (pipelined with 2 or more cores), else
+    ``"pipelined"`` or ``"synchronous"``."""
     name = "pipelined" if pipelined else "synchronous"
-    default = resolve_pipelined(None) if kind in ("stand", "walk") else False
+    default = resolve_pipelined(None)
     return f"default ({name})" if pipelined == default else name
 
 
@@ -322,17 +319,16 @@ def run(quick: bool) -> list[dict]:
         sync, alone_us = _bracketed(quick, kind, duration, timed=False)
         rows += simulation_rows(simulate(kind, duration), untimed=sync)
         rows.append(plant_ratio_row(kind, mode_name(kind, False), sync, alone_us))
-        if kind in ("stand", "walk"):
-            # The same runs with the QP in a second process, right after (one ratio).
-            piped, alone_us = _bracketed(quick, kind, duration, pipelined=True, timed=False)
-            rows += simulation_rows(simulate(kind, duration, pipelined=True), untimed=piped)
-            rows.append(plant_ratio_row(kind, mode_name(kind, True), piped, alone_us))
-            rows.append({"case": f"{kind}, loco_humanoid, {duration:g} s",
-                         "metric": "real-time factor, pipelined QP vs synchronous",
-                         "unit": "×", "value": piped["rtf"] / sync["rtf"],
-                         "note": "pipelined: the QP in a worker process overlapping the plant "
-                                 "step, one control period more latency; both without the "
-                                 "split timers"})
+        # The same runs with the QP in a second process, right after (one ratio).
+        piped, alone_us = _bracketed(quick, kind, duration, pipelined=True, timed=False)
+        rows += simulation_rows(simulate(kind, duration, pipelined=True), untimed=piped)
+        rows.append(plant_ratio_row(kind, mode_name(kind, True), piped, alone_us))
+        rows.append({"case": f"{kind}, loco_humanoid, {duration:g} s",
+                     "metric": "real-time factor, pipelined QP vs synchronous",
+                     "unit": "×", "value": piped["rtf"] / sync["rtf"],
+                     "note": "pipelined: the QP in a worker process overlapping the plant "
+                             "step, one control period more latency; both without the "
+                             "split timers"})
     alone = plant_alone(0.05 if quick else 2.0)
     rows.append({"case": f"plant alone, loco_humanoid, {alone['duration']:g} s",
                  "metric": "real-time factor, constant torques (no controller)", "unit": "×",

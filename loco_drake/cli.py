@@ -55,6 +55,10 @@ COMMANDS = {
                                 "help": "off (as in the thesis, the default) or the model's"},
          "torque_limits", None),
         (("--robot",), {"help": "robot YAML or bundled robot name"}, "robot", None),
+        (("--pipelined",), {"action": "store_true", "help": PIPELINED_HELP},
+         "pipelined_controller", True),
+        (("--synchronous",), {"action": "store_true", "help": SYNCHRONOUS_HELP},
+         "pipelined_controller", False),
     ]),
     "stand": ("stand", "stand", [
         (("--push-force",), {"type": float, "help": "torso push [N]"}, "push.force", None),

@@ -170,12 +170,11 @@ def test_simulation_split_adds_up(quick_results):
     timing: nested calls are not counted twice) and sum to the wall time per tick, the QP
     kernel is part of the controller (synchronous runs; pipelined, it runs in the worker),
     and the timed run's RTF is 1 ms / that time; the headline RTF comes from a run without
-    the timers.  Stand and walk also have a pipelined run and the ratio of the two RTFs."""
+    the timers.  Each also has a pipelined run and the ratio of the two RTFs."""
     rows = quick_results[0]["benchmarks"]["simulation"]["rows"]
     cases = {r["case"].split(",")[0] for r in rows}
     assert {"stand", "walk", "run", "plant alone"} == cases
-    runs = [(kind, False) for kind in ("stand", "walk", "run")] + \
-        [(kind, True) for kind in ("stand", "walk")]
+    runs = [(kind, pipelined) for kind in ("stand", "walk", "run") for pipelined in (False, True)]
     for kind, pipelined in runs:
         def wanted(case, kind=kind, pipelined=pipelined):
             head = case.split(",")
@@ -197,7 +196,7 @@ def test_simulation_split_adds_up(quick_results):
         assert part["real-time factor (simulated / wall time)"] > 0.0  # untimed run
     ratios = {r["case"].split(",")[0]: r["value"] for r in rows
               if "pipelined QP vs synchronous" in r["metric"]}
-    assert set(ratios) == {"stand", "walk"} and all(v > 0.0 for v in ratios.values())
+    assert set(ratios) == {"stand", "walk", "run"} and all(v > 0.0 for v in ratios.values())
 
 
 def test_eight_contact_points_give_the_same_torques(quick_results):
@@ -214,7 +213,7 @@ def test_eight_contact_points_give_the_same_torques(quick_results):
 
 def test_closed_loop_over_plant_alone_rows(quick_results):
     """Each of stand, walk and run reports ``closed loop / plant alone`` in its default
-    mode (stand and walk also pipelined): the untimed run's wall time per 1 ms tick over the
+    mode and the other one (pipelined or synchronous): the untimed run's wall time per 1 ms tick over the
     mean of the plant alone's per step just before and after it, with the targets of the
     default modes."""
     import re
@@ -226,8 +225,8 @@ def test_closed_loop_over_plant_alone_rows(quick_results):
     piped_default = resolve_pipelined(None)  # pipelined with 2 or more cores
     names = {True: "default (pipelined)", False: "pipelined"}[piped_default], \
         {True: "synchronous", False: "default (synchronous)"}[piped_default]
-    assert set(ratios) == {f"{kind}, {name}" for kind in ("stand", "walk") for name in names} \
-        | {"run, default (synchronous)"}
+    assert set(ratios) == {f"{kind}, {name}" for kind in ("stand", "walk", "run")
+                           for name in names}
     for case, row in ratios.items():
         kind, mode = case.split(", ")
         rtf = next(r["value"] for r in rows

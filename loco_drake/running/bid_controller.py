@@ -55,11 +55,15 @@ class BidRunningController:
         params: controller parameters.
         targets: a target source (``footholds(first_index, touchdown_times, previous)`` and
             ``side(index)``, see :mod:`loco_drake.running.joystick_targets`).
+        point_feet: publish the point feet's positions every tick (``RunMemory.feet``: a
+            sine-arc swing to the aim points); False leaves them at the initial feet, for a
+            caller with swing feet of its own.
     """
 
-    def __init__(self, params: BidPlannerParams, targets) -> None:
+    def __init__(self, params: BidPlannerParams, targets, point_feet: bool = True) -> None:
         self.params = params
         self.targets = targets
+        self._point_feet = bool(point_feet)
         self._gains = periodic_takeoff_gains(params) if params.terminal == "periodic" else None
         self._gain_e, self._lean_e = (periodic_perturbation_response(params)
                                       if params.preview_perturbation else (0.0, 0.0))
@@ -287,6 +291,11 @@ class BidRunningController:
     def _publish(self, m: RunMemory, time: float, j: int, stance: bool) -> RunMemory:
         """Feet and contact flags of this tick."""
         k = 0 if self.targets.side(j) > 0 else 1
+        contact = np.zeros(2)
+        if stance and m.frozen is not None:
+            contact[k] = 1.0
+        if not self._point_feet:
+            return m.replace(contact=contact if m.plan is not None else np.zeros(2))
         o = 1 - k
         feet = m.feet.copy()
         h = self.params.swing_height
@@ -301,7 +310,4 @@ class BidRunningController:
             t_land = m.plan_time + plan.touchdown_times[0]
             feet[k] = _swing(m.lift[k], m.lift_time[k], m.aim[0], t_land, time, h)
             feet[o] = _swing(m.lift[o], m.lift_time[o], m.aim[1], t_next, time, h)
-        contact = np.zeros(2)
-        if stance and m.frozen is not None:
-            contact[k] = 1.0
         return m.replace(feet=feet, contact=contact)

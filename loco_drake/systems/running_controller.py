@@ -32,11 +32,13 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, LeafSystem
 
+from loco_drake.errors import ConfigError
 from loco_drake.running.bid_controller import BidRunningController
 from loco_drake.running.bid_params import BidPlannerParams
 from loco_drake.running.gait_phase import HOLD, STANCE, GaitState
 from loco_drake.running.run_memory import RunMemory, stance_leg_force
 from loco_drake.running.wb_swing import FootSwingState, RunningSwingParams, swing_step
+from loco_drake.tools.com_kinematics import CenterOfMassKinematics
 from loco_drake.wbc.controller import FOOT_REFERENCE_SIZE
 
 #: Layout of the ``diagnostics`` output.
@@ -50,6 +52,11 @@ DIAGNOSTICS = (
     "reference_offset_x",  # re-anchoring of the joystick reference [m] (reference_leash)
     "reference_offset_y",
 )
+
+#: The output ports, in order.
+OUTPUTS = ("com_force_desired", "contact_state", "foot_references", "torso_reference",
+           "gait_timing", "landing_sole_height", "aim_points", "targets", "phase",
+           "diagnostics")
 
 
 @dataclass
@@ -110,8 +117,12 @@ class WholeBodyRunningPlanner(LeafSystem):
     push and the leg force stays focused on the foot. A periodic
     unrestricted update every ``params.period`` [s] runs the BID controller and advances
     the swing references by one period; outputs are read from that state (and the time, for
-    the force), so none has direct feedthrough. Keeps a scratch plant Context: supports one
-    Context at a time.
+    the force and the torso), so none has direct feedthrough: the update also writes every
+    output that depends on the state alone into a discrete state of its own, which its
+    port reads without a Python call. The sole positions come from compiled kinematics
+    (:meth:`~loco_drake.tools.com_kinematics.CenterOfMassKinematics.frame_points`; a
+    scratch plant Context where its joints are not supported, which supports one Context at
+    a time).
 
     Outputs: ``com_force_desired`` (3) [N] external CoM force; ``contact_state`` (2);
     ``foot_references`` (2 × 19) sole references ``[p, ζ, v, ω, a, ω̇]``;
@@ -140,12 +151,18 @@ class WholeBodyRunningPlanner(LeafSystem):
         self._swing = swing if swing is not None else RunningSwingParams()
         self._heading = heading if heading is not None else (lambda t: 0.0)
         self._project = bool(project_to_leg)
-        self.controller = BidRunningController(params, targets)
+        self.controller = BidRunningController(params, targets, point_feet=False)
         self.targets = targets
         self._plant = plant
         self._instance = robot_instance
-        self._scratch = plant.CreateDefaultContext()
         self._soles = [plant.GetFrameByName(f, robot_instance) for f in robot.sole_frames]
+        try:
+            self._sole_points = CenterOfMassKinematics(plant, robot_instance).frame_points(
+                plant, self._soles)
+            self._scratch = None
+        except ConfigError:  # a joint the compiled kinematics do not cover: Drake's calls
+            self._sole_points = None
+            self._scratch = plant.CreateDefaultContext()
         n_state = plant.num_positions(robot_instance) + plant.num_velocities(robot_instance)
         self._com_port = self.DeclareVectorInputPort("com_state", 6)
         self._gait_port = self.DeclareVectorInputPort("gait_state", 3)
@@ -156,28 +173,20 @@ class WholeBodyRunningPlanner(LeafSystem):
         memory = WholeBodyRunMemory(bid, tuple(FootSwingState.at_rest(s) for s in soles))
         self._index = self.DeclareAbstractState(AbstractValue.Make(memory))
         self.DeclarePeriodicUnrestrictedUpdateEvent(params.period, 0.0, self._Update)
-        state = {self.abstract_state_ticket(self._index)}
-        n = params.num_stances
-        outputs = (
-            ("com_force_desired", 3, self._CalcForce, state | {self.time_ticket()}),
-            ("contact_state", 2, lambda c, o: o.SetFromVector(self.memory(c).bid.contact),
-             state),
-            ("foot_references", 2 * FOOT_REFERENCE_SIZE, self._CalcFeet, state),
-            ("torso_reference", 7, self._CalcTorso, state | {self.time_ticket()}),
-            ("gait_timing", 2, lambda c, o: o.SetFromVector(self.memory(c).bid.gait_timing),
-             state),
-            ("landing_sole_height", 1,
-             lambda c, o: o.SetFromVector([self.memory(c).landing_sole_height]), state),
-            ("aim_points", 6, lambda c, o: o.SetFromVector(self.memory(c).bid.aim.reshape(6)),
-             state),
-            ("targets", 3 * n, self._CalcTargets, state),
-            ("phase", 1, lambda c, o: o.SetFromVector([max(self.memory(c).bid.phase, 0)]),
-             state),
-            ("diagnostics", len(DIAGNOSTICS), self._CalcDiagnostics, state),
-        )
-        for name, size, calc, tickets in outputs:
-            self.DeclareVectorOutputPort(name, BasicVector(size), calc,
-                                         prerequisites_of_calc=tickets)
+        timed = {self.abstract_state_ticket(self._index), self.time_ticket()}
+        calcs = {"com_force_desired": (3, self._CalcForce),
+                 "torso_reference": (7, self._CalcTorso)}
+        # the outputs of the state alone: one discrete state each, written by the update
+        values = self._state_outputs(memory)
+        self._output_states = {}
+        for name in OUTPUTS:
+            if name in calcs:
+                size, calc = calcs[name]
+                self.DeclareVectorOutputPort(name, BasicVector(size), calc,
+                                             prerequisites_of_calc=timed)
+            else:
+                self._output_states[name] = self.DeclareDiscreteState(values[name])
+                self.DeclareStateOutputPort(name, self._output_states[name])
 
     @property
     def params(self) -> BidPlannerParams:
@@ -194,13 +203,24 @@ class WholeBodyRunningPlanner(LeafSystem):
 
     # ----------------------------------------------------------------- update
     def _measured_soles(self, context, velocities: bool = False):
+        """Measured sole positions [m] (2, 3) (and velocities [m/s] (2, 3))."""
+        x = self._plant_port.Eval(context)
+        if self._sole_points is not None:
+            p, v = self._sole_points(x)
+            return (p, v) if velocities else p
         plant, ctx = self._plant, self._scratch
-        plant.SetPositionsAndVelocities(ctx, self._instance, self._plant_port.Eval(context))
+        plant.SetPositionsAndVelocities(ctx, self._instance, x)
         p = np.array([f.CalcPoseInWorld(ctx).translation() for f in self._soles])
         if not velocities:
             return p
         v = np.array([f.CalcSpatialVelocityInWorld(ctx).translational() for f in self._soles])
         return p, v
+
+    def _store(self, state, memory: WholeBodyRunMemory) -> None:
+        """Write ``memory`` and the outputs it determines into ``state``."""
+        state.get_mutable_abstract_state(self._index).set_value(memory)
+        for name, value in self._state_outputs(memory).items():
+            state.get_mutable_discrete_state(self._output_states[name]).SetFromVector(value)
 
     def _held(self, context, memory: WholeBodyRunMemory) -> WholeBodyRunMemory:
         """Memory of a held gait: the measured state, records and counters kept."""
@@ -219,7 +239,7 @@ class WholeBodyRunningPlanner(LeafSystem):
         memory = self.memory(context)
         gait = GaitState.from_vector(self._gait_port.Eval(context))
         if gait.phase == HOLD:
-            state.get_mutable_abstract_state(self._index).set_value(self._held(context, memory))
+            self._store(state, self._held(context, memory))
             return
         com = self._com_port.Eval(context)
         bid = memory.bid
@@ -254,8 +274,8 @@ class WholeBodyRunningPlanner(LeafSystem):
             feet[o] = swing_step(feet[o], t, dt, new.aim[1], t_next, floors[1], self._swing)
         k_next = 0 if self.targets.side(gait.touchdowns) > 0 else 1  # foot of the next stance
         floor = 0.0 if new.targets is None else float(new.targets[1 if stance else 0, 2])
-        state.get_mutable_abstract_state(self._index).set_value(
-            WholeBodyRunMemory(new, tuple(feet), f_hat, float(soles[k_next, 2]) - floor))
+        self._store(state, WholeBodyRunMemory(new, tuple(feet), f_hat,
+                                              float(soles[k_next, 2]) - floor))
 
     # ----------------------------------------------------------------- outputs
     def _CalcForce(self, context, output) -> None:
@@ -278,8 +298,7 @@ class WholeBodyRunningPlanner(LeafSystem):
         t = memory.bid.plan_time + float(plan.touchdown_times[stance_offset])
         return float(self._heading(max(t, 0.0)))
 
-    def _CalcFeet(self, context, output) -> None:
-        memory = self.memory(context)
+    def _foot_references(self, memory: WholeBodyRunMemory) -> np.ndarray:
         out = np.zeros(2 * FOOT_REFERENCE_SIZE)
         for k, f in enumerate(memory.feet):
             row = out[k * FOOT_REFERENCE_SIZE:(k + 1) * FOOT_REFERENCE_SIZE]
@@ -287,28 +306,34 @@ class WholeBodyRunningPlanner(LeafSystem):
             row[3:7] = _yaw_quaternion(self._foot_yaw(memory, k))
             row[7:10] = f.velocity
             row[13:16] = f.acceleration
-        output.SetFromVector(out)
+        return out
+
+    def _diagnostics(self, bid) -> list:
+        plan = bid.plan
+        offset = [float(bid.reference_offset[0]), float(bid.reference_offset[1])]
+        if plan is None:
+            return [0.0] * (len(DIAGNOSTICS) - 2) + offset
+        return [max(plan.time_to_touchdown, 0.0), bid.gait_timing[0], bid.failures, bid.index,
+                plan.leg_length_iterations, bid.safeguard_ticks] + offset
+
+    def _state_outputs(self, memory: WholeBodyRunMemory) -> dict:
+        """The values of the outputs that depend on the memory alone, by port name."""
+        bid = memory.bid
+        n = self._params.num_stances
+        return {
+            "contact_state": bid.contact,
+            "foot_references": self._foot_references(memory),
+            "gait_timing": bid.gait_timing,
+            "landing_sole_height": [memory.landing_sole_height],
+            "aim_points": bid.aim.reshape(6),
+            "targets": np.zeros(3 * n) if bid.targets is None else bid.targets.reshape(3 * n),
+            "phase": [max(bid.phase, 0)],
+            "diagnostics": self._diagnostics(bid),
+        }
 
     def _CalcTorso(self, context, output) -> None:
         yaw = float(self._heading(context.get_time()))
         output.SetFromVector(_yaw_quaternion(yaw) + [0.0, 0.0, 0.0])
-
-    def _CalcTargets(self, context, output) -> None:
-        bid = self.memory(context).bid
-        n = self._params.num_stances
-        output.SetFromVector(np.zeros(3 * n) if bid.targets is None
-                             else bid.targets.reshape(3 * n))
-
-    def _CalcDiagnostics(self, context, output) -> None:
-        bid = self.memory(context).bid
-        plan = bid.plan
-        offset = [float(bid.reference_offset[0]), float(bid.reference_offset[1])]
-        if plan is None:
-            output.SetFromVector(np.zeros(len(DIAGNOSTICS) - 2).tolist() + offset)
-            return
-        output.SetFromVector([
-            max(plan.time_to_touchdown, 0.0), bid.gait_timing[0], bid.failures, bid.index,
-            plan.leg_length_iterations, bid.safeguard_ticks] + offset)
 
 
 def AddWholeBodyRunningPlanner(builder, *args, **kwargs) -> WholeBodyRunningPlanner:

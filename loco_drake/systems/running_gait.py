@@ -66,8 +66,8 @@ class RunningGaitStateMachine(LeafSystem):
         prerequisites = {self.time_ticket(), self.discrete_state_ticket(self._state_index)}
         prerequisites |= {self.input_port_ticket(port.get_index()) for port in (
             self._com_port, self._timing_port, self._enabled_port, self._sole_port)}
-        self.DeclareVectorOutputPort("gait_state", 3, self._CalcGaitState,
-                                     prerequisites_of_calc=prerequisites)
+        self._output = self.DeclareVectorOutputPort("gait_state", 3, self._CalcGaitState,
+                                                    prerequisites_of_calc=prerequisites)
         self.DeclareInitializationUnrestrictedUpdateEvent(self._Initialize)
         self.DeclarePeriodicUnrestrictedUpdateEvent(period, 0.0, self._Update)
 
@@ -105,10 +105,12 @@ class RunningGaitStateMachine(LeafSystem):
         output.SetFromVector(self._current(context).vector())
 
     def _Update(self, context, state) -> EventStatus:
-        new = self._current(context)
-        if new == self.stored_state(context):
+        # the output is the rule applied at this tick: evaluated once (a planner updating
+        # at the same tick reads the same cache entry)
+        new = self._output.Eval(context)
+        if (new == context.get_discrete_state(self._state_index).get_value()).all():
             return EventStatus.DidNothing()
-        state.get_mutable_discrete_state(self._state_index).SetFromVector(new.vector())
+        state.get_mutable_discrete_state(self._state_index).SetFromVector(new)
         return EventStatus.Succeeded()
 
 

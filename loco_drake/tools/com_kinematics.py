@@ -286,3 +286,59 @@ class CenterOfMassKinematics:
                          self._p_MB, self._axis, self._q_index, self._v_index, self._mass,
                          self._com, *self._work, out)
         return out
+
+    def frame_points(self, plant, frames) -> FramePoints:
+        """A :class:`FramePoints` for the origins of ``frames`` (frames of ``plant`` fixed
+        in bodies of this instance).
+
+        Raises:
+            ConfigError: a frame on a body outside the instance.
+        """
+        slots, offsets = [], []
+        slot_of = {b: i for i, b in enumerate(self.body_indices)}
+        for frame in frames:
+            body = frame.body().index()
+            if body not in slot_of:
+                raise ConfigError(f"frame {frame.name()!r} is on body "
+                                  f"{frame.body().name()!r}, outside the model instance")
+            slots.append(slot_of[body])
+            offsets.append(frame.GetFixedPoseInBodyFrame().translation())
+        return FramePoints(self, np.array(slots, dtype=np.int64), np.array(offsets))
+
+
+class FramePoints:
+    """World position and velocity of points fixed in bodies, from the forward kinematics
+    of one :meth:`CenterOfMassKinematics.com_state` call (made by
+    :meth:`CenterOfMassKinematics.frame_points`):
+    ``p_WQ = p_WB + R_WB p_BQ``, ``v_WQ = v_WBo + ω_WB × (R_WB p_BQ)``."""
+
+    def __init__(self, kinematics: CenterOfMassKinematics, slots, offsets) -> None:
+        self._kinematics = kinematics
+        self._slots = slots
+        self._offsets = offsets
+
+    def __call__(self, state) -> tuple[np.ndarray, np.ndarray]:
+        """``(positions, velocities)`` (k, 3) [m, m/s] in the world for ``state = [q; v]``
+        (new arrays)."""
+        kin = self._kinematics
+        kin.com_state(state)
+        k = self._slots.shape[0]
+        positions, velocities = np.empty((k, 3)), np.empty((k, 3))
+        _points_kernel(self._slots, self._offsets, *kin._work, positions, velocities)
+        return positions, velocities
+
+
+@njit(cache=True, nogil=True)
+def _points_kernel(slots, p_BQ, R_WB, p_WB, w_WB, v_WB, positions, velocities):
+    """``positions[k] = p_WB + R_WB p_BQ`` and ``velocities[k] = v_WBo + ω_WB × R_WB p_BQ``
+    of the body ``slots[k]``, from the filled work arrays of :func:`com_state_kernel`."""
+    r = np.empty(3)
+    for k in range(slots.shape[0]):
+        b = slots[k]
+        for i in range(3):
+            r[i] = R_WB[b, i, 0] * p_BQ[k, 0] + R_WB[b, i, 1] * p_BQ[k, 1] + R_WB[b, i, 2] * p_BQ[k, 2]
+            positions[k, i] = p_WB[b, i] + r[i]
+        w0, w1, w2 = w_WB[b, 0], w_WB[b, 1], w_WB[b, 2]
+        velocities[k, 0] = v_WB[b, 0] + w1 * r[2] - w2 * r[1]
+        velocities[k, 1] = v_WB[b, 1] + w2 * r[0] - w0 * r[2]
+        velocities[k, 2] = v_WB[b, 2] + w0 * r[1] - w1 * r[0]

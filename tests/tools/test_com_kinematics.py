@@ -153,3 +153,41 @@ def test_com_state_system_falls_back_to_drake_for_other_joints():
     system.get_input_port().FixValue(context, x)
     expected = _drake_com_state(plant, plant.CreateDefaultContext(), instance, x)
     np.testing.assert_allclose(system.get_output_port().Eval(context), expected, atol=1e-12)
+
+
+@pytest.mark.parametrize("robot", ["loco_humanoid", "g1"])
+def test_frame_points_match_drake(robot):
+    """``frame_points`` gives each sole frame's origin and its velocity in the world as
+    Drake's ``CalcPoseInWorld`` and ``CalcSpatialVelocityInWorld`` do (1e-12)."""
+    config = load_robot_config(robot)
+    plant = MultibodyPlant(0.0)
+    instance = AddHumanoid(plant, config)
+    plant.Finalize()
+    frames = [plant.GetFrameByName(name, instance) for name in config.sole_frames]
+    # g1's soles are off their ankle body's origin (the offset is exercised), the bundled
+    # humanoid's are bodies of their own
+    offset = any(not np.allclose(f.GetFixedPoseInBodyFrame().translation(), 0.0)
+                 for f in frames)
+    assert offset == (robot == "g1")
+    points = CenterOfMassKinematics(plant, instance).frame_points(plant, frames)
+    context = plant.CreateDefaultContext()
+    for x in _random_states(plant, instance, 20, seed=3):
+        positions, velocities = points(x)
+        plant.SetPositionsAndVelocities(context, instance, x)
+        for k, frame in enumerate(frames):
+            np.testing.assert_allclose(positions[k], frame.CalcPoseInWorld(context)
+                                       .translation(), atol=1e-12)
+            np.testing.assert_allclose(velocities[k], frame.CalcSpatialVelocityInWorld(
+                context).translational(), atol=1e-12)
+
+
+def test_frame_points_outside_the_instance_is_a_config_error():
+    plant = MultibodyPlant(0.0)
+    config = load_robot_config("loco_humanoid")
+    instance = AddHumanoid(plant, config)
+    other = _chain(plant, "other", ["revolute"])
+    plant.Finalize()
+    kinematics = CenterOfMassKinematics(plant, instance)
+    link = plant.GetBodyByName("other_link0", other)
+    with pytest.raises(ConfigError, match="outside the model instance"):
+        kinematics.frame_points(plant, [link.body_frame()])

@@ -50,6 +50,7 @@ from loco_drake.systems.perturbations import BodyForceSchedule, ForceInterval
 from loco_drake.systems.running_controller import AddWholeBodyRunningPlanner
 from loco_drake.systems.running_gait import AddRunningGaitStateMachine
 from loco_drake.systems.whole_body_controller import AddWholeBodyController
+from loco_drake.wbc.pipeline import resolve_pipelined
 from loco_drake.world.ground import AddTerrain
 from loco_drake.world.terrain import Terrain
 
@@ -119,7 +120,8 @@ def MakeRunningDiagram(scenario: RunScenario, meshcat=None) -> RunDiagram:
                        scenario.joystick.start_speed)
     mass, com0, soles0 = _start(plant, instance, robot, x0)
     controller = AddWholeBodyController(builder, plant, instance, robot, scenario.wbc,
-                                        scenario.simulation.controller_period)
+                                        scenario.simulation.controller_period,
+                                        resolve_pipelined(scenario.pipelined_controller))
     com_state = AddCenterOfMassState(builder, plant, instance)
     reference = scenario.make_reference(com0[:2])
     planner, running_gait = add_running_chain(builder, scenario, plant, instance, robot, design,

@@ -322,6 +322,10 @@ class RunScenario:
         forces: rows ``[t_start s, t_end s, F_x N, F_y N, F_z N]`` on the pelvis.
         duration: simulated time [s].
         simulation: plant (discrete SAP) and the QP, planner and gait-state-machine period.
+        pipelined_controller: compute the QP in a second process, overlapping the plant
+            step (one control period more actuation latency; see ``WholeBodyController``);
+            None (the default): pipelined on a machine with 2 or more CPU cores,
+            synchronous otherwise (:func:`~loco_drake.wbc.pipeline.resolve_pipelined`).
         fall_height: pelvis height under which the robot has fallen [m] (None:
             :data:`FALL_HEIGHT` times the robot's ``length_scale``, see
             :func:`robot_defaults`).
@@ -341,6 +345,7 @@ class RunScenario:
     forces: list[list[float]] = field(default_factory=list)
     duration: float = 10.0
     simulation: SimulationConfig = field(default_factory=SimulationConfig)
+    pipelined_controller: bool | None = None
     fall_height: float | None = None
     wbc: WbcConfig = field(default_factory=WbcConfig)
 

@@ -50,6 +50,7 @@ from loco_drake.systems.run_to_walk import RunToWalkFootsteps, WalkOutFootholds
 from loco_drake.systems.swing_foot_planner import AddSwingFootPlanner
 from loco_drake.systems.walking_planner import AddWalkingPlanner
 from loco_drake.systems.whole_body_controller import AddWholeBodyController
+from loco_drake.wbc.pipeline import resolve_pipelined
 from loco_drake.walking import footstep_generation as steps
 from loco_drake.walking.swing import SwingParams
 from loco_drake.walking.walking_plan import WalkingPlanParams
@@ -117,7 +118,8 @@ def MakeWalkRunWalkDiagram(scenario: RunScenario, meshcat=None) -> RunDiagram:
     period = scenario.simulation.controller_period
     walk_in, launch_side = _walk_in_plan(scenario, robot, width)
 
-    controller = AddWholeBodyController(builder, plant, instance, robot, scenario.wbc, period)
+    controller = AddWholeBodyController(builder, plant, instance, robot, scenario.wbc, period,
+                                        resolve_pipelined(scenario.pipelined_controller))
     com_state = AddCenterOfMassState(builder, plant, instance)
     source = AddFootstepSource(builder, walk_in)
     walk_in_ports, walk_in_planner, _ = _add_walking_chain(
