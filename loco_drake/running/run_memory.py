@@ -101,8 +101,9 @@ def stance_leg_force(memory: RunMemory, time: float, mass: float, project: bool,
         return np.zeros(3)
     tau = min(max(time - memory.touchdown_time, 0.0), float(memory.gait_timing[1]))
     t2 = tau * tau
-    acc_row = np.array([0.0, 0.0, 2.0, 6.0 * tau, 12.0 * t2, 20.0 * t2 * tau])
-    force = mass * (c @ acc_row - _G_VEC)
+    a2, a3, a4, a5 = 2.0 * mass, 6.0 * mass * tau, 12.0 * mass * t2, 20.0 * mass * t2 * tau
+    force = np.array([a2 * c[i, 2] + a3 * c[i, 3] + a4 * c[i, 4] + a5 * c[i, 5]
+                      for i in range(3)]) - mass * _G_VEC
     if perturbation is not None:
         force = force - np.asarray(perturbation, dtype=float)
     if not project:

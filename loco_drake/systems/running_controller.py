@@ -77,6 +77,14 @@ class WholeBodyRunMemory:
         return self
 
 
+def _plan_key(bid: RunMemory) -> tuple:
+    """What the outputs other than the feet, the landing sole and the contact flags are
+    made of: the objects (by identity; the memories compared are both alive) and counters.
+    Equal keys: equal outputs."""
+    return (id(bid.plan), id(bid.targets), id(bid.aim), id(bid.gait_timing),
+            id(bid.reference_offset), bid.failures, bid.index, bid.safeguard_ticks, bid.phase)
+
+
 def _yaw_quaternion(yaw: float) -> list:
     return [math.cos(0.5 * yaw), 0.0, 0.0, math.sin(0.5 * yaw)]
 
@@ -216,11 +224,23 @@ class WholeBodyRunningPlanner(LeafSystem):
         v = np.array([f.CalcSpatialVelocityInWorld(ctx).translational() for f in self._soles])
         return p, v
 
-    def _store(self, state, memory: WholeBodyRunMemory) -> None:
-        """Write ``memory`` and the outputs it determines into ``state``."""
+    def _store(self, state, memory: WholeBodyRunMemory,
+               previous: WholeBodyRunMemory | None = None) -> None:
+        """Write ``memory`` and the outputs it determines into ``state``; with the
+        ``previous`` memory (whose outputs ``state`` holds), only the outputs that can have
+        changed: the feet and the landing sole every tick, the contact flags when they
+        change, the rest when the plan, the targets or a counter do."""
         state.get_mutable_abstract_state(self._index).set_value(memory)
+        write = state.get_mutable_discrete_state
+        indices = self._output_states
+        if previous is not None and _plan_key(previous.bid) == _plan_key(memory.bid):
+            write(indices["foot_references"]).SetFromVector(self._foot_references(memory))
+            write(indices["landing_sole_height"]).SetFromVector([memory.landing_sole_height])
+            if (previous.bid.contact != memory.bid.contact).any():
+                write(indices["contact_state"]).SetFromVector(memory.bid.contact)
+            return
         for name, value in self._state_outputs(memory).items():
-            state.get_mutable_discrete_state(self._output_states[name]).SetFromVector(value)
+            write(indices[name]).SetFromVector(value)
 
     def _held(self, context, memory: WholeBodyRunMemory) -> WholeBodyRunMemory:
         """Memory of a held gait: the measured state, records and counters kept."""
@@ -275,7 +295,7 @@ class WholeBodyRunningPlanner(LeafSystem):
         k_next = 0 if self.targets.side(gait.touchdowns) > 0 else 1  # foot of the next stance
         floor = 0.0 if new.targets is None else float(new.targets[1 if stance else 0, 2])
         self._store(state, WholeBodyRunMemory(new, tuple(feet), f_hat,
-                                              float(soles[k_next, 2]) - floor))
+                                              float(soles[k_next, 2]) - floor), memory)
 
     # ----------------------------------------------------------------- outputs
     def _CalcForce(self, context, output) -> None:
