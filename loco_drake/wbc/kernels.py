@@ -11,6 +11,8 @@ arrays (no allocation per tick):
   the ACA rows (3.9)-(3.13);
 * :func:`jacobi_scale_qp`: the fixed-variable elimination and Jacobi scaling of a QP for
   the DAQP adapter;
+* :func:`daqp_solution`: the full solution and the next warm-start active set from a
+  reduced, scaled DAQP solution;
 * :func:`foot_wrenches_from_forces`: each foot's contact wrench from the magnitudes ``p``.
 
 The loops are plain and written for row-major arrays; ``tests/test_wbc_kernels.py``
@@ -259,6 +261,32 @@ def jacobi_scale_qp(H, f, A, lower, upper, lb, ub, free, Hs, fs, As, bu, bl, s):
             As[r, a] *= inv
         bu[k + r] = (upper[r] - shift) * inv
         bl[k + r] = (lower[r] - shift) * inv
+
+
+@njit(cache=True, nogil=True)
+def daqp_solution(xs, lam, s, lb, free, sense_index, x, sense):
+    """Undo :func:`jacobi_scale_qp`: ``x[free] = s xs``, the fixed variables at ``lb``;
+    set the DAQP constraint-sense flags ``sense`` (n + m,) of the full problem from the
+    reduced multipliers ``lam`` (active: 1, at its upper bound: 1 + 2; fixed variables
+    inactive).  Returns whether ``x`` is finite (no ``fastmath``: NaN stays detectable)."""
+    for i in range(x.shape[0]):
+        x[i] = lb[i]
+    for i in range(sense.shape[0]):
+        sense[i] = 0
+    finite = True
+    for a in range(free.shape[0]):
+        value = xs[a] * s[a]
+        x[free[a]] = value
+        if not math.isfinite(value):
+            finite = False
+    for c in range(lam.shape[0]):
+        flag = 0
+        if lam[c] != 0.0:
+            flag = 1
+            if lam[c] < 0.0:
+                flag = 3
+        sense[sense_index[c]] = flag
+    return finite
 
 
 @njit(**_JIT)

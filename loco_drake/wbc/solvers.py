@@ -26,7 +26,7 @@ from pydrake.solvers import ClarabelSolver, MathematicalProgram, OsqpSolver, Sol
 
 from loco_drake.errors import ConfigError
 from loco_drake.tools.validation import check_choice
-from loco_drake.wbc.kernels import jacobi_scale_qp
+from loco_drake.wbc.kernels import daqp_solution, jacobi_scale_qp
 
 SOLVERS = ("daqp", "osqp", "clarabel")
 
@@ -143,9 +143,6 @@ class DaqpProgramSolver:
         warm_start: Start from the previous active set.
     """
 
-    #: DAQP constraint-sense bits: active, and active at its upper bound.
-    _ACTIVE, _UPPER = 1, 2
-
     def __init__(self, prog: MathematicalProgram, settings: dict | None = None,
                  warm_start: bool = True) -> None:
         self._data = _ProgramMatrices(prog)
@@ -168,42 +165,29 @@ class DaqpProgramSolver:
             free = np.flatnonzero(~fixed)
             k = free.size
             buffers = (free, np.empty((k, k)), np.empty(k), np.empty((m, k)), np.empty(k + m),
-                       np.empty(k + m), np.empty(k), np.concatenate((free, n + np.arange(m))))
+                       np.empty(k + m), np.empty(k), np.concatenate((free, n + np.arange(m))),
+                       np.empty(n))
             self._buffers[key] = buffers
-        free, Hs, fs, As, bu, bl, s, sense_index = buffers
+        free, Hs, fs, As, bu, bl, s, sense_index, x = buffers
         A = np.ascontiguousarray(data.A, dtype=float).reshape(m, n)
         jacobi_scale_qp(np.ascontiguousarray(data.H), np.ascontiguousarray(data.f), A,
                         np.ascontiguousarray(data.lower), np.ascontiguousarray(data.upper),
                         lb, ub, free, Hs, fs, As, bu, bl, s)
-        reduced = free.size < n
         sense = self._sense
         if self._warm and sense is not None:
-            xs, _, exitflag, info = daqp.solve(Hs, fs, As, bu, bl,
-                                               sense[sense_index] if reduced else sense,
+            # the previous active set of the full problem, on this tick's free variables
+            xs, _, exitflag, info = daqp.solve(Hs, fs, As, bu, bl, sense[sense_index],
                                                **self._settings)
         else:
             xs, _, exitflag, info = daqp.solve(Hs, fs, As, bu, bl, **self._settings)
-        if reduced:
-            x = lb.copy()  # fixed variables keep their value
-            x[free] = xs * s
-        else:
-            x = xs * s
-        success = exitflag == 1 and bool(np.isfinite(x).all())
-        if success and self._warm:
-            # Active set of the full problem (a fixed variable counts as inactive).
-            lam = info["lam"]
-            active = ((lam != 0.0) * self._ACTIVE + (lam < 0.0) * self._UPPER).astype(np.int32)
-            if reduced:
-                if sense is None:
-                    sense = np.zeros(n + m, dtype=np.int32)
-                sense[:n] = 0
-                sense[sense_index] = active
-                self._sense = sense
-            else:
-                self._sense = active
-        else:
-            self._sense = None  # start from scratch next time
-        return QpResult(x, success, int(exitflag), time.perf_counter() - start,
+        if sense is None:
+            sense = np.zeros(n + m, dtype=np.int32)
+        finite = daqp_solution(xs, info["lam"], s, lb, free, sense_index, x, sense)
+        success = exitflag == 1 and finite
+        # Active set of the full problem for the next tick (a fixed variable counts as
+        # inactive); from scratch after a failure.
+        self._sense = sense if success and self._warm else None
+        return QpResult(x.copy(), success, int(exitflag), time.perf_counter() - start,
                         int(info["iterations"]))
 
 

@@ -86,6 +86,30 @@ def test_fixed_variables_are_eliminated():
     np.testing.assert_allclose(bu[:k], ub[F] / np.diag(S), atol=TOL)
 
 
+def test_daqp_solution_unscales_and_sets_the_active_set():
+    """``x[free] = s xs`` with the fixed variables at ``lb``; the sense flags of the full
+    problem are 1 for an active constraint, 3 for one active at its upper bound (negative
+    multiplier) and 0 otherwise, fixed variables included; a NaN is reported."""
+    rng = np.random.default_rng(6)
+    n, m = 7, 3
+    lb = rng.normal(size=n)
+    free = np.array([0, 2, 3, 6])
+    sense_index = np.concatenate((free, n + np.arange(m)))
+    k = free.size
+    xs, s = rng.normal(size=k), rng.random(k) + 0.5
+    lam = np.array([0.0, 2.0, -1.0, 0.0, 0.0, -3.0, 0.5])  # k box rows, then m rows
+    x, sense = np.empty(n), np.full(n + m, 7, dtype=np.int32)
+    assert kernels.daqp_solution(xs, lam, s, lb, free, sense_index, x, sense)
+    expected = lb.copy()
+    expected[free] = xs * s
+    np.testing.assert_array_equal(x, expected)
+    flags = np.zeros(n + m, dtype=np.int32)
+    flags[sense_index] = (lam != 0.0) * 1 + (lam < 0.0) * 2
+    np.testing.assert_array_equal(sense, flags)
+    xs[1] = np.nan
+    assert not kernels.daqp_solution(xs, lam, s, lb, free, sense_index, x, sense)
+
+
 @pytest.mark.parametrize("contact", [(1, 1), (0, 1)])
 def test_assembly_matches_numpy_formulas(wbc, contact):
     """``D, d, H, f`` and the ACA rows of one tick equal (4.7), (4.11)-(4.13), (4.21),
