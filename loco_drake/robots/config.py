@@ -65,6 +65,9 @@ class RobotConfig:
             ground; the whole-body QP puts a friction pyramid at each.
         nominal_posture: [rad] joint name -> nominal angle; unlisted joints are 0.
         torque_limits: [N m] joint name -> torque limit; overrides the model's effort limit.
+        velocity_limits: [rad/s, m/s] joint name -> speed limit ``q̇_max`` (the joint's
+            velocity limits become ``±q̇_max``); overrides the model's; the whole-body QP
+            keeps joints below it (ACA rows (3.10)).
         friction: [-] Coulomb friction coefficient between the feet and the ground.
         leg_length: [m] hip pitch axis to ankle centre with the knee straight.
         package_paths: where ``package://`` URLs of ``model_file`` and of the model's
@@ -98,6 +101,7 @@ class RobotConfig:
     sole_corners: list[list[float]] = field(default_factory=_default_sole_corners)
     nominal_posture: dict[str, float] = field(default_factory=dict)
     torque_limits: dict[str, float] = field(default_factory=dict)
+    velocity_limits: dict[str, float] = field(default_factory=dict)
     friction: float = 0.8
     leg_length: float = 0.8
     joint_roles: dict[str, str] = field(default_factory=dict)
@@ -135,9 +139,10 @@ class RobotConfig:
         for joint, angle in _joint_map("nominal_posture", self.nominal_posture).items():
             key = f"nominal_posture[{joint!r}]"
             as_finite_array(key, _number(key, angle), ())
-        for joint, limit in _joint_map("torque_limits", self.torque_limits).items():
-            key = f"torque_limits[{joint!r}]"
-            check_positive(key, _number(key, limit))
+        for field_name in ("torque_limits", "velocity_limits"):
+            for joint, limit in _joint_map(field_name, getattr(self, field_name)).items():
+                key = f"{field_name}[{joint!r}]"
+                check_positive(key, _number(key, limit))
         check_positive("friction", _number("friction", self.friction))
         check_positive("leg_length", _number("leg_length", self.leg_length))
         check_positive("sole_sphere_radius", _number("sole_sphere_radius",

@@ -45,7 +45,8 @@ def AddHumanoid(
 
     The root link (``config.pelvis_body``) gets Drake's automatic floating joint at
     ``Finalize``.  The effort limits of the actuators are set to ``config.torque_limits``
-    where given (the model's own efforts are kept for the other joints).
+    and the velocity limits of joints to ``± config.velocity_limits`` where given (the
+    model's own limits are kept for the other joints).
 
     Every name in ``config`` is checked against the parsed model right away (as
     :func:`validate_against_plant` does before ``Finalize``), so that a misspelt body,
@@ -100,6 +101,10 @@ def AddHumanoid(
     names = _actuated_joint_map(plant, instance)
     for joint_name, limit in config.torque_limits.items():
         names[joint_name].set_effort_limit(float(limit))
+    for joint_name, limit in config.velocity_limits.items():
+        joint = plant.GetJointByName(joint_name, instance)
+        n = joint.num_velocities()
+        joint.set_velocity_limits(np.full(n, -float(limit)), np.full(n, float(limit)))
     return instance
 
 
@@ -310,6 +315,8 @@ def _check_names(config: RobotConfig, plant: MultibodyPlant, instance) -> None:
                 f"{sorted(actuated)}"
             )
         _require("torque_limits", name, actuated, "actuated joint", where)
+    for name in config.velocity_limits:
+        _require("velocity_limits", name, actuated, "actuated joint", where)
     if not plant.is_finalized():  # afterwards _check_floating_base applies
         _check_root(config, plant, instance)
 

@@ -70,6 +70,8 @@ def test_leg_length_matches_model():
         ({"friction": float("nan")}, "friction"),
         ({"torque_limits": {"left_knee": 0.0}}, "torque_limits['left_knee']"),
         ({"torque_limits": {"left_knee": -5.0}}, "torque_limits['left_knee']"),
+        ({"velocity_limits": {"left_knee": 0.0}}, "velocity_limits['left_knee']"),
+        ({"velocity_limits": {"left_knee": float("nan")}}, "velocity_limits['left_knee']"),
         ({"leg_length": 0.0}, "leg_length"),
         ({"sole_corners": [[0.0, 0.0, 0.0]] * 3}, "sole_corners"),
         ({"nominal_posture": {"left_knee": float("inf")}}, "nominal_posture['left_knee']"),
@@ -169,3 +171,27 @@ def test_ground_friction_combination(mu):
     assert 2.0 * mu_g * 1.0 / (mu_g + 1.0) == pytest.approx(mu, rel=1e-12)
     with pytest.raises(ConfigError, match="friction=2.0"):
         ground_friction_for(2.0, 1.0)
+
+
+def test_velocity_limits_set_the_joints_speed_limits_and_the_qp_reads_them():
+    """``velocity_limits`` replaces a joint's velocity limits by ±q̇_max in the parsed
+    model; the others keep the model's; an unknown or unactuated joint is named."""
+    from pydrake.multibody.plant import MultibodyPlant
+
+    from loco_drake.robots.model import AddHumanoid
+    from loco_drake.wbc.model import ControllerModel
+
+    config = dataclasses.replace(load_robot_config("loco_humanoid"),
+                                 velocity_limits={"left_knee": 25.0})
+    plant = MultibodyPlant(0.0)
+    instance = AddHumanoid(plant, config)
+    knee = plant.GetJointByName("left_knee", instance)
+    assert knee.velocity_lower_limits()[0] == -25.0 and knee.velocity_upper_limits()[0] == 25.0
+    assert plant.GetJointByName("right_knee", instance).velocity_upper_limits()[0] == 10.0
+    model = ControllerModel(config)
+    names = list(model.joint_names)
+    assert model.v_max[names.index("left_knee")] == 25.0
+    assert model.v_max[names.index("right_knee")] == 10.0
+    with pytest.raises(ConfigError, match="velocity_limits.*left_kne"):
+        AddHumanoid(MultibodyPlant(0.0), dataclasses.replace(
+            config, velocity_limits={"left_kne": 5.0}))

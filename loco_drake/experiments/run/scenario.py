@@ -39,6 +39,8 @@ from loco_drake.wbc.config import WbcConfig
 
 #: Torque limit used for every joint when ``torque_limits="off"`` [N m].
 UNLIMITED_TORQUE = 1.0e4
+#: Speed limit used for every actuated joint when ``velocity_limits="off"`` [rad/s, m/s].
+UNLIMITED_VELOCITY = 1.0e3
 #: Pelvis height under which the bundled humanoid has fallen [m] (other robots: times their
 #: ``length_scale``).
 FALL_HEIGHT = 0.5
@@ -319,6 +321,9 @@ class RunScenario:
         walk_run_walk: walking before and after the run (off with ``walk_steps`` 0).
         torque_limits: ``"model"`` (the robot's) or ``"off"`` (every joint
             :data:`UNLIMITED_TORQUE`, as in the thesis' TORO runs).
+        velocity_limits: ``"model"`` (the robot's joint speed limits, which the QP's ACA
+            rows keep) or ``"off"`` (every actuated joint :data:`UNLIMITED_VELOCITY`, as
+            in the thesis' 5 m/s run; the position limits stay).
         forces: rows ``[t_start s, t_end s, F_x N, F_y N, F_z N]`` on the pelvis.
         duration: simulated time [s].
         simulation: plant (discrete SAP) and the QP, planner and gait-state-machine period.
@@ -342,6 +347,7 @@ class RunScenario:
     observer: RunningObserverConfig = field(default_factory=RunningObserverConfig)
     walk_run_walk: WalkRunWalkConfig = field(default_factory=WalkRunWalkConfig)
     torque_limits: str = "off"  # as in the thesis' running simulations (§6.8.2)
+    velocity_limits: str = "model"
     forces: list[list[float]] = field(default_factory=list)
     duration: float = 10.0
     simulation: SimulationConfig = field(default_factory=SimulationConfig)
@@ -361,6 +367,7 @@ class RunScenario:
         if self.fall_height is not None:
             check_positive("fall_height", self.fall_height)
         check_choice("torque_limits", self.torque_limits, ("model", "off"))
+        check_choice("velocity_limits", self.velocity_limits, ("model", "off"))
         for i, row in enumerate(self.forces):
             if len(row) != 5 or not all(math.isfinite(v) for v in row) or row[1] <= row[0]:
                 raise ConfigError(f"forces[{i}]={row!r} must be [t_start, t_end > t_start, "
@@ -384,13 +391,17 @@ class RunScenario:
     def robot_config(self):
         """The robot config, with the torque limit of every actuated joint of its model
         :data:`UNLIMITED_TORQUE` when ``torque_limits="off"`` (not only of the joints its
-        ``torque_limits`` lists)."""
+        ``torque_limits`` lists), and its speed limit :data:`UNLIMITED_VELOCITY` when
+        ``velocity_limits="off"``."""
         from loco_drake.robots.model import model_actuated_joints
 
         robot = load_robot_config(self.robot)
         if self.torque_limits == "off":
             robot = dataclasses.replace(robot, torque_limits=dict.fromkeys(
                 model_actuated_joints(robot), UNLIMITED_TORQUE))
+        if self.velocity_limits == "off":
+            robot = dataclasses.replace(robot, velocity_limits=dict.fromkeys(
+                model_actuated_joints(robot), UNLIMITED_VELOCITY))
         return robot
 
     def gait_design(self, robot):

@@ -269,3 +269,22 @@ def test_torque_limits_off_lifts_every_actuated_joint():
     assert set(robot.torque_limits.values()) == {UNLIMITED_TORQUE}
     limited = dataclasses.replace(scenario, torque_limits="model").robot_config()
     assert limited.torque_limits == load_robot_config("loco_humanoid").torque_limits
+
+
+def test_velocity_limits_off_lifts_every_actuated_joint():
+    """velocity_limits: off (the thesis' 5 m/s run) gives every actuated joint the
+    unlimited speed and keeps the position limits; "model" keeps the model's."""
+    import dataclasses
+
+    from loco_drake.experiments.run.scenario import UNLIMITED_VELOCITY
+    from loco_drake.robots.config import load_robot_config
+    from loco_drake.robots.model import model_actuated_joints
+
+    scenario = RUN.make_config("flat")
+    assert scenario.velocity_limits == "model" and scenario.robot_config().velocity_limits == {}
+    robot = dataclasses.replace(scenario, velocity_limits="off").robot_config()
+    assert set(robot.velocity_limits) == set(model_actuated_joints(
+        load_robot_config("loco_humanoid")))
+    assert set(robot.velocity_limits.values()) == {UNLIMITED_VELOCITY}
+    with pytest.raises(ConfigError, match="velocity_limits"):
+        dataclasses.replace(scenario, velocity_limits="none")
