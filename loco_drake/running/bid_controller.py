@@ -31,7 +31,7 @@ from loco_drake.running.bid_plan import plan_bid_inputs
 from loco_drake.running.feasibility import plan_bid_with_leg_length_limit
 from loco_drake.running.flight import GRAVITY
 from loco_drake.running.footholds import leash_reference_offset
-from loco_drake.running.gait_phase import STANCE, GaitState
+from loco_drake.running.gait_phase import FLIGHT, STANCE, GaitState
 from loco_drake.running.periodic_gait import (
     periodic_perturbation_response,
     periodic_takeoff_gains,
@@ -161,7 +161,7 @@ class BidRunningController:
         feet_xy = targets[:, :2].copy()
         if stance:
             feet_xy[0] = m.stance_foot[:2]
-        fresh = touchdown or (stance and m.frozen is None)  # plan a stance from now
+        fresh = stance and m.frozen is None  # plan a stance from now
         if stance:
             t_phase = 0.0 if fresh else min(max(time - m.touchdown_time, 0.0), p.stance_time)
         else:
@@ -270,11 +270,17 @@ class BidRunningController:
             float("nan") if first else m.apex_target,
             com.copy(),
         )
+        frozen, touchdown_time = None, gait.start_time
+        if (self.params.stance_from_flight_plan and foothold is None and m.plan is not None
+                and m.index == j and m.phase == FLIGHT and m.plan_index == j):
+            # the flight plan's stance 0 is this stance, from its predicted touch-down
+            frozen = m.plan.coefficients[0].copy()
+            touchdown_time = m.plan_time + float(m.plan.touchdown_times[0])
         return m.replace(
             records=m.records + (record,),
             stance_foot=foot,
-            touchdown_time=gait.start_time,
-            frozen=None,
+            touchdown_time=touchdown_time,
+            frozen=frozen,
             flight_safeguard=False,
         )
 

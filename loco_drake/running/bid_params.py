@@ -36,6 +36,13 @@ class BidPlannerParams:
         project_to_leg: command the point-foot projection (6.46) instead of F_ext,des.
         max_touchdown_leg_length: if set, the touch-down height reduction (6.53) [m].
         propagate_velocity_error: stance-feedback variant of (6.43).
+        stance_from_flight_plan: at a touch-down, keep the stance profile that the last
+            flight plan made for it, from the ballistic touch-down state it predicted, with
+            the predicted touch-down instant as the profile's time origin; False: plan the
+            stance from the CoM state of the first stance tick. A touch-down detected up to
+            a period late then misses only the start of a force that begins at zero, instead
+            of starting a new profile from a later, lower state (for a point foot placed at
+            the aim point: a leg that is not placed there contradicts the profile).
         period: control period [s].
         replan_period: the preview is solved again at most this often [s] between the
             events that always replan (a touch-down, a take-off, a stance without a frozen
@@ -68,6 +75,7 @@ class BidPlannerParams:
     project_to_leg: bool = True
     max_touchdown_leg_length: float | None = None  # [m]
     propagate_velocity_error: bool = False
+    stance_from_flight_plan: bool = False
     period: float = 1e-3  # [s]
     replan_period: float = 0.0  # [s]
     swing_height: float = 0.1  # [m]

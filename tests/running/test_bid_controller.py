@@ -173,3 +173,54 @@ def test_replanning_less_often_samples_the_same_plan_on_a_ballistic_flight():
 def test_a_negative_replan_period_names_the_field():
     with pytest.raises(ConfigError, match="replan_period=-0.01"):
         BidPlannerParams(replan_period=-0.01)
+
+
+def _ballistic(com, dt):
+    """CoM state ``dt`` [s] of free flight after ``com``."""
+    p, v = com[:3], com[3:]
+    g = np.array([0.0, 0.0, -G])
+    return np.concatenate([p + v * dt + 0.5 * g * dt * dt, v + g * dt])
+
+
+@pytest.mark.parametrize("keep", [True, False])
+def test_late_touchdown_keeps_the_flight_plans_stance_profile(keep):
+    """``stance_from_flight_plan``: a touch-down detected ``δ`` after the instant the flight
+    plan predicted keeps that plan's stance-0 profile with the predicted instant as its
+    origin, so the profile starts at the ballistic touch-down state and at ``δ`` it is the
+    measured (ballistic) state to O(δ²); without it a new profile starts at the detection
+    from the later, lower state."""
+    params = BidPlannerParams(terminal="periodic", stance_from_flight_plan=keep)
+    ref = JoystickReference(speed_points=[(0.0, 2.0)], horizon=10.0)
+    ctrl = BidRunningController(params, JoystickTargets(ref, 0.2))
+    com = np.array([0.0, 0.0, 1.0, 2.0, 0.0, 0.0])
+    memory = ctrl.initial_memory(com, [[0, 0.1, 0], [0, -0.1, 0]])
+    memory = ctrl.step(memory, 0.0, com, GaitState(FLIGHT, 0.0, 0))
+    flight_plan = memory.plan
+    t_pred = flight_plan.time_to_touchdown
+    delta = 0.0007  # detected at the next 1 ms tick
+    measured = _ballistic(com, t_pred + delta)
+    memory = ctrl.step(memory, t_pred + delta, measured, GaitState(STANCE, t_pred + delta, 1))
+    if keep:
+        np.testing.assert_array_equal(memory.frozen, flight_plan.coefficients[0])
+        assert memory.touchdown_time == pytest.approx(t_pred, abs=1e-12)
+        start = flight_plan.touchdown_states[0].ravel()
+        np.testing.assert_allclose(np.concatenate([flight_plan.position(0.0),
+                                                   flight_plan.velocity(0.0)]), start,
+                                   atol=1e-9)
+        # the profile meets the ballistic flight with zero force: their difference after
+        # d grows like d² (velocity) and d³ (position)
+        def gap(d):
+            state = np.concatenate([flight_plan.position(d), flight_plan.velocity(d)])
+            diff = state - _ballistic(com, t_pred + d)
+            return np.linalg.norm(diff[:3]), np.linalg.norm(diff[3:])
+        (p1, v1), (p2, v2) = gap(delta), gap(0.5 * delta)
+        assert v1 < 1e-3 and p1 < 1e-6
+        assert v1 / v2 == pytest.approx(4.0, rel=0.05)
+        assert p1 / p2 == pytest.approx(8.0, rel=0.05)
+    else:
+        assert memory.touchdown_time == pytest.approx(t_pred + delta, abs=1e-12)
+        np.testing.assert_allclose(memory.plan.position(0.0), measured[:3], atol=1e-9)
+    # either way the leg force starts from zero and the contact is on
+    assert memory.contact.tolist() == [1.0, 0.0]
+    tau0 = memory.touchdown_time
+    np.testing.assert_allclose(stance_leg_force(memory, tau0, 50.0, True), 0.0, atol=1e-9)

@@ -159,6 +159,11 @@ class PointMassRunScenario:
         num_stances: previewed stances N.
         project_to_leg: command the point-foot projection (6.46) of the desired force.
         max_touchdown_leg_length: enable the touch-down height reduction (6.53) [m].
+        stance_from_flight_plan: at a touch-down keep the stance profile of the last flight
+            plan, timed from the touch-down it predicted (see
+            :class:`~loco_drake.running.bid_params.BidPlannerParams`; the stepping stones
+            use it: their floor heights change every step, and a touch-down detected up to
+            one period late otherwise leaves up to 17 mm of foothold error).
         speed: joystick forward speed [m/s] (stones: initial CoM speed).
         start_speed: joystick speed at t = 0 [m/s] (None: ``speed``); it ramps linearly to
             ``speed`` over ``ramp_time`` [s] (and the CoM starts with ``start_speed``).
@@ -188,6 +193,7 @@ class PointMassRunScenario:
     num_stances: int = 3
     project_to_leg: bool = True
     max_touchdown_leg_length: float | None = None  # [m]
+    stance_from_flight_plan: bool = False
     speed: float = 2.0  # [m/s]
     start_speed: float | None = None  # [m/s], None: equal to speed
     ramp_time: float = 0.0  # [s]
@@ -255,6 +261,7 @@ class PointMassRunScenario:
             terminal=self.terminal,
             project_to_leg=self.project_to_leg,
             max_touchdown_leg_length=self.max_touchdown_leg_length,
+            stance_from_flight_plan=self.stance_from_flight_plan,
             period=self.control_period,
         )
 

@@ -128,6 +128,20 @@ def test_fig_6_10_perturbations_return_to_the_limit_cycle(name):
 
 
 @pytest.mark.slow
+def test_fig_6_11_stones_land_within_a_centimetre_of_every_target():
+    """Fig. 6.11 without the force: over 10 s of stones whose heights change every step,
+    every foothold is within 1 cm of its target and every apex within 1 mm of its own
+    (the stance keeps the flight plan's profile, timed from its predicted touch-down)."""
+    config = make_config("stones")
+    assert config.stance_from_flight_plan
+    metrics = _metrics(config)
+    assert metrics["fell"] is False and metrics["steps_completed"] >= 18
+    assert metrics["footholds_on_stones"] is True
+    assert metrics["foothold_error_max_m"] <= 0.01
+    assert metrics["apex_error_max_m"] <= 0.001
+
+
+@pytest.mark.slow
 def test_fig_6_11_stones_with_lateral_force_recover_in_one_step():
     """Fig. 6.11: a 3 N lateral force on the stepping stones; one step after it ends the
     foothold is back within 1 cm of its target; every foothold lands on its stone."""
