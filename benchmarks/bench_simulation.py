@@ -312,6 +312,9 @@ def run(quick: bool) -> list[dict]:
     """RTF and tick split of standing, walking and running; the plant alone."""
     durations = {"stand": 0.05, "walk": 0.05, "run": 0.05} if quick else \
         {"stand": 4.0, "walk": 4.0, "run": 3.0}
+    # The first plant-alone run in a process measured a few per cent slower than the next
+    # ones (first-use allocation and caches): warm up before the first denominator.
+    plant_alone(0.05 if quick else 0.5)
     rows = []
     for kind, duration in durations.items():
         # each run twice, without the timers (the RTF) and with them (the split); the
