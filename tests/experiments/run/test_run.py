@@ -288,3 +288,15 @@ def test_velocity_limits_off_lifts_every_actuated_joint():
     assert set(robot.velocity_limits.values()) == {UNLIMITED_VELOCITY}
     with pytest.raises(ConfigError, match="velocity_limits"):
         dataclasses.replace(scenario, velocity_limits="none")
+
+
+@pytest.mark.slow
+def test_fast_preset_holds_its_speed_for_ten_seconds():
+    """`fast` (3 m/s, f_flight 0.6, the joint speed limits off as in the thesis' 5 m/s
+    run) runs its 10 s without a fall, at its speed within 5 % and with real flights."""
+    scenario = RUN.make_config("fast")
+    assert scenario.velocity_limits == "off" and scenario.duration == 10.0
+    metrics = run_experiment(RUN, scenario, html=False, progress=False).metrics
+    assert metrics["fell"] is False
+    assert metrics["speed_steady_mps"] == pytest.approx(3.0, rel=0.05)
+    assert metrics["flight_fraction"] > 0.4
