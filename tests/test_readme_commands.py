@@ -51,9 +51,9 @@ def test_simulating_command_writes_metrics(args, metric, tmp_path):
 
     if "--pipelined" in args:
         assert metrics["controller_pipelined"] is True
-    elif "--synchronous" in args or args[0] == "run":
+    elif "--synchronous" in args:
         assert metrics["controller_pipelined"] is False
-    elif "controller_pipelined" in metrics:  # walk, stand: pipelined with 2 or more cores
+    elif "controller_pipelined" in metrics:  # walk, stand, run: pipelined with >= 2 cores
         assert metrics["controller_pipelined"] is resolve_pipelined(None)
 
 
