@@ -298,16 +298,16 @@ class BidRunningController:
         """Feet and contact flags of this tick."""
         k = 0 if self.targets.side(j) > 0 else 1
         contact = np.zeros(2)
+        plan = m.plan
+        if plan is None:  # no foot in contact, the feet where they are
+            return m.replace(contact=contact)
         if stance and m.frozen is not None:
             contact[k] = 1.0
         if not self._point_feet:
-            return m.replace(contact=contact if m.plan is not None else np.zeros(2))
+            return m.replace(contact=contact)
         o = 1 - k
         feet = m.feet.copy()
         h = self.params.swing_height
-        plan = m.plan
-        if plan is None:
-            return m.replace(feet=feet, contact=np.zeros(2))
         t_next = m.plan_time + plan.touchdown_times[1]
         if stance:
             feet[k] = m.stance_foot
