@@ -7,7 +7,9 @@
 The program holds three bindings: one quadratic cost (the summed task blocks), one linear
 constraint (the ACA rows) and one bounding box; each tick only their coefficients change
 (``UpdateCoefficients`` / ``set_bounds``), never the structure.  A solver from
-``loco_drake.wbc.solvers`` is made once and reads the program's current data.
+``loco_drake.wbc.solvers`` is made once and solves the program's current data: Drake's
+solvers read the program, DAQP is handed the arrays that :meth:`WholeBodyQp.update` has
+just written into it (the same values, without reading them back out of the bindings).
 """
 
 from __future__ import annotations
@@ -16,7 +18,7 @@ import numpy as np
 from pydrake.solvers import MathematicalProgram
 
 from loco_drake.wbc.layout import DecisionLayout
-from loco_drake.wbc.solvers import QpResult, make_solver
+from loco_drake.wbc.solvers import DaqpProgramSolver, QpResult, make_solver
 
 
 class WholeBodyQp:
@@ -49,6 +51,9 @@ class WholeBodyQp:
         self.box = self.prog.AddBoundingBoxConstraint(-np.ones(n), np.ones(n), self.u)
         self.solver_name = solver
         self.solver = make_solver(self.prog, solver, solver_options)
+        # DAQP takes the coefficients of the last update directly (see the module docstring)
+        self._hand_over = isinstance(self.solver, DaqpProgramSolver)
+        self._coefficients = None
 
     def update(self, H, f, lb, ub, A=None, lower=None, upper=None) -> None:
         """Replace the coefficients: cost ``(H, f)``, box ``[lb, ub]``, rows ``lower ≤ A u ≤ upper``."""
@@ -56,7 +61,13 @@ class WholeBodyQp:
         self.box.evaluator().set_bounds(lb, ub)
         if self.limits is not None:
             self.limits.evaluator().UpdateCoefficients(A, lower, upper)
+        if self._hand_over:
+            self._coefficients = (H, f, lb, ub, A, lower, upper)
 
     def solve(self) -> QpResult:
-        """Solve with the configured solver (success only for an optimal exit)."""
+        """Solve with the configured solver (success only for an optimal exit): the
+        program's current data, which the last :meth:`update` wrote.  The arrays given to
+        that update must not have changed since."""
+        if self._coefficients is not None:
+            return self.solver.Solve(self._coefficients)
         return self.solver.Solve()

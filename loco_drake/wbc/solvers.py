@@ -88,6 +88,17 @@ class _ProgramMatrices:
         self.lower = np.zeros(self.num_rows)
         self.upper = np.zeros(self.num_rows)
 
+    def set(self, H, f, lb, ub, A=None, lower=None, upper=None) -> None:
+        """Set ``H, f, A, lower, upper, lb, ub`` to the given arrays (no copies): the
+        coefficients just written into the bindings, for a program of the fast form."""
+        if not self.fast:
+            raise ConfigError("coefficients can be handed over only for a program with one "
+                              "quadratic cost, at most one linear constraint and one "
+                              "bounding box, each over all variables in order")
+        self.H, self.f, self.lb, self.ub = H, f, lb, ub
+        if self.rows:
+            self.A, self.lower, self.upper = A, lower, upper
+
     def read(self) -> None:
         """Set ``H, f, A, lower, upper, lb, ub`` from the bindings' current coefficients."""
         if self.fast:
@@ -151,11 +162,22 @@ class DaqpProgramSolver:
         self._sense = None
         self._buffers = {}  # reduced scaled data per set of fixed variables
 
-    def Solve(self) -> QpResult:
-        """Read the program's current data and solve; see :class:`QpResult`."""
+    def Solve(self, coefficients: tuple | None = None) -> QpResult:
+        """Read the program's current data and solve; see :class:`QpResult`.
+
+        Args:
+            coefficients: ``(H, f, lb, ub, A, lower, upper)`` exactly as just written into
+                the program's bindings (:meth:`WholeBodyQp.update
+                <loco_drake.wbc.qp.WholeBodyQp.update>` does both): solved without reading
+                them back from the bindings (a copy of each, and of the sparse rows into
+                a dense matrix).  None: read the bindings.
+        """
         start = time.perf_counter()
         data = self._data
-        data.read()
+        if coefficients is None:
+            data.read()
+        else:
+            data.set(*coefficients)
         n, m = data.n, data.num_rows
         lb, ub = np.ascontiguousarray(data.lb), np.ascontiguousarray(data.ub)
         fixed = lb == ub

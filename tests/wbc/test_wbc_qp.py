@@ -5,8 +5,10 @@ import dataclasses
 import numpy as np
 import pytest
 from pydrake.multibody.math import SpatialForce
+from pydrake.solvers import MathematicalProgram
 from wbc_helpers import perturbed_state, weight_force
 
+from loco_drake.errors import ConfigError
 from loco_drake.tools.pseudoinverse import damped_least_squares
 from loco_drake.wbc.config import WbcConfig
 from loco_drake.wbc.controller import TASK_ROWS, WholeBodyControl
@@ -233,3 +235,40 @@ def test_osqp_solver_path_gives_the_daqp_torques(robot):
     ub = b.qp.solver.Solve().x
     np.testing.assert_allclose(ua[:22], ub[:22], atol=0.05)
     assert dataclasses.asdict(b.config)["solver"] == "osqp"
+
+
+def test_daqp_handed_coefficients_are_the_programs(robot):
+    """The controller's DAQP solve, handed the coefficients it wrote into the program,
+    returns the solution of a DAQP solver reading the program's bindings, and the
+    bindings hold those coefficients."""
+    wbc = _recorded_qp(robot)
+    qp = wbc.qp
+    cost, box, rows = qp.cost.evaluator(), qp.box.evaluator(), qp.limits.evaluator()
+    np.testing.assert_array_equal(cost.Q(), 0.5 * (wbc.H + wbc.H.T))
+    np.testing.assert_array_equal(cost.b(), wbc.f)
+    np.testing.assert_array_equal(box.lower_bound(), wbc.lb)
+    np.testing.assert_array_equal(box.upper_bound(), wbc.ub)
+    np.testing.assert_array_equal(rows.GetDenseA(), wbc.limit_rows)
+    np.testing.assert_array_equal(rows.lower_bound(), wbc.limit_lower)
+    handed = DaqpProgramSolver(qp.prog, warm_start=False).Solve(
+        (wbc.H, wbc.f, wbc.lb, wbc.ub, wbc.limit_rows, wbc.limit_lower, wbc.limit_upper))
+    read = DaqpProgramSolver(qp.prog, warm_start=False).Solve()
+    assert handed.success and read.success
+    np.testing.assert_allclose(handed.x, read.x, rtol=0, atol=1e-12)
+    assert qp.solve().success
+    # warm-started from the previous active set: the same optimum to DAQP's tolerances
+    np.testing.assert_allclose(qp.solve().x, read.x, rtol=0, atol=1e-6)
+
+
+def test_daqp_refuses_coefficients_for_a_general_program():
+    """Handing coefficients to a solver of a program that is not of the single-binding
+    form raises a ConfigError instead of solving something else."""
+    prog = MathematicalProgram()
+    x = prog.NewContinuousVariables(2)
+    prog.AddQuadraticCost(np.eye(1), np.zeros(1), x[:1])
+    prog.AddQuadraticCost(np.eye(1), np.zeros(1), x[1:])
+    prog.AddBoundingBoxConstraint(-1.0, 1.0, x)
+    solver = DaqpProgramSolver(prog)
+    assert solver.Solve().success
+    with pytest.raises(ConfigError, match="handed over"):
+        solver.Solve((np.eye(2), np.zeros(2), -np.ones(2), np.ones(2), None, None, None))
