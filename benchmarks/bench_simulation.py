@@ -30,10 +30,12 @@ with them for the split (whose own RTF is reported too).
 ``plant alone``: the same plant and ground with the controller replaced by a constant
 torque source (the nominal standing torques), for the cost of the simulation itself.
 
-``closed loop / plant alone``: a run's wall time per tick (without the timers) over the
-plant alone's per step, the mean of two 0.5 s runs of the plant alone right before and right
-after it: what the controllers cost on top of the plant,
-free of the machine's speed. ``default`` is the mode an experiment runs in unless told
+``closed loop / plant alone``: what the controllers cost on top of the plant, free of the
+machine's speed.  The run without the timers is made in pieces of 0.5 s simulated, and the
+plant alone (0.3 s from standing) is measured before the first piece and after each one;
+each piece's wall time per tick over the mean of the plant alone's per step around it is
+one ratio, and the row is their median (this machine's speed moves by tens of per cent
+from one second to the next). ``default`` is the mode an experiment runs in unless told
 (``pipelined_controller`` None: pipelined on a machine with 2 or more cores, synchronous
 otherwise; running is synchronous), the other row the other mode.
 """
@@ -179,55 +181,76 @@ def simulate(kind: str, duration: float, robot: str = "loco_humanoid",
     return result
 
 
+class PlantAlone:
+    """The standing plant without the project's systems, built once: the nominal QP torques
+    as a constant feed-forward and the plant's own joint PD (Drake's implicit PD actuators,
+    in the contact solve) holding the nominal posture, so the robot stands on both feet as
+    in the closed loop.  Each :meth:`measure` starts it again from its initial state."""
+
+    def __init__(self, robot: str = "loco_humanoid") -> None:
+        from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
+        from pydrake.multibody.tree import PdControllerGains
+        from pydrake.systems.framework import DiagramBuilder
+        from pydrake.systems.primitives import ConstantVectorSource
+
+        from loco_drake.robots.config import load_robot_config
+        from loco_drake.robots.model import AddGround, AddHumanoid, nominal_positions
+        from loco_drake.wbc.controller import WholeBodyControl
+        from loco_drake.wbc.inputs import ControllerInputs
+
+        config = load_robot_config(robot)
+        kernel = WholeBodyControl(config)
+        m = kernel.model
+        tau = kernel.compute(ControllerInputs(m.q_nominal, np.zeros(m.num_velocities), (1, 1),
+                                              [0.0, 0.0, m.mass * m.gravity])).torques
+        builder = DiagramBuilder()
+        plant, _ = AddMultibodyPlant(MultibodyPlantConfig(
+            time_step=1e-3, discrete_contact_approximation="lagged"), builder)
+        instance = AddHumanoid(plant, config)
+        AddGround(plant, config)
+        for index in plant.GetJointActuatorIndices(instance):
+            plant.get_joint_actuator(index).set_controller_gains(
+                PdControllerGains(p=1000.0, d=40.0))
+        plant.Finalize()
+        q0 = nominal_positions(plant, config, instance)
+        plant.SetDefaultPositions(instance, q0)
+        q_actuated = plant.get_actuation_input_port(instance).size()
+        desired = np.concatenate([_actuated_positions(plant, instance, q0),
+                                  np.zeros(q_actuated)])
+        source = builder.AddSystem(ConstantVectorSource(tau))
+        builder.Connect(source.get_output_port(), plant.get_actuation_input_port(instance))
+        target = builder.AddSystem(ConstantVectorSource(desired))
+        builder.Connect(target.get_output_port(),
+                        plant.get_desired_state_input_port(instance))
+        self._diagram = builder.Build()
+        self._simulator = Simulator(self._diagram)
+        self._initial = self._diagram.CreateDefaultContext()
+        self._plant = plant
+        self._pelvis = plant.GetBodyByName(config.pelvis_body, instance)
+
+    def _pelvis_height(self) -> float:
+        context = self._plant.GetMyContextFromRoot(self._simulator.get_context())
+        return float(self._plant.EvalBodyPoseInWorld(context, self._pelvis).translation()[2])
+
+    def measure(self, duration: float) -> dict:
+        """Simulate ``duration`` [s] from the initial state: wall time [s], RTF, µs per
+        plant step, and the pelvis height [m] at the start and the end."""
+        self._simulator.get_mutable_context().SetTimeStateAndParametersFrom(self._initial)
+        self._simulator.Initialize()
+        height_start = self._pelvis_height()
+        start = time.perf_counter()
+        self._simulator.AdvanceTo(duration)
+        wall = time.perf_counter() - start
+        return {"duration": duration, "wall": wall, "rtf": duration / wall,
+                "step_us": wall / duration * 1e-3 * 1e6, "pelvis_height_start": height_start,
+                "pelvis_height": self._pelvis_height()}
+
+
 def plant_alone(duration: float, robot: str = "loco_humanoid") -> dict:
-    """RTF of the standing plant without the project's systems: the nominal QP torques as a
-    constant feed-forward and the plant's own joint PD (Drake's implicit PD actuators, in
-    the contact solve) holding the nominal posture, so the robot stands on both feet as in
-    the closed loop; ``pelvis_height_start`` and ``pelvis_height`` [m] (at the end) show it
-did."""
-    from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
-    from pydrake.multibody.tree import PdControllerGains
-    from pydrake.systems.framework import DiagramBuilder
-    from pydrake.systems.primitives import ConstantVectorSource
-
-    from loco_drake.robots.config import load_robot_config
-    from loco_drake.robots.model import AddGround, AddHumanoid, nominal_positions
-    from loco_drake.wbc.controller import WholeBodyControl
-    from loco_drake.wbc.inputs import ControllerInputs
-
-    config = load_robot_config(robot)
-    kernel = WholeBodyControl(config)
-    m = kernel.model
-    tau = kernel.compute(ControllerInputs(m.q_nominal, np.zeros(m.num_velocities), (1, 1),
-                                          [0.0, 0.0, m.mass * m.gravity])).torques
-    builder = DiagramBuilder()
-    plant, _ = AddMultibodyPlant(MultibodyPlantConfig(
-        time_step=1e-3, discrete_contact_approximation="lagged"), builder)
-    instance = AddHumanoid(plant, config)
-    AddGround(plant, config)
-    for index in plant.GetJointActuatorIndices(instance):
-        plant.get_joint_actuator(index).set_controller_gains(PdControllerGains(p=1000.0, d=40.0))
-    plant.Finalize()
-    q0 = nominal_positions(plant, config, instance)
-    plant.SetDefaultPositions(instance, q0)
-    q_actuated = plant.get_actuation_input_port(instance).size()
-    desired = np.concatenate([_actuated_positions(plant, instance, q0), np.zeros(q_actuated)])
-    source = builder.AddSystem(ConstantVectorSource(tau))
-    builder.Connect(source.get_output_port(), plant.get_actuation_input_port(instance))
-    target = builder.AddSystem(ConstantVectorSource(desired))
-    builder.Connect(target.get_output_port(), plant.get_desired_state_input_port(instance))
-    simulator = Simulator(builder.Build())
-    simulator.Initialize()
-    pelvis = plant.GetBodyByName(config.pelvis_body, instance)
-    plant_context = plant.GetMyContextFromRoot(simulator.get_context())
-    height_start = float(plant.EvalBodyPoseInWorld(plant_context, pelvis).translation()[2])
-    start = time.perf_counter()
-    simulator.AdvanceTo(duration)
-    wall = time.perf_counter() - start
-    height_end = float(plant.EvalBodyPoseInWorld(plant_context, pelvis).translation()[2])
-    return {"duration": duration, "wall": wall, "rtf": duration / wall,
-            "step_us": wall / duration * 1e-3 * 1e6, "pelvis_height_start": height_start,
-            "pelvis_height": height_end}
+    """RTF of the standing plant without the project's systems (:class:`PlantAlone`) over
+    ``duration`` [s]; ``pelvis_height_start`` and ``pelvis_height`` [m] (at the end) show
+    it did."""
+    return PlantAlone(robot).measure(duration)
 
 
 def _actuated_positions(plant, instance, q):
@@ -268,19 +291,57 @@ def simulation_rows(res: dict, case: str | None = None, untimed: dict | None = N
     return rows
 
 
-def plant_ratio_row(kind: str, mode: str, res: dict, alone_us: tuple) -> dict:
-    """The row ``closed loop / plant alone`` of an untimed :func:`simulate` result ``res``
-    in ``mode`` (:func:`mode_name`); ``alone_us`` the plant
-    alone's time per step [µs] measured right before and right after ``res`` (their mean is
-    the denominator, so that a machine whose speed drifts over minutes cancels out)."""
+def interleaved(kind: str, duration: float, alone: PlantAlone, chunks: int,
+                alone_duration: float, robot: str = "loco_humanoid",
+                pipelined: bool = False) -> dict:
+    """Untimed :func:`simulate` of ``kind`` in ``chunks`` equal pieces, the plant alone
+    (``alone``, ``alone_duration`` [s] from its start each time) measured before the first
+    piece and after every piece.
+
+    Each piece's wall time per tick over the mean of the plant alone's per step just before
+    and just after it is one ratio; ``ratio`` is their median.  On a machine whose speed
+    moves by tens of per cent from one second to the next, pairing each piece with the
+    plant alone measured around it, and taking the median, keeps one slow second out of the
+    result.  Returns :func:`simulate`'s untimed result plus ``ratio``, ``ratios``,
+    ``tick_us`` (per piece) and ``alone_us`` (the ``chunks + 1`` plant-alone figures)."""
+    if chunks < 1:
+        raise ValueError(f"chunks={chunks!r} must be at least 1")
+    diagram, controller = _build(kind, duration, robot, pipelined)
+    simulator = Simulator(diagram)
+    simulator.Initialize()
+    kernel = controller.kernel
+    kernel.reset_statistics()
+    alone_us = [alone.measure(alone_duration)["step_us"]]
+    tick_us, wall = [], 0.0
+    for i in range(chunks):
+        t0 = simulator.get_context().get_time()
+        t1 = duration * (i + 1) / chunks
+        start = time.perf_counter()
+        simulator.AdvanceTo(t1)
+        piece = time.perf_counter() - start
+        wall += piece
+        tick_us.append(piece / ((t1 - t0) / controller.period) * 1e6)
+        alone_us.append(alone.measure(alone_duration)["step_us"])
+    ratios = [tick / (0.5 * (alone_us[i] + alone_us[i + 1])) for i, tick in enumerate(tick_us)]
+    return {"kind": kind, "robot": robot, "duration": duration, "wall": wall,
+            "pipelined": pipelined, "rtf": duration / wall, "ticks": duration / controller.period,
+            "failures": kernel.failures, "timed": False, "ratio": float(np.median(ratios)),
+            "ratios": ratios, "tick_us": tick_us, "alone_us": alone_us}
+
+
+def plant_ratio_row(kind: str, mode: str, res: dict) -> dict:
+    """The row ``closed loop / plant alone`` of an :func:`interleaved` result ``res`` in
+    ``mode`` (:func:`mode_name`): the median of its pieces' ratios."""
     tick_us = res["wall"] / res["ticks"] * 1e6
-    plant_us = 0.5 * (alone_us[0] + alone_us[1])
-    ratio = tick_us / plant_us
+    ratio = res["ratio"]
+    alone = res["alone_us"]
     row = {"case": f"{kind}, {mode}", "metric": "closed loop / plant alone", "unit": "×",
            "value": ratio,
-           "note": f"{tick_us:.1f} µs per tick over the plant alone's {plant_us:.1f} µs per "
-                   f"step (before {alone_us[0]:.1f}, after {alone_us[1]:.1f}; "
-                   f"{res['robot']}, {res['duration']:g} s); QP failures {res['failures']}"}
+           "note": f"{tick_us:.1f} µs per tick over the plant alone's {np.median(alone):.1f} "
+                   f"µs per step (median; {min(alone):.1f}–{max(alone):.1f}); median of "
+                   f"{len(res['ratios'])} interleaved ratios "
+                   f"[{', '.join(f'{r:.3f}' for r in res['ratios'])}] "
+                   f"({res['robot']}, {res['duration']:g} s); QP failures {res['failures']}"}
     targets = [TARGET_PLANT_RATIO.get((kind, word)) for word in mode.replace("(", " ")
                .replace(")", " ").split()]
     target = next((t for t in targets if t is not None), None)
@@ -300,39 +361,35 @@ def mode_name(kind: str, pipelined: bool) -> str:
     return f"default ({name})" if pipelined == default else name
 
 
-def _bracketed(quick: bool, *args, **kwargs):
-    """``(simulate(*args, **kwargs), (plant alone µs/step before, after))``."""
-    duration = 0.05 if quick else 0.5
-    before = plant_alone(duration)["step_us"]
-    result = simulate(*args, **kwargs)
-    return result, (before, plant_alone(duration)["step_us"])
-
-
 def run(quick: bool) -> list[dict]:
     """RTF and tick split of standing, walking and running; the plant alone."""
     durations = {"stand": 0.05, "walk": 0.05, "run": 0.05} if quick else \
         {"stand": 4.0, "walk": 4.0, "run": 3.0}
+    piece = 0.025 if quick else 0.5  # [s] simulated per interleaved piece
+    alone_duration = 0.02 if quick else 0.3
+    alone = PlantAlone()
     # The first plant-alone run in a process measured a few per cent slower than the next
     # ones (first-use allocation and caches): warm up before the first denominator.
-    plant_alone(0.05 if quick else 0.5)
+    alone.measure(0.05 if quick else 0.5)
     rows = []
     for kind, duration in durations.items():
-        # each run twice, without the timers (the RTF) and with them (the split); the
-        # untimed one between two runs of the plant alone (the ratio's denominator)
-        sync, alone_us = _bracketed(quick, kind, duration, timed=False)
+        chunks = max(1, round(duration / piece))
+        # each run twice, without the timers (the RTF, interleaved with the plant alone for
+        # the ratio) and with them (the split)
+        sync = interleaved(kind, duration, alone, chunks, alone_duration)
         rows += simulation_rows(simulate(kind, duration), untimed=sync)
-        rows.append(plant_ratio_row(kind, mode_name(kind, False), sync, alone_us))
-        # The same runs with the QP in a second process, right after (one ratio).
-        piped, alone_us = _bracketed(quick, kind, duration, pipelined=True, timed=False)
+        rows.append(plant_ratio_row(kind, mode_name(kind, False), sync))
+        # The same runs with the QP in a second process, right after.
+        piped = interleaved(kind, duration, alone, chunks, alone_duration, pipelined=True)
         rows += simulation_rows(simulate(kind, duration, pipelined=True), untimed=piped)
-        rows.append(plant_ratio_row(kind, mode_name(kind, True), piped, alone_us))
+        rows.append(plant_ratio_row(kind, mode_name(kind, True), piped))
         rows.append({"case": f"{kind}, loco_humanoid, {duration:g} s",
                      "metric": "real-time factor, pipelined QP vs synchronous",
                      "unit": "×", "value": piped["rtf"] / sync["rtf"],
                      "note": "pipelined: the QP in a worker process overlapping the plant "
                              "step, one control period more latency; both without the "
                              "split timers"})
-    alone = plant_alone(0.05 if quick else 2.0)
+    alone = alone.measure(0.05 if quick else 2.0)
     rows.append({"case": f"plant alone, loco_humanoid, {alone['duration']:g} s",
                  "metric": "real-time factor, constant torques (no controller)", "unit": "×",
                  "value": alone["rtf"],

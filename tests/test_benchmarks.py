@@ -8,6 +8,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 REPO = Path(__file__).resolve().parents[1]
@@ -213,9 +214,9 @@ def test_eight_contact_points_give_the_same_torques(quick_results):
 
 def test_closed_loop_over_plant_alone_rows(quick_results):
     """Each of stand, walk and run reports ``closed loop / plant alone`` in its default
-    mode and the other one (pipelined or synchronous): the untimed run's wall time per 1 ms tick over the
-    mean of the plant alone's per step just before and after it, with the targets of the
-    default modes."""
+    mode and the other one (pipelined or synchronous): the median of the ratios of the
+    untimed run's pieces, each piece's wall time per 1 ms tick over the plant alone's per
+    step measured just before and after it, with the targets of the default modes."""
     import re
 
     from loco_drake.wbc.pipeline import resolve_pipelined
@@ -233,11 +234,15 @@ def test_closed_loop_over_plant_alone_rows(quick_results):
                    if r["metric"] == "real-time factor (simulated / wall time)"
                    and r["case"].split(",")[0] == kind
                    and ("pipelined QP" in r["case"]) == ("pipelined" in mode))
-        tick, plant, before, after = (float(x) for x in re.match(
+        tick, plant, low, high, count, pieces = re.match(
             r"([\d.]+) µs per tick over the plant alone's ([\d.]+) µs per step "
-            r"\(before ([\d.]+), after ([\d.]+);", row["note"]).groups())
-        assert tick == pytest.approx(1e3 / rtf, abs=0.05)
-        assert plant == pytest.approx(0.5 * (before + after), abs=0.1)
-        assert row["value"] == pytest.approx(tick / plant, rel=2e-3)
+            r"\(median; ([\d.]+)–([\d.]+)\); median of (\d+) interleaved ratios "
+            r"\[([\d., ]+)\]", row["note"]).groups()
+        assert float(tick) == pytest.approx(1e3 / rtf, abs=0.05)
+        assert float(low) <= float(plant) <= float(high)
+        pieces = [float(x) for x in pieces.split(", ")]
+        assert len(pieces) == int(count) >= 2
+        assert row["value"] == pytest.approx(float(np.median(pieces)), abs=1e-3)
+        assert all(x > 0.0 for x in pieces)
         if mode.startswith("default"):
             assert row["target"].startswith("≤ ") and isinstance(row["target_met"], bool)
