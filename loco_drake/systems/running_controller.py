@@ -39,6 +39,7 @@ from loco_drake.running.gait_phase import HOLD, STANCE, GaitState
 from loco_drake.running.run_memory import RunMemory, stance_leg_force
 from loco_drake.running.wb_swing import FootSwingState, RunningSwingParams, swing_step
 from loco_drake.tools.com_kinematics import CenterOfMassKinematics
+from loco_drake.tools.validation import as_finite_array
 from loco_drake.wbc.controller import FOOT_REFERENCE_SIZE
 
 #: Layout of the ``diagnostics`` output.
@@ -145,16 +146,28 @@ class WholeBodyRunningPlanner(LeafSystem):
         targets: target source (see :mod:`loco_drake.running.joystick_targets`).
         plant, robot_instance, robot: the simulated plant, the robot's instance and config.
         initial_com_state: CoM ``[x; ẋ]`` at t = 0.
-        initial_soles: sole positions at t = 0 [m], (2, 3).
+        initial_soles: sole positions at t = 0 [m], (2, 3) (the sole frames' origins).
         swing: swing shaping.
         heading: function of time → reference yaw [rad] for the feet and the torso.
         project_to_leg: command the point-foot projection (6.46) of the force.
+        stance_point: ``p_SP`` (2, 3) [m], left and right, in the sole frame S of the
+            point P on each foot that is the BID model's point foot (a (3,) serves both):
+            the measured foothold at a touch-down, the point the leg force is focused
+            through (so the centre of pressure the plan asks for), and the point the
+            swing aims at the next target.  The sole
+            references sent to the QP are the sole frame's, ``p_S = p_P - R_z(ψ) p_SP``
+            with the foot's reference yaw ψ (level feet).  Zero: the sole frame's origin.
     """
 
     def __init__(self, params: BidPlannerParams, targets, plant, robot_instance, robot,
                  initial_com_state, initial_soles, swing: RunningSwingParams | None = None,
-                 heading=None, project_to_leg: bool = False) -> None:
+                 heading=None, project_to_leg: bool = False, stance_point=(0.0, 0.0, 0.0)
+                 ) -> None:
         super().__init__()
+        point = np.asarray(stance_point, dtype=float)
+        self._stance_point = as_finite_array(
+            "stance_point", np.tile(point, (2, 1)) if point.shape == (3,) else point, (2, 3))
+        self._moved_point = bool(np.any(self._stance_point != 0.0))
         self._params = params
         self._swing = swing if swing is not None else RunningSwingParams()
         self._heading = heading if heading is not None else (lambda t: 0.0)
@@ -166,7 +179,7 @@ class WholeBodyRunningPlanner(LeafSystem):
         self._soles = [plant.GetFrameByName(f, robot_instance) for f in robot.sole_frames]
         try:
             self._sole_points = CenterOfMassKinematics(plant, robot_instance).frame_points(
-                plant, self._soles)
+                plant, self._soles, self._stance_point)
             self._scratch = None
         except ConfigError:  # a joint the compiled kinematics do not cover: Drake's calls
             self._sole_points = None
@@ -176,7 +189,9 @@ class WholeBodyRunningPlanner(LeafSystem):
         self._gait_port = self.DeclareVectorInputPort("gait_state", 3)
         self._plant_port = self.DeclareVectorInputPort("plant_state", n_state)
         self._fhat_port = self.DeclareVectorInputPort("perturbation_estimate", 3)
-        soles = np.asarray(initial_soles, dtype=float)
+        yaw0 = float(self._heading(0.0))
+        soles = np.asarray(initial_soles, dtype=float) + np.array(
+            [self._level_offset(yaw0, k) for k in range(2)])
         bid = self.controller.initial_memory(initial_com_state, soles)
         memory = WholeBodyRunMemory(bid, tuple(FootSwingState.at_rest(s) for s in soles))
         self._index = self.DeclareAbstractState(AbstractValue.Make(memory))
@@ -210,18 +225,29 @@ class WholeBodyRunningPlanner(LeafSystem):
         return list(self.memory(context).bid.records)
 
     # ----------------------------------------------------------------- update
+    def _level_offset(self, yaw: float, k: int) -> np.ndarray:
+        """``R_z(yaw) p_SP`` [m] (3,): foot ``k``'s stance point from its sole origin, the
+        foot level with yaw ``yaw`` [rad]."""
+        x, y, z = self._stance_point[k].tolist()
+        c, s = math.cos(yaw), math.sin(yaw)
+        return np.array([c * x - s * y, s * x + c * y, z])
+
     def _measured_soles(self, context, velocities: bool = False):
-        """Measured sole positions [m] (2, 3) (and velocities [m/s] (2, 3))."""
+        """Measured stance points of the feet (the sole frames' origins unless
+        ``stance_point`` moves them) [m] (2, 3) (and velocities [m/s] (2, 3))."""
         x = self._plant_port.Eval(context)
         if self._sole_points is not None:
             p, v = self._sole_points(x)
             return (p, v) if velocities else p
         plant, ctx = self._plant, self._scratch
         plant.SetPositionsAndVelocities(ctx, self._instance, x)
-        p = np.array([f.CalcPoseInWorld(ctx).translation() for f in self._soles])
+        points = self._stance_point
+        p = np.array([f.CalcPoseInWorld(ctx).multiply(q) for f, q in zip(self._soles, points)])
         if not velocities:
             return p
-        v = np.array([f.CalcSpatialVelocityInWorld(ctx).translational() for f in self._soles])
+        v = np.array([f.CalcSpatialVelocityInWorld(ctx).Shift(
+            f.CalcPoseInWorld(ctx).rotation().multiply(q)).translational()
+            for f, q in zip(self._soles, points)])
         return p, v
 
     def _store(self, state, memory: WholeBodyRunMemory,
@@ -322,8 +348,11 @@ class WholeBodyRunningPlanner(LeafSystem):
         out = np.zeros(2 * FOOT_REFERENCE_SIZE)
         for k, f in enumerate(memory.feet):
             row = out[k * FOOT_REFERENCE_SIZE:(k + 1) * FOOT_REFERENCE_SIZE]
+            yaw = self._foot_yaw(memory, k)
             row[0:3] = f.position
-            row[3:7] = _yaw_quaternion(self._foot_yaw(memory, k))
+            if self._moved_point:  # stance point -> sole origin
+                row[0:3] -= self._level_offset(yaw, k)
+            row[3:7] = _yaw_quaternion(yaw)
             row[7:10] = f.velocity
             row[13:16] = f.acceleration
         return out

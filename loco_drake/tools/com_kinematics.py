@@ -287,22 +287,30 @@ class CenterOfMassKinematics:
                          self._com, *self._work, out)
         return out
 
-    def frame_points(self, plant, frames) -> FramePoints:
+    def frame_points(self, plant, frames, points=None) -> FramePoints:
         """A :class:`FramePoints` for the origins of ``frames`` (frames of ``plant`` fixed
-        in bodies of this instance).
+        in bodies of this instance), or for ``points`` (k, 3) [m], one fixed in each frame
+        (``p_FQ`` in frame F: the body point ``p_BQ = p_BF + R_BF p_FQ``).
 
         Raises:
-            ConfigError: a frame on a body outside the instance.
+            ConfigError: a frame on a body outside the instance, or ``points`` of another
+                shape than (len(frames), 3).
         """
+        if points is not None:
+            points = np.asarray(points, dtype=float)
+            if points.shape != (len(frames), 3) or not np.isfinite(points).all():
+                raise ConfigError(f"points has shape {points.shape}, expected finite "
+                                  f"({len(frames)}, 3): one point per frame")
         slots, offsets = [], []
         slot_of = {b: i for i, b in enumerate(self.body_indices)}
-        for frame in frames:
+        for i, frame in enumerate(frames):
             body = frame.body().index()
             if body not in slot_of:
                 raise ConfigError(f"frame {frame.name()!r} is on body "
                                   f"{frame.body().name()!r}, outside the model instance")
             slots.append(slot_of[body])
-            offsets.append(frame.GetFixedPoseInBodyFrame().translation())
+            X_BF = frame.GetFixedPoseInBodyFrame()
+            offsets.append(X_BF.translation() if points is None else X_BF.multiply(points[i]))
         return FramePoints(self, np.array(slots, dtype=np.int64), np.array(offsets))
 
 

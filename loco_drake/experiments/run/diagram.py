@@ -166,6 +166,28 @@ def _start(plant, instance, robot, x0: np.ndarray):
     return mass, com0, soles0
 
 
+def stance_point_in_sole(plant, instance, robot, choice: str) -> np.ndarray:
+    """``p_SP`` [m] (2, 3), left and right, in each sole frame of the BID point foot
+    ``choice`` (see :attr:`~loco_drake.experiments.run.scenario.BidPlannerConfig.stance_point`):
+    zero for ``"sole"``; for ``"ankle"`` the foot body's origin in the sole frame with its
+    normal (z) component dropped."""
+    if choice == "sole":
+        return np.zeros((2, 3))
+    context = plant.CreateDefaultContext()
+    points = []
+    for frame_name, body_name in zip(robot.sole_frames,
+                                     (robot.left_foot_body, robot.right_foot_body)):
+        frame = plant.GetFrameByName(frame_name, instance)
+        body = plant.GetBodyByName(body_name, instance)
+        if frame.body().index() not in {b.index() for b in plant.GetBodiesWeldedTo(body)}:
+            raise ConfigError(f"planner.stance_point='ankle': sole frame {frame_name!r} is "
+                              f"not welded to the foot body {body_name!r}")
+        # the foot body's origin in the sole frame (fixed: welded)
+        p_SB = plant.CalcRelativeTransform(context, frame, body.body_frame()).translation()
+        points.append([p_SB[0], p_SB[1], 0.0])
+    return np.array(points)
+
+
 def running_log_ports(plant, instance, com_state, running_gait, controller,
                       perturbation) -> dict:
     """The logged ports every running diagram has: plant state, CoM state, gait state, the
@@ -228,7 +250,8 @@ def add_running_chain(builder, scenario: RunScenario, plant, instance, robot, de
     heading = lambda t: float(reference.pose_row(float(t))[4])
     planner = AddWholeBodyRunningPlanner(
         builder, params, targets, plant, instance, robot, com0, soles0,
-        swing.params(), heading, planner_config.project_to_leg)
+        swing.params(), heading, planner_config.project_to_leg,
+        stance_point_in_sole(plant, instance, robot, planner_config.stance_point))
     builder.Connect(com_state.get_output_port(), running_gait.GetInputPort("com_state"))
     builder.Connect(com_state.get_output_port(), planner.GetInputPort("com_state"))
     builder.Connect(plant.get_state_output_port(instance), planner.GetInputPort("plant_state"))

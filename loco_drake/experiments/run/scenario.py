@@ -159,6 +159,10 @@ class ScaledGaitDesignConfig:
         return self.design_speed if self.design_speed > 0 else joystick_speed
 
 
+#: Choices of :attr:`BidPlannerConfig.stance_point`.
+STANCE_POINTS = ("sole", "ankle")
+
+
 @dataclass
 class BidPlannerConfig:
     """The BID planner's preview and command (§6.4–§6.6).
@@ -174,12 +178,20 @@ class BidPlannerConfig:
             fast, hop, push, turn, walk-run-walk) keeps its steady speed within 0.006 m/s,
             its flight fraction within 0.006 and its largest foothold error within 1 mm
             above (and up to 12 mm below) that of per-tick replanning.
+        stance_point: where on each foot the BID model's point foot is, i.e. the measured
+            foothold, the point the leg force is focused through (the centre of pressure
+            the plan asks for) and the point the swing aims at the target: ``"sole"``
+            the sole frame's origin (the centre of the sole), ``"ankle"`` the origin of the
+            foot body (the ankle on the bundled robots) projected onto the sole plane.
+            Below the ankle the focused force has no lever about the ankle pitch axis
+            from its vertical part, which keeps the ankle within its torque limit.
     """
 
     terminal: str = "velocity"
     num_stances: int = 3
     project_to_leg: bool = False
     replan_period: float = 0.01
+    stance_point: str = "sole"
 
     def validate(self) -> None:
         """Raise :class:`ConfigError` naming the first invalid field."""
@@ -188,6 +200,7 @@ class BidPlannerConfig:
             raise ConfigError(f"planner.num_stances={self.num_stances!r} must be an integer "
                               ">= 2")
         check_nonnegative("planner.replan_period", self.replan_period)
+        check_choice("planner.stance_point", self.stance_point, STANCE_POINTS)
 
 
 @dataclass

@@ -300,3 +300,78 @@ def test_fast_preset_holds_its_speed_for_ten_seconds():
     assert metrics["fell"] is False
     assert metrics["speed_steady_mps"] == pytest.approx(3.0, rel=0.05)
     assert metrics["flight_fraction"] > 0.4
+
+
+def test_stance_point_ankle_moves_the_point_foot_below_the_ankle():
+    """planner.stance_point: ankle makes the BID point foot the foot body's origin
+    projected onto the sole (0.05 m behind the bundled humanoid's sole centre), while the
+    sole references sent to the QP stay the sole frames' own positions; "sole" keeps the
+    sole origin. An unknown choice is a ConfigError naming the field."""
+    import numpy as np
+
+    from loco_drake.experiments.run.diagram import stance_point_in_sole
+
+    for choice in ("sole", "ankle"):
+        scenario = RUN.make_config("flat", planner={"stance_point": choice})
+        built = MakeRunningDiagram(scenario)
+        plant, instance, robot = built.plant, built.robot_instance, built.robot_config
+        root = built.diagram.CreateDefaultContext()
+        plant_context = plant.GetMyContextFromRoot(root)
+        planner = built.planner
+        context = planner.GetMyContextFromRoot(root)
+        offset = stance_point_in_sole(plant, instance, robot, choice)
+        expected = [0.0, 0.0, 0.0] if choice == "sole" else [-0.05, 0.0, 0.0]
+        np.testing.assert_allclose(offset, [expected, expected], atol=1e-12)
+        feet = planner.memory(context).feet
+        references = planner.GetOutputPort("foot_references").Eval(context).reshape(2, 19)
+        for k, (frame_name, body_name) in enumerate(zip(
+                robot.sole_frames, (robot.left_foot_body, robot.right_foot_body))):
+            X_WS = plant.GetFrameByName(frame_name, instance).CalcPoseInWorld(plant_context)
+            ankle = plant.GetBodyByName(body_name, instance).EvalPoseInWorld(
+                plant_context).translation()
+            # the point foot: below the foot body's origin, in the sole plane
+            point = X_WS.translation() + X_WS.rotation().matrix() @ offset[k]
+            np.testing.assert_allclose(feet[k].position, point, atol=1e-9)
+            if choice == "ankle":
+                np.testing.assert_allclose(point[:2], ankle[:2], atol=1e-9)
+            np.testing.assert_allclose(references[k, 0:3], X_WS.translation(), atol=1e-9)
+    with pytest.raises(ConfigError, match="planner.stance_point"):
+        RUN.make_config("flat", planner={"stance_point": "heel"})
+
+
+def test_frame_points_of_points_fixed_in_frames_match_drake():
+    """``frame_points`` with one point per frame gives the world position and velocity of
+    each point as Drake's frame pose and spatial velocity shifted to it do (1e-12)."""
+    import numpy as np
+    from pydrake.multibody.plant import MultibodyPlant
+
+    from loco_drake.robots.config import load_robot_config
+    from loco_drake.robots.model import AddHumanoid
+    from loco_drake.tools.com_kinematics import CenterOfMassKinematics
+
+    config = load_robot_config("loco_humanoid")
+    plant = MultibodyPlant(0.0)
+    instance = AddHumanoid(plant, config)
+    plant.Finalize()
+    frames = [plant.GetFrameByName(name, instance) for name in config.sole_frames]
+    offsets = np.array([[-0.05, 0.01, 0.002], [0.03, -0.02, 0.0]])
+    points = CenterOfMassKinematics(plant, instance).frame_points(plant, frames, offsets)
+    context = plant.CreateDefaultContext()
+    rng = np.random.default_rng(4)
+    for _ in range(10):
+        q = plant.GetPositions(context, instance)
+        q[:4] = rng.normal(size=4)
+        q[:4] /= np.linalg.norm(q[:4])
+        q[4:] = q[4:] + rng.uniform(-0.5, 0.5, size=q.size - 4)
+        v = rng.normal(size=plant.num_velocities(instance))
+        plant.SetPositions(context, instance, q)
+        plant.SetVelocities(context, instance, v)
+        positions, velocities = points(np.concatenate([q, v]))
+        for k, frame in enumerate(frames):
+            X_WF = frame.CalcPoseInWorld(context)
+            np.testing.assert_allclose(positions[k], X_WF.multiply(offsets[k]), atol=1e-12)
+            shifted = frame.CalcSpatialVelocityInWorld(context).Shift(
+                X_WF.rotation().multiply(offsets[k]))
+            np.testing.assert_allclose(velocities[k], shifted.translational(), atol=1e-12)
+    with pytest.raises(ConfigError, match="points has shape"):
+        CenterOfMassKinematics(plant, instance).frame_points(plant, frames, offsets[:1])
