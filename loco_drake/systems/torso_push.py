@@ -33,10 +33,14 @@ class TorsoPush(LeafSystem):
         push.p_BoBq_B = self._point
         push.F_Bq_W = SpatialForce(np.zeros(3), self._force)
         self._active, self._idle = [push], []  # the two possible outputs, built once
+        # a push that never acts: both outputs are constants, computed once, not every step
+        acts = bool(np.any(self._force != 0.0)) and self._end > self._start
+        depends = {self.time_ticket()} if acts else {self.nothing_ticket()}
         self.DeclareAbstractOutputPort(
             "applied_spatial_force", lambda: Value([ExternallyAppliedSpatialForce()]),
-            self._calc_spatial)
-        self.DeclareVectorOutputPort("push_force", 3, self._calc_force)
+            self._calc_spatial, prerequisites_of_calc=depends)
+        self.DeclareVectorOutputPort("push_force", 3, self._calc_force,
+                                     prerequisites_of_calc=depends)
 
     def force_at(self, t: float) -> np.ndarray:
         """[N] the push at time ``t`` [s]."""
