@@ -52,7 +52,8 @@ COMMANDS = {
     "run": ("run", "run", [
         (("--speed",), {"type": float, "help": "target speed [m/s]"}, "joystick.speed", None),
         (("--torque-limits",), {"choices": ("off", "model"),
-                                "help": "off (as in the thesis, the default) or the model's"},
+                                "help": "off (as in the thesis, the default) or the model's "
+                                        "(the gait design is then torque_limited_gait)"},
          "torque_limits", None),
         (("--robot",), {"help": "robot YAML or bundled robot name"}, "robot", None),
         (("--pipelined",), {"action": "store_true", "help": PIPELINED_HELP},

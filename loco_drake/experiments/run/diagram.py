@@ -236,7 +236,7 @@ def add_running_chain(builder, scenario: RunScenario, plant, instance, robot, de
         apex_height=gait.apex_height, num_stances=planner_config.num_stances,
         terminal=planner_config.terminal, project_to_leg=planner_config.project_to_leg,
         max_touchdown_leg_length=(design.max_touchdown_leg_length
-                                  if scenario.gait.leg_length_limit else None),
+                                  if scenario.active_gait.leg_length_limit else None),
         period=scenario.simulation.controller_period,
         replan_period=planner_config.replan_period,
         preview_perturbation=scenario.observer.preview,

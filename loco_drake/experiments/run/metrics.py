@@ -176,7 +176,7 @@ def gait_metrics(scenario: RunScenario, built: RunDiagram) -> dict:
             "flight_time_s": built.gait.flight_time,
             "touchdown_height_m": built.gait.touchdown_height,
             "apex_height_m": built.gait.apex_height,
-            "flight_fraction_design": scenario.gait.flight_fraction,
+            "flight_fraction_design": scenario.active_gait.flight_fraction,
             "max_touchdown_leg_length_m": built.design.max_touchdown_leg_length,
             "max_stride_m": built.design.max_stride}
 

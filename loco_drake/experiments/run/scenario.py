@@ -327,7 +327,15 @@ class RunScenario:
         description: one line for ``loco-drake scenarios``.
         robot: bundled robot name or robot YAML path.
         joystick: the virtual joystick: speed profile, yaw rate, foot targets, leash.
-        gait: the gait design (6.49)-(6.53) scaled to the robot.
+        gait: the gait design (6.49)-(6.53) scaled to the robot, with the torque limits
+            off (the thesis' setting).
+        torque_limited_gait: the gait design used instead of ``gait`` with
+            ``torque_limits: model``: short, low flights (f_flight 0.45, 0.025 m apex above
+            touch-down) and straight legs at touch-down, so that the stance force the BID
+            plan asks for stays within what the knees and ankles can deliver (the mean
+            stance force is ``m g / (1 - f_flight)``; the knee's lever arm grows as the leg
+            bends, and a lower apex means a slower touch-down and less bending in
+            stance).
         planner: the BID planner's preview and command.
         swing: the swing feet and the touch-down rule.
         observer: the disturbance observer.
@@ -355,6 +363,9 @@ class RunScenario:
     robot: str = "loco_humanoid"
     joystick: JoystickConfig = field(default_factory=JoystickConfig)
     gait: ScaledGaitDesignConfig = field(default_factory=ScaledGaitDesignConfig)
+    torque_limited_gait: ScaledGaitDesignConfig = field(
+        default_factory=lambda: ScaledGaitDesignConfig(
+            flight_fraction=0.45, touchdown_leg_ratio=1.0, apex_above_touchdown=0.025))
     planner: BidPlannerConfig = field(default_factory=BidPlannerConfig)
     swing: RunningSwingConfig = field(default_factory=RunningSwingConfig)
     observer: RunningObserverConfig = field(default_factory=RunningObserverConfig)
@@ -385,7 +396,8 @@ class RunScenario:
             if len(row) != 5 or not all(math.isfinite(v) for v in row) or row[1] <= row[0]:
                 raise ConfigError(f"forces[{i}]={row!r} must be [t_start, t_end > t_start, "
                                   "F_x, F_y, F_z]")
-        for part in (self.joystick, self.gait, self.planner, self.swing, self.observer,
+        for part in (self.joystick, self.gait, self.torque_limited_gait, self.planner,
+                     self.swing, self.observer,
                      self.walk_run_walk, self.simulation, self.wbc):
             part.validate()
         self.check_feasible()
@@ -393,13 +405,20 @@ class RunScenario:
     def check_feasible(self) -> None:
         """Raise :class:`~loco_drake.errors.InfeasibleError` (naming the gait-design limit)
         unless the gait design of the robot is feasible at :attr:`gait_speed`."""
-        design = scaled_gait_design(_straight_leg_length_of(self.robot), self.gait.scaling)
+        design = scaled_gait_design(_straight_leg_length_of(self.robot),
+                                    self.active_gait.scaling)
         running_gait_for_speed(design, self.gait_speed)
+
+    @property
+    def active_gait(self) -> ScaledGaitDesignConfig:
+        """The gait design of this run: ``torque_limited_gait`` with the model's torque
+        limits, ``gait`` with them off."""
+        return self.torque_limited_gait if self.torque_limits == "model" else self.gait
 
     @property
     def gait_speed(self) -> float:
         """Speed the gait design is made for [m/s]."""
-        return self.gait.speed_for(self.joystick.speed)
+        return self.active_gait.speed_for(self.joystick.speed)
 
     def robot_config(self):
         """The robot config, with the torque limit of every actuated joint of its model
@@ -418,13 +437,13 @@ class RunScenario:
         return robot
 
     def gait_design(self, robot):
-        """``(design, gait)``: the gait design (6.49)-(6.53) scaled to ``robot`` and its
-        running gait at :attr:`gait_speed`.
+        """``(design, gait)``: the gait design (6.49)-(6.53) of :attr:`active_gait` scaled
+        to ``robot`` and its running gait at :attr:`gait_speed`.
 
         Raises:
             InfeasibleError: a speed the design cannot make feasible.
         """
-        design = scaled_gait_design(straight_leg_length(robot), self.gait.scaling)
+        design = scaled_gait_design(straight_leg_length(robot), self.active_gait.scaling)
         return design, running_gait_for_speed(design, self.gait_speed)
 
     def make_reference(self, start_position) -> JoystickReference:

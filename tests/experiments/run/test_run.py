@@ -375,3 +375,38 @@ def test_frame_points_of_points_fixed_in_frames_match_drake():
             np.testing.assert_allclose(velocities[k], shifted.translational(), atol=1e-12)
     with pytest.raises(ConfigError, match="points has shape"):
         CenterOfMassKinematics(plant, instance).frame_points(plant, frames, offsets[:1])
+
+
+def test_torque_limits_model_runs_the_torque_limited_gait():
+    """With torque_limits: model the gait design is torque_limited_gait (short, low flights,
+    straight legs at touch-down); with them off it is gait. Both are validated."""
+    off = RUN.make_config("flat")
+    limited = RUN.make_config("flat", torque_limits="model")
+    assert off.active_gait is off.gait
+    assert limited.active_gait is limited.torque_limited_gait
+    assert limited.torque_limited_gait.flight_fraction < off.gait.flight_fraction
+    robot = limited.robot_config()
+    _, gait_off = off.gait_design(robot)
+    _, gait_limited = limited.gait_design(robot)
+    # lower flights: a slower touch-down (v = sqrt(2 g Δz_apex)) and a shorter flight
+    assert gait_limited.flight_time < gait_off.flight_time
+    assert gait_limited.apex_height - gait_limited.touchdown_height == pytest.approx(
+        limited.torque_limited_gait.apex_above_touchdown)
+    with pytest.raises(ConfigError, match="flight_fraction"):
+        RUN.make_config("flat", torque_limits="model",
+                        torque_limited_gait={"flight_fraction": 1.5})
+
+
+@pytest.mark.slow
+def test_flat_at_two_metres_per_second_holds_within_the_torque_limits():
+    """`run --torque-limits model --speed 2` (flat, 10 s): no fall, the speed within 5 %,
+    a flight fraction of at least 0.3, and a median delivered-over-planned vertical stance
+    force of at least 0.9."""
+    scenario = RUN.make_config("flat", torque_limits="model", joystick={"speed": 2.0})
+    assert scenario.duration == 10.0
+    metrics = run_experiment(RUN, scenario, html=False, progress=False).metrics
+    assert metrics["fell"] is False
+    assert metrics["speed_steady_mps"] == pytest.approx(2.0, rel=0.05)
+    assert metrics["flight_fraction"] >= 0.3
+    assert metrics["torque_ratio_max"] <= 1.0 + 1e-9
+    assert metrics["stance_limits"]["vertical_force_delivered"]["median"] >= 0.9
