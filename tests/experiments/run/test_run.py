@@ -99,13 +99,17 @@ def test_walk_run_walk_validates_and_launches_in_a_walking_single_support():
 
 
 @pytest.mark.slow
-def test_walk_run_walk_launches_runs_and_walks_to_a_stop():
+@pytest.mark.parametrize("torque_limits", ["off", "model"])
+def test_walk_run_walk_launches_runs_and_walks_to_a_stop(torque_limits):
     """Walking, a launch into BID running that reaches at least 1.8 m/s, the hand-over at a
     running touch-down and DCM walking to a stop: no fall, no QP failure, standing still in
-    the walking-out mode at the end."""
+    the walking-out mode at the end; with the torque limits off and with the model's
+    (then with ``torque_limited_gait``, and no torque beyond a limit)."""
 
-    metrics = run_experiment(RUN, RUN.make_config("walk-run-walk"), html=False,
-                             progress=False).metrics
+    scenario = RUN.make_config("walk-run-walk", torque_limits=torque_limits)
+    metrics = run_experiment(RUN, scenario, html=False, progress=False).metrics
+    if torque_limits == "model":
+        assert metrics["torque_ratio_max"] <= 1.0 + 1e-9
     assert metrics["fell"] is False
     assert metrics["qp"]["failures"] == 0
     tr = metrics["transition"]
