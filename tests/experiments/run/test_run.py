@@ -296,14 +296,17 @@ def test_velocity_limits_off_lifts_every_actuated_joint():
 
 @pytest.mark.slow
 def test_fast_preset_holds_its_speed_for_ten_seconds():
-    """`fast` (3 m/s, f_flight 0.6, the joint speed limits off as in the thesis' 5 m/s
-    run) runs its 10 s without a fall, at its speed within 5 % and with real flights."""
+    """`fast` (3 m/s, f_flight 0.6, straight legs at touch-down, the joint speed limits off
+    as in the thesis' 5 m/s run) runs its 10 s without a fall, at its speed within 5 % and
+    with real flights; so does `fast --speed 3.5`."""
     scenario = RUN.make_config("fast")
     assert scenario.velocity_limits == "off" and scenario.duration == 10.0
-    metrics = run_experiment(RUN, scenario, html=False, progress=False).metrics
-    assert metrics["fell"] is False
-    assert metrics["speed_steady_mps"] == pytest.approx(3.0, rel=0.05)
-    assert metrics["flight_fraction"] > 0.4
+    for speed in (3.0, 3.5):
+        run = RUN.with_overrides(scenario, joystick={"speed": speed})
+        metrics = run_experiment(RUN, run, html=False, progress=False).metrics
+        assert metrics["fell"] is False, speed
+        assert metrics["speed_steady_mps"] == pytest.approx(speed, rel=0.05)
+        assert metrics["flight_fraction"] > 0.4
 
 
 def test_stance_point_ankle_moves_the_point_foot_below_the_ankle():
