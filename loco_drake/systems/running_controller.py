@@ -154,9 +154,9 @@ class WholeBodyRunningPlanner(LeafSystem):
             point P on each foot that is the BID model's point foot (a (3,) serves both):
             the measured foothold at a touch-down, the point the leg force is focused
             through (so the centre of pressure the plan asks for), and the point the
-            swing aims at the next target.  The sole
-            references sent to the QP are the sole frame's, ``p_S = p_P - R_z(ψ) p_SP``
-            with the foot's reference yaw ψ (level feet).  Zero: the sole frame's origin.
+            swing aims at the next target.  The sole references sent to the QP are the
+            sole frame's, ``p_S = p_P - R_z(ψ) p_SP`` with the foot's reference yaw ψ
+            (level feet).  Zero: the sole frame's origin.
     """
 
     def __init__(self, params: BidPlannerParams, targets, plant, robot_instance, robot,
