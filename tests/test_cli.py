@@ -38,7 +38,7 @@ def test_pointmass_walk_writes_metrics_and_replay(tmp_path, capsys):
 def test_bad_input_prints_one_line_and_exits_2(argv):
     """Bad input: exit code 2, a single line on stderr, no traceback."""
     proc = subprocess.run([sys.executable, "-m", "loco_drake.cli", *argv],
-                          capture_output=True, text=True)
+                          capture_output=True, text=True, check=False)
     assert proc.returncode == 2
     lines = proc.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("loco-drake: error:"), proc.stderr

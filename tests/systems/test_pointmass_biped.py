@@ -144,7 +144,7 @@ def test_velocity_change_applied_exactly_once():
 
 def test_optional_inputs_and_required_inputs():
     """external_force and velocity_change may be left open; foot_positions may not."""
-    diagram, plant, sim = _build(np.zeros(6), [0, 0], np.zeros(6), np.r_[0, 0, 1.0, 0, 0, 0])
+    diagram, _plant, sim = _build(np.zeros(6), [0, 0], np.zeros(6), np.r_[0, 0, 1.0, 0, 0, 0])
     sim.AdvanceTo(0.01)  # no error with the optional ports open
     builder = DiagramBuilder()
     AddPointMassBiped(builder)

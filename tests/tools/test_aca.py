@@ -89,8 +89,8 @@ def test_bounds_formulas_and_consistency_outside_limits():
 
 @pytest.mark.parametrize(
     "kwargs",
-    [dict(position_eigenvalues=(-1.0, 1.0)), dict(position_eigenvalues=(-1.0,)),
-     dict(velocity_eigenvalue=0.0), dict(position_eigenvalues=(-1.0, -1 + 1j))],
+    [{"position_eigenvalues": (-1.0, 1.0)}, {"position_eigenvalues": (-1.0,)},
+     {"velocity_eigenvalue": 0.0}, {"position_eigenvalues": (-1.0, -1 + 1j)}],
 )
 def test_invalid_config_raises(kwargs):
     """Non-negative, complex or missing eigenvalues raise ConfigError."""

@@ -106,7 +106,7 @@ def test_trajectory_is_unit_and_derivatives_match_finite_differences():
     qm, qdm, _ = traj(ts - h)
     np.testing.assert_allclose((qp - qm) / (2 * h), qd, atol=1e-6)
     np.testing.assert_allclose((qdp - qdm) / (2 * h), qdd, atol=1e-6)
-    q_nu, qd_nu, qdd_nu = traj.non_unit(ts)
+    q_nu, _qd_nu, qdd_nu = traj.non_unit(ts)
     n = np.linalg.norm(q_nu, axis=1, keepdims=True)
     printed = -np.sum(qd * qd, axis=1, keepdims=True) * q + (
         qdd_nu - q * np.sum(q * qdd_nu, axis=1, keepdims=True)
@@ -149,7 +149,7 @@ def _simulate(q, qd, accel, t_end, dt=1e-3):
     """RK4 on (ζ, ζ̇) without renormalisation; returns final state and worst constraint drift."""
     drift = 0.0
     t = 0.0
-    for _ in range(int(round(t_end / dt))):
+    for _ in range(round(t_end / dt)):
         def f(t, x):
             return np.concatenate((x[4:], accel(t, x[:4], x[4:])))
 
@@ -176,7 +176,7 @@ def test_regulation_converges_from_large_error_and_stays_unit(sign):
     assert rotation_angle(q0, q_ref) == pytest.approx(2.97, abs=1e-9)
     qd0 = quaternion_rate(q0, [1.0, -2.0, 0.5])
     gains = QuaternionTrackingGains.from_eigenvalues(-8.0, -10.0)
-    q, qd, drift = _simulate(
+    q, _qd, drift = _simulate(
         q0, qd0, lambda t, q, qd: regulation_acceleration(q, qd, q_ref, gains), 1.5
     )
     assert rotation_angle(q, q_ref) < 1e-3
@@ -208,7 +208,7 @@ def test_tracking_converges_to_a_moving_reference():
     refs = traj(np.arange(0.0, 2.0 + half_step, half_step))  # reference on the RK4 stage grid
 
     def accel(t, q, qd):
-        i = int(round(t / half_step))
+        i = round(t / half_step)
         return tracking_acceleration(q, qd, refs[0][i], refs[1][i], refs[2][i], gains)
 
     q, _, drift = _simulate(q0, np.zeros(4), accel, 2.0)

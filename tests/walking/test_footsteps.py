@@ -9,7 +9,7 @@ from loco_drake.walking.footsteps import FootstepPlan, straight_footholds
 
 def _plan(**kw):
     footholds, sides = straight_footholds(6, 0.3, 0.2)
-    args = dict(footholds=footholds, sides=sides, step_time=0.5)
+    args = {"footholds": footholds, "sides": sides, "step_time": 0.5}
     args.update(kw)
     return FootstepPlan(**args)
 
@@ -37,10 +37,10 @@ def test_straight_footholds_alternate_and_end_side_by_side():
 @pytest.mark.parametrize(
     "kw, match",
     [
-        (dict(step_time=-0.5), "step_time=-0.5"),
-        (dict(sides=("left",) * 5), "sides has 5"),
-        (dict(sides=("left", "up", "left", "right", "left", "right")), "sides\\[1\\]='up'"),
-        (dict(double_support_time=0.6), "double_support_time"),
+        ({"step_time": -0.5}, "step_time=-0.5"),
+        ({"sides": ("left",) * 5}, "sides has 5"),
+        ({"sides": ("left", "up", "left", "right", "left", "right")}, "sides\\[1\\]='up'"),
+        ({"double_support_time": 0.6}, "double_support_time"),
     ],
 )
 def test_bad_plans_are_rejected(kw, match):

@@ -50,10 +50,10 @@ from loco_drake.systems.run_to_walk import RunToWalkFootsteps, WalkOutFootholds
 from loco_drake.systems.swing_foot_planner import AddSwingFootPlanner
 from loco_drake.systems.walking_planner import AddWalkingPlanner
 from loco_drake.systems.whole_body_controller import AddWholeBodyController
-from loco_drake.wbc.pipeline import resolve_pipelined
 from loco_drake.walking import footstep_generation as steps
 from loco_drake.walking.swing import SwingParams
 from loco_drake.walking.walking_plan import WalkingPlanParams
+from loco_drake.wbc.pipeline import resolve_pipelined
 
 #: The walking-out chain takes over this long after the hand-over touch-down [s].
 HANDOVER_LAG = 3e-3
