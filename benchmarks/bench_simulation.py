@@ -144,11 +144,18 @@ def _build(kind: str, duration: float, robot: str, pipelined: bool = False):
 
 
 def simulate(kind: str, duration: float, robot: str = "loco_humanoid",
-             pipelined: bool = False, timed: bool = True) -> dict:
+             pipelined: bool = False, timed: bool = True, pieces: int = 1,
+             between=None) -> dict:
     """Simulate ``kind`` for ``duration`` [s]; the wall time [s], RTF and, if ``timed``, the
     per-tick split [µs per simulated ms] from the system timers.  ``pipelined``: the QP runs
     in a worker process (the controller row is then the in-process part: handing the tick
-    over and back).  ``timed=False`` runs without the timers: the RTF a user sees."""
+    over and back).  ``timed=False`` runs without the timers: the RTF a user sees.
+
+    ``pieces``: advance in that many equal pieces, calling ``between()`` (if given) before
+    the first and after each one, outside the timed wall; ``piece_walls`` [s] lists their
+    wall times."""
+    if pieces < 1:
+        raise ValueError(f"pieces={pieces!r} must be at least 1")
     with timed_systems() if timed else nullcontext() as timers:
         diagram, controller = _build(kind, duration, robot, pipelined)
         simulator = Simulator(diagram)
@@ -157,13 +164,20 @@ def simulate(kind: str, duration: float, robot: str = "loco_humanoid",
         kernel.reset_statistics()
         if timers is not None:
             timers.reset()
-        start = time.perf_counter()
-        simulator.AdvanceTo(duration)
-        wall = time.perf_counter() - start
+        piece_walls = []
+        if between is not None:
+            between()
+        for i in range(pieces):
+            start = time.perf_counter()
+            simulator.AdvanceTo(duration * (i + 1) / pieces)
+            piece_walls.append(time.perf_counter() - start)
+            if between is not None:
+                between()
+        wall = sum(piece_walls)
     ticks = duration / controller.period
     result = {"kind": kind, "robot": robot, "duration": duration, "wall": wall,
               "pipelined": pipelined, "rtf": duration / wall, "ticks": ticks,
-              "failures": kernel.failures, "timed": timed}
+              "failures": kernel.failures, "timed": timed, "piece_walls": piece_walls}
     if timers is None:
         return result
     total = dict(timers.seconds)
@@ -304,29 +318,15 @@ def interleaved(kind: str, duration: float, alone: PlantAlone, chunks: int,
     plant alone measured around it, and taking the median, keeps one slow second out of the
     result.  Returns :func:`simulate`'s untimed result plus ``ratio``, ``ratios``,
     ``tick_us`` (per piece) and ``alone_us`` (the ``chunks + 1`` plant-alone figures)."""
-    if chunks < 1:
-        raise ValueError(f"chunks={chunks!r} must be at least 1")
-    diagram, controller = _build(kind, duration, robot, pipelined)
-    simulator = Simulator(diagram)
-    simulator.Initialize()
-    kernel = controller.kernel
-    kernel.reset_statistics()
-    alone_us = [alone.measure(alone_duration)["step_us"]]
-    tick_us, wall = [], 0.0
-    for i in range(chunks):
-        t0 = simulator.get_context().get_time()
-        t1 = duration * (i + 1) / chunks
-        start = time.perf_counter()
-        simulator.AdvanceTo(t1)
-        piece = time.perf_counter() - start
-        wall += piece
-        tick_us.append(piece / ((t1 - t0) / controller.period) * 1e6)
-        alone_us.append(alone.measure(alone_duration)["step_us"])
+    alone_us = []
+    result = simulate(kind, duration, robot, pipelined, timed=False, pieces=chunks,
+                      between=lambda: alone_us.append(alone.measure(alone_duration)["step_us"]))
+    ticks_per_piece = result["ticks"] / chunks
+    tick_us = [wall / ticks_per_piece * 1e6 for wall in result["piece_walls"]]
     ratios = [tick / (0.5 * (alone_us[i] + alone_us[i + 1])) for i, tick in enumerate(tick_us)]
-    return {"kind": kind, "robot": robot, "duration": duration, "wall": wall,
-            "pipelined": pipelined, "rtf": duration / wall, "ticks": duration / controller.period,
-            "failures": kernel.failures, "timed": False, "ratio": float(np.median(ratios)),
-            "ratios": ratios, "tick_us": tick_us, "alone_us": alone_us}
+    result.update(ratio=float(np.median(ratios)), ratios=ratios, tick_us=tick_us,
+                  alone_us=alone_us)
+    return result
 
 
 def plant_ratio_row(kind: str, mode: str, res: dict) -> dict:
