@@ -241,13 +241,13 @@ class WholeBodyRunningPlanner(LeafSystem):
             return (p, v) if velocities else p
         plant, ctx = self._plant, self._scratch
         plant.SetPositionsAndVelocities(ctx, self._instance, x)
-        points = self._stance_point
-        p = np.array([f.CalcPoseInWorld(ctx).multiply(q) for f, q in zip(self._soles, points)])
+        poses = [f.CalcPoseInWorld(ctx) for f in self._soles]
+        p = np.array([X.multiply(q) for X, q in zip(poses, self._stance_point)])
         if not velocities:
             return p
         v = np.array([f.CalcSpatialVelocityInWorld(ctx).Shift(
-            f.CalcPoseInWorld(ctx).rotation().multiply(q)).translational()
-            for f, q in zip(self._soles, points)])
+            X.rotation().multiply(q)).translational()
+            for f, X, q in zip(self._soles, poses, self._stance_point)])
         return p, v
 
     def _store(self, state, memory: WholeBodyRunMemory,

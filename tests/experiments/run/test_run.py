@@ -417,3 +417,25 @@ def test_flat_at_two_metres_per_second_holds_within_the_torque_limits():
     assert metrics["flight_fraction"] >= 0.3
     assert metrics["torque_ratio_max"] <= 1.0 + 1e-9
     assert metrics["stance_limits"]["vertical_force_delivered"]["median"] >= 0.9
+
+
+def test_stance_points_from_drake_match_the_compiled_ones():
+    """The running planner's Drake fallback (for joints the compiled kinematics do not
+    cover) measures the same stance points and velocities as the compiled frame points."""
+    import numpy as np
+
+    built = MakeRunningDiagram(RUN.make_config("flat", planner={"stance_point": "ankle"}))
+    planner, plant = built.planner, built.plant
+    root = built.diagram.CreateDefaultContext()
+    x = plant.GetPositionsAndVelocities(plant.GetMyContextFromRoot(root), built.robot_instance)
+    x[plant.num_positions(built.robot_instance):] = np.linspace(
+        -0.5, 0.5, plant.num_velocities(built.robot_instance))
+    plant.SetPositionsAndVelocities(plant.GetMyMutableContextFromRoot(root),
+                                    built.robot_instance, x)
+    context = planner.GetMyContextFromRoot(root)
+    compiled = planner._measured_soles(context, velocities=True)
+    planner._sole_points, planner._scratch = None, plant.CreateDefaultContext()
+    drake = planner._measured_soles(context, velocities=True)
+    for a, b in zip(compiled, drake):
+        np.testing.assert_allclose(a, b, atol=1e-12)
+    assert np.linalg.norm(compiled[1]) > 0.01  # moving feet: the shift is exercised
