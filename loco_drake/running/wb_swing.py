@@ -84,6 +84,10 @@ class RunningSwingParams:
         arrival_lead: the reference reaches the aim this long before the predicted
             touch-down [s], so that a sole tracking it with a lag is down when the CoM
             reaches the touch-down height (0: at the touch-down).
+        touchdown_speed: [m/s] the sole's reference reaches the floor descending at this
+            speed (0: at rest), at that speed over the last ``min_duration`` before it, and
+            keeps that downward velocity once there: a sole that lags its reference is
+            still driven down instead of settling above the floor.
     """
 
     clearance: float = 0.12
@@ -91,6 +95,7 @@ class RunningSwingParams:
     freeze_time: float = 0.03
     min_duration: float = 0.004
     arrival_lead: float = 0.0
+    touchdown_speed: float = 0.0
 
     def __post_init__(self) -> None:
         check_positive("clearance", self.clearance)
@@ -98,6 +103,7 @@ class RunningSwingParams:
         check_nonnegative("freeze_time", self.freeze_time)
         check_positive("min_duration", self.min_duration)
         check_nonnegative("arrival_lead", self.arrival_lead)
+        check_nonnegative("touchdown_speed", self.touchdown_speed)
 
 
 @dataclass(frozen=True)
@@ -161,10 +167,13 @@ def swing_step(
     if time < t_mid:
         apex = floor_height + params.clearance
         z = quintic_step_scalar(p[2], v[2], a[2], apex, 0.0, max(t_mid - time, dt), dt)
+    elif params.touchdown_speed > 0.0 and remaining <= params.min_duration:
+        # the horizon has collapsed: descend at the touch-down speed until the floor target
+        z = (p[2] - params.touchdown_speed * dt, -params.touchdown_speed, 0.0)
     else:
-        z = quintic_step_scalar(p[2], v[2], a[2], g[2], 0.0, T, dt)
+        z = quintic_step_scalar(p[2], v[2], a[2], g[2], -params.touchdown_speed, T, dt)
     if z[0] < g[2]:  # a shrinking horizon must not drive the sole into the floor
-        z = (g[2], 0.0, 0.0)
+        z = (g[2], -params.touchdown_speed, 0.0)
     return FootSwingState(
         np.array([x[0], y[0], z[0]]),
         np.array([x[1], y[1], z[1]]),

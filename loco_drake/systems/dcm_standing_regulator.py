@@ -4,8 +4,7 @@ references, as a LeafSystem."""
 import math
 
 import numpy as np
-from pydrake.common.value import AbstractValue
-from pydrake.systems.framework import LeafSystem, ValueProducer
+from pydrake.systems.framework import LeafSystem
 
 from loco_drake.errors import ConfigError
 from loco_drake.tools.com_kinematics import CenterOfMassKinematics
@@ -30,9 +29,11 @@ class DcmStandingRegulator(LeafSystem):
         - com_force_desired
         - com_dcm
 
-    ``com_dcm`` is ``[x; ẋ; ξ]`` (9).  Both outputs come from one cache entry that depends
-    on ``plant_state`` only, so the CoM kinematics run once per plant state.  They run
-    compiled (:class:`~loco_drake.tools.com_kinematics.CenterOfMassKinematics`, the plant's
+    ``com_dcm`` is ``[x; ẋ; ξ]`` (9).  Both outputs depend on ``plant_state`` only, and
+    each computes the CoM state itself: the controller reads ``com_force_desired`` every
+    tick and the log reads ``com_dcm`` at its own, lower rate, so a cache entry shared by
+    the two would cost every tick more than the second CoM evaluation it saves at a log
+    sample.  The kinematics run compiled (:class:`~loco_drake.tools.com_kinematics.CenterOfMassKinematics`, the plant's
     default masses) where the instance's joints allow it, otherwise on a scratch plant
     Context kept on the system (one Context at a time).
     """
@@ -55,35 +56,31 @@ class DcmStandingRegulator(LeafSystem):
         self._reference = self.com_reference.tolist()
         n = plant.num_positions(robot_instance) + plant.num_velocities(robot_instance)
         self._state_port = self.DeclareVectorInputPort("plant_state", n)
-        self._com_dcm_cache = self.DeclareCacheEntry(
-            "com_dcm", ValueProducer(allocate=lambda: AbstractValue.Make([0.0] * 9),
-                                     calc=self._calc_com_dcm_cache),
-            prerequisites_of_calc={self.input_port_ticket(self._state_port.get_index())})
-        cache = {self._com_dcm_cache.ticket()}
+        state = {self.input_port_ticket(self._state_port.get_index())}
         self.DeclareVectorOutputPort("com_force_desired", 3, self._calc_force,
-                                     prerequisites_of_calc=cache)
+                                     prerequisites_of_calc=state)
         self.DeclareVectorOutputPort("com_dcm", 9, self._calc_com_dcm,
-                                     prerequisites_of_calc=cache)
+                                     prerequisites_of_calc=state)
 
-    def _calc_com_dcm_cache(self, context, value) -> None:
-        """``[x; ẋ; ξ]`` as 9 floats, ``ξ = x + b ẋ`` (5.20)."""
+    def _com_state(self, context) -> list:
+        """``[x; ẋ]`` (6 floats) [m, m/s] of the CoM at ``context``'s plant state."""
         if self._kinematics is not None:
-            state = self._kinematics.com_state(self._state_port.Eval(context))
-            com, vel = list(state[:3]), list(state[3:])
-        else:
-            plant, ctx = self._plant, self._scratch
-            plant.SetPositionsAndVelocities(ctx, self._instance, self._state_port.Eval(context))
-            com = plant.CalcCenterOfMassPositionInWorld(ctx, self._instances).tolist()
-            vel = plant.CalcCenterOfMassTranslationalVelocityInWorld(
-                ctx, self._instances).tolist()
-        b = self.b
-        value.set_value(com + vel + [com[i] + b * vel[i] for i in range(3)])
+            return self._kinematics.com_state(self._state_port.Eval(context)).tolist()
+        plant, ctx = self._plant, self._scratch
+        plant.SetPositionsAndVelocities(ctx, self._instance, self._state_port.Eval(context))
+        return (plant.CalcCenterOfMassPositionInWorld(ctx, self._instances).tolist()
+                + plant.CalcCenterOfMassTranslationalVelocityInWorld(
+                    ctx, self._instances).tolist())
 
     def _calc_force(self, context, output) -> None:
-        x = self._com_dcm_cache.Eval(context)
-        ref = self._reference
+        s = self._com_state(context)
+        b, ref = self.b, self._reference
+        xi = [s[0] + b * s[3], s[1] + b * s[4], s[2] + b * s[5]]  # (5.20)
         output.SetFromVector(desired_external_force_xyz(
-            x[:3], x[6:], ref, ref, self.b, self.k_xi, self.mass, self.gravity))
+            s[:3], xi, ref, ref, b, self.k_xi, self.mass, self.gravity))
 
     def _calc_com_dcm(self, context, output) -> None:
-        output.SetFromVector(self._com_dcm_cache.Eval(context))
+        """``[x; ẋ; ξ]`` (9), ``ξ = x + b ẋ`` (5.20)."""
+        s = self._com_state(context)
+        b = self.b
+        output.SetFromVector(s + [s[0] + b * s[3], s[1] + b * s[4], s[2] + b * s[5]])

@@ -93,6 +93,31 @@ def test_swing_with_arrival_lead_lands_that_much_earlier():
         RunningSwingParams(arrival_lead=-0.01)
 
 
+def test_swing_with_touchdown_speed_descends_onto_the_aim_and_keeps_descending():
+    """With a touch-down speed the reference reaches the aim at the predicted touch-down
+    descending at that speed, horizontally at rest, never below the floor target; stepped
+    past the touch-down it stays on the floor target with that downward velocity."""
+    speed = 0.5
+    params = RunningSwingParams(clearance=0.1, penetration=0.005, touchdown_speed=speed)
+    dt, t_td, aim = 1e-3, 0.5, np.array([0.9, 0.08, 0.0])
+    state, t, heights = FootSwingState.at_rest([0.0, 0.1, 0.0], time=0.0), 0.0, []
+    while t < t_td - 1e-9:
+        state = swing_step(state, t, dt, aim, t_td, 0.0, params)
+        t += dt
+        heights.append(state.position[2])
+    np.testing.assert_allclose(state.position, [0.9, 0.08, -0.005], atol=1e-5)
+    np.testing.assert_allclose(state.velocity, [0.0, 0.0, -speed], atol=1e-4)
+    assert min(heights) >= -0.005 - 1e-12
+    assert abs(max(heights) - 0.1) < 0.005
+    for _ in range(5):  # a late touch-down: the reference holds the floor, still descending
+        state = swing_step(state, t, dt, aim, t_td, 0.0, params)
+        t += dt
+        assert state.position[2] == pytest.approx(-0.005)
+        assert state.velocity[2] == pytest.approx(-speed)
+    with pytest.raises(ConfigError, match="touchdown_speed"):
+        RunningSwingParams(touchdown_speed=-0.1)
+
+
 def test_swing_goal_is_frozen_before_touchdown():
     """Inside the freeze time a moved aim point no longer changes the goal."""
     params = RunningSwingParams(freeze_time=0.03)

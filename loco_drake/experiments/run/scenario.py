@@ -214,21 +214,26 @@ class RunningSwingConfig:
         touchdown_sole_height: > 0: the touch-down also waits until the landing sole is this
             close to the floor [m] (or the CoM is 5 cm below z_TD); 0: the CoM alone decides
             (the thesis' rule).
+        touchdown_speed: [m/s] the swing reference reaches the floor descending at this
+            speed (0: at rest).
     """
 
     clearance: float = 0.12
     arrival_lead: float = 0.0
     touchdown_sole_height: float = 0.0
+    touchdown_speed: float = 0.0
 
     def validate(self) -> None:
         """Raise :class:`ConfigError` naming the first invalid field."""
         check_positive("swing.clearance", self.clearance)
         check_nonnegative("swing.arrival_lead", self.arrival_lead)
         check_nonnegative("swing.touchdown_sole_height", self.touchdown_sole_height)
+        check_nonnegative("swing.touchdown_speed", self.touchdown_speed)
 
     def params(self) -> RunningSwingParams:
         """The running planner's swing-foot parameters."""
-        return RunningSwingParams(clearance=self.clearance, arrival_lead=self.arrival_lead)
+        return RunningSwingParams(clearance=self.clearance, arrival_lead=self.arrival_lead,
+                                  touchdown_speed=self.touchdown_speed)
 
 
 @dataclass

@@ -138,3 +138,34 @@ def test_overrides_of_nested_configs_merge_field_by_field():
     assert dataclasses.replace(config.push, force=preset.push.force) == preset.push
     with pytest.raises(ConfigError, match="push.forc"):
         STAND.make_config("push", push={"forc": 50.0})
+
+
+def test_regulator_outputs_match_drakes_com_and_the_tracking_law():
+    """At a moved, moving plant state the regulator's ``com_dcm`` is Drake's CoM position
+    and velocity with ``ξ = x + b ẋ`` (5.20), and ``com_force_desired`` is (5.63) with the
+    DCM and VRP references at the standing CoM: ``m/b² ((x - r) - (1 + b k_ξ)(ξ - r)) + m g``."""
+    import numpy as np
+
+    from loco_drake.experiments.stand.diagram import MakeStandDiagram
+
+    built = MakeStandDiagram(StandScenario())
+    plant, regulator = built.plant, built.regulator
+    root = built.diagram.CreateDefaultContext()
+    plant_context = plant.GetMyMutableContextFromRoot(root)
+    rng = np.random.default_rng(3)
+    q = built.q0 + 0.02 * rng.standard_normal(built.q0.size)
+    q[:4] /= np.linalg.norm(q[:4])
+    v = 0.3 * rng.standard_normal(plant.num_velocities(built.robot_instance))
+    plant.SetPositions(plant_context, built.robot_instance, q)
+    plant.SetVelocities(plant_context, built.robot_instance, v)
+    x = plant.CalcCenterOfMassPositionInWorld(plant_context, [built.robot_instance])
+    xd = plant.CalcCenterOfMassTranslationalVelocityInWorld(plant_context, [built.robot_instance])
+    context = regulator.GetMyContextFromRoot(root)
+    b, k, m, r = regulator.b, regulator.k_xi, regulator.mass, built.com_reference
+    xi = x + b * xd
+    np.testing.assert_allclose(regulator.GetOutputPort("com_dcm").Eval(context),
+                               np.concatenate([x, xd, xi]), atol=1e-9)
+    force = m / b**2 * ((x - r) - (1 + b * k) * (xi - r)) + [0.0, 0.0, m * regulator.gravity]
+    np.testing.assert_allclose(regulator.GetOutputPort("com_force_desired").Eval(context),
+                               force, rtol=1e-9, atol=1e-7)
+    assert np.linalg.norm(xd) > 0.05 and np.linalg.norm(force[:2]) > 1.0
