@@ -45,6 +45,10 @@ def test_bad_types_and_nested_fields_are_named_config_errors(tmp_path):
         RUN.make_config("flat", joystick=JoystickConfig(speed=float("nan")))
     with pytest.raises(ConfigError, match=r"observer\.gain='10'"):
         RUN.make_config("flat", observer=RunningObserverConfig(gain="10"))
+    with pytest.raises(ConfigError, match=r"swing\.touchdown_speed=-0\.5"):
+        RUN.make_config("flat", swing={"touchdown_speed": -0.5})
+    assert RUN.make_config("flat", swing={"touchdown_speed": 0.5}).swing.params() \
+        .touchdown_speed == 0.5
     plant = MultibodyPlantConfig(time_step=1e-3, discrete_contact_approximation="magic")
     with pytest.raises(ConfigError, match="simulation.plant.discrete_contact_approximation"):
         RUN.make_config("flat", simulation=SimulationConfig(plant=plant))
@@ -297,11 +301,12 @@ def test_velocity_limits_off_lifts_every_actuated_joint():
 @pytest.mark.slow
 def test_fast_preset_holds_its_speed_for_ten_seconds():
     """`fast` (3 m/s, f_flight 0.6, straight legs at touch-down, the joint speed limits off
-    as in the thesis' 5 m/s run) runs its 10 s without a fall, at its speed within 5 % and
-    with real flights; so does `fast --speed 3.5`."""
+    as in the thesis' 5 m/s run, a compliant stance foot in the QP) runs its 10 s without a
+    fall, at its speed within 5 % and with real flights; so does `fast --speed 4`."""
     scenario = RUN.make_config("fast")
     assert scenario.velocity_limits == "off" and scenario.duration == 10.0
-    for speed in (3.0, 3.5):
+    assert scenario.wbc.stance_foot_weight < RUN.make_config("flat").wbc.stance_foot_weight
+    for speed in (3.0, 4.0):
         run = RUN.with_overrides(scenario, joystick={"speed": speed})
         metrics = run_experiment(RUN, run, html=False, progress=False).metrics
         assert metrics["fell"] is False, speed
