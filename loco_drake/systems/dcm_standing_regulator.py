@@ -33,9 +33,10 @@ class DcmStandingRegulator(LeafSystem):
     each computes the CoM state itself: the controller reads ``com_force_desired`` every
     tick and the log reads ``com_dcm`` at its own, lower rate, so a cache entry shared by
     the two would cost every tick more than the second CoM evaluation it saves at a log
-    sample.  The kinematics run compiled (:class:`~loco_drake.tools.com_kinematics.CenterOfMassKinematics`, the plant's
-    default masses) where the instance's joints allow it, otherwise on a scratch plant
-    Context kept on the system (one Context at a time).
+    sample.  The kinematics run compiled
+    (:class:`~loco_drake.tools.com_kinematics.CenterOfMassKinematics`, the plant's default
+    masses) where the instance's joints allow it, otherwise on a scratch plant Context kept
+    on the system (one Context at a time).
     """
 
     def __init__(self, plant, robot_instance, com_reference, k_xi: float) -> None:
