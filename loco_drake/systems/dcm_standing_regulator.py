@@ -63,25 +63,24 @@ class DcmStandingRegulator(LeafSystem):
         self.DeclareVectorOutputPort("com_dcm", 9, self._calc_com_dcm,
                                      prerequisites_of_calc=state)
 
-    def _com_state(self, context) -> list:
-        """``[x; ẋ]`` (6 floats) [m, m/s] of the CoM at ``context``'s plant state."""
+    def _com_dcm(self, context) -> list:
+        """``[x; ẋ; ξ]`` (9 floats) [m, m/s, m] at ``context``'s plant state, ``ξ = x + b ẋ``
+        (5.20)."""
         if self._kinematics is not None:
-            return self._kinematics.com_state(self._state_port.Eval(context)).tolist()
-        plant, ctx = self._plant, self._scratch
-        plant.SetPositionsAndVelocities(ctx, self._instance, self._state_port.Eval(context))
-        return (plant.CalcCenterOfMassPositionInWorld(ctx, self._instances).tolist()
-                + plant.CalcCenterOfMassTranslationalVelocityInWorld(
-                    ctx, self._instances).tolist())
+            s = self._kinematics.com_state(self._state_port.Eval(context)).tolist()
+        else:
+            plant, ctx = self._plant, self._scratch
+            plant.SetPositionsAndVelocities(ctx, self._instance, self._state_port.Eval(context))
+            s = (plant.CalcCenterOfMassPositionInWorld(ctx, self._instances).tolist()
+                 + plant.CalcCenterOfMassTranslationalVelocityInWorld(
+                     ctx, self._instances).tolist())
+        b = self.b
+        return s + [s[0] + b * s[3], s[1] + b * s[4], s[2] + b * s[5]]
 
     def _calc_force(self, context, output) -> None:
-        s = self._com_state(context)
-        b, ref = self.b, self._reference
-        xi = [s[0] + b * s[3], s[1] + b * s[4], s[2] + b * s[5]]  # (5.20)
+        s, ref = self._com_dcm(context), self._reference
         output.SetFromVector(desired_external_force_xyz(
-            s[:3], xi, ref, ref, b, self.k_xi, self.mass, self.gravity))
+            s[:3], s[6:], ref, ref, self.b, self.k_xi, self.mass, self.gravity))
 
     def _calc_com_dcm(self, context, output) -> None:
-        """``[x; ẋ; ξ]`` (9), ``ξ = x + b ẋ`` (5.20)."""
-        s = self._com_state(context)
-        b = self.b
-        output.SetFromVector(s + [s[0] + b * s[3], s[1] + b * s[4], s[2] + b * s[5]])
+        output.SetFromVector(self._com_dcm(context))
