@@ -42,6 +42,58 @@ def timing_metrics(sim_time_s: float, wall_time_s: float) -> dict:
             "realtime_factor": rtf}
 
 
+#: Keys of :func:`task_residual_metrics`, each the residual of
+#: :data:`~loco_drake.wbc.controller.TASK_RESIDUALS` it summarises.
+TASK_RESIDUAL_KEYS = ("com_torque_Nm", "com_force_N", "stance_foot_mps2", "swing_foot_mps2",
+                      "torso_radps2", "posture_rms_radps2")
+
+
+def task_residual_metrics(residuals, contact, keep=None) -> dict:
+    """How far the QP's solutions missed each task over a log: median and 95th percentile
+    of the ``qp_task_residuals`` (:data:`~loco_drake.wbc.controller.TASK_RESIDUALS`).
+
+    The CoM torque and force [N m, N] count the samples with a foot on the ground (in
+    flight no contact force can meet them); a foot's linear acceleration [m/s²] counts as
+    ``stance_foot`` or ``swing_foot`` by its contact flag; the torso [rad/s²] and the
+    posture's root mean square [rad/s²] count every sample.  Failed QPs (negative,
+    :data:`~loco_drake.wbc.controller.NO_RESIDUAL`) are left out.
+
+    Args:
+        residuals: (T, 6) logged ``qp_task_residuals``.
+        contact: (T, 2) left/right contact flags of the same samples (> 0.5: in contact).
+        keep: (T,) bool, the samples to use (e.g. those before a fall); None: all.
+
+    Returns:
+        ``{key: {"median", "p95"}}`` for :data:`TASK_RESIDUAL_KEYS` (None values for a
+        task without a sample).
+    """
+    r = np.asarray(residuals, dtype=float)
+    if r.ndim != 2 or r.shape[1] != len(TASK_RESIDUAL_KEYS):
+        raise ConfigError(f"residuals has shape {r.shape}, expected (T, "
+                          f"{len(TASK_RESIDUAL_KEYS)})")
+    c = np.asarray(contact, dtype=float)
+    if c.shape != (r.shape[0], 2):
+        raise ConfigError(f"contact has shape {c.shape}, expected ({r.shape[0]}, 2)")
+    use = np.ones(r.shape[0], dtype=bool) if keep is None else np.asarray(keep, dtype=bool)
+    on = c > 0.5
+    supported = use & on.any(axis=1)
+    feet = r[:, 2:4]
+    values = {
+        "com_torque_Nm": r[supported, 0],
+        "com_force_N": r[supported, 1],
+        "stance_foot_mps2": feet[use[:, None] & on],
+        "swing_foot_mps2": feet[use[:, None] & ~on],
+        "torso_radps2": r[use, 4],
+        "posture_rms_radps2": r[use, 5],
+    }
+    out = {}
+    for key in TASK_RESIDUAL_KEYS:
+        v = values[key]
+        v = v[np.isfinite(v) & (v >= 0.0)]
+        out[key] = {"median": percentile(v, 50), "p95": percentile(v, 95)}
+    return out
+
+
 def controller_metrics(controller, root_context, solver: str) -> dict:
     """The CONTRACT's QP and controller-tick keys of a ``WholeBodyController`` run.
 

@@ -14,7 +14,13 @@ from pydrake.systems.framework import BasicVector, DiagramBuilder, LeafSystem
 from loco_drake.robots.config import RobotConfig
 from loco_drake.tools.validation import check_positive
 from loco_drake.wbc.config import WbcConfig
-from loco_drake.wbc.controller import FOOT_REFERENCE_SIZE, TORSO_REFERENCE_SIZE, WholeBodyControl
+from loco_drake.wbc.controller import (
+    FOOT_REFERENCE_SIZE,
+    NO_RESIDUAL,
+    TASK_RESIDUALS,
+    TORSO_REFERENCE_SIZE,
+    WholeBodyControl,
+)
 from loco_drake.wbc.inputs import ControllerInputs
 
 #: Contact flags of an unconnected ``contact_state`` input: both feet in contact.
@@ -43,6 +49,7 @@ class WholeBodyController(LeafSystem):
         - foot_wrenches
         - solve_time
         - qp_diagnostics
+        - qp_task_residuals
 
     The optional inputs are checked for a value (connected or fixed) when the simulation is
     initialized.
@@ -57,7 +64,10 @@ class WholeBodyController(LeafSystem):
     Outputs: ``actuation`` (actuator order) [N m]; ``qp_status`` 1 if the last QP was
     optimal, 0 if the fallback torques are held; ``foot_wrenches`` (12) ``[τ; F]`` of the
     left and right foot about their sole origins (world) [N m, N]; ``solve_time`` [s] of
-    the last QP; ``qp_diagnostics`` (5) = :data:`DIAGNOSTICS`.
+    the last QP; ``qp_diagnostics`` (5) = :data:`DIAGNOSTICS`; ``qp_task_residuals`` (6)
+    how far the last solution misses each task,
+    :data:`~loco_drake.wbc.controller.TASK_RESIDUALS` (``NO_RESIDUAL`` = -1 after a failed
+    QP and before the first tick).
 
     The kernel (model Context, QP, timing lists) lives on the system: it supports one
     Context at a time.  ``solves``/``failures`` are also kept in the discrete state.
@@ -103,11 +113,13 @@ class WholeBodyController(LeafSystem):
         self._tau = self.DeclareDiscreteState(m.num_actuators)
         self._diag = self.DeclareDiscreteState(BasicVector(np.array([0.0, 0.0, 0.0, 0.0, 0.0])))
         self._wrench = self.DeclareDiscreteState(12)
+        self._residuals = self.DeclareDiscreteState(np.full(len(TASK_RESIDUALS), NO_RESIDUAL))
         self.DeclarePeriodicDiscreteUpdateEvent(self.period, 0.0, self._update)
         self.DeclareInitializationDiscreteUpdateEvent(self._initialize)
         self.DeclareStateOutputPort("actuation", self._tau)
         self.DeclareStateOutputPort("foot_wrenches", self._wrench)
         self.DeclareStateOutputPort("qp_diagnostics", self._diag)
+        self.DeclareStateOutputPort("qp_task_residuals", self._residuals)
         ticket = {self.discrete_state_ticket(self._diag)}
         self.DeclareVectorOutputPort("qp_status", 1, self._calc_status,
                                      prerequisites_of_calc=ticket)
@@ -151,19 +163,21 @@ class WholeBodyController(LeafSystem):
             remote.submit(inputs)
         else:
             # Pipelined: store the worker's answer to the last tick, hand it this tick's.
-            torques, wrenches, success, solve_time, tick_time = remote.collect_views()
+            torques, wrenches, success, solve_time, tick_time, residuals = (
+                remote.collect_views())
             self._store(context, discrete_state, torques, wrenches, success, solve_time,
-                        tick_time)
+                        tick_time, residuals)
             remote.submit(inputs)
             return
         self._store(context, discrete_state, sol.torques, sol.foot_wrenches.ravel(),
-                    sol.success, sol.solve_time_s, sol.tick_time_s)
+                    sol.success, sol.solve_time_s, sol.tick_time_s, sol.task_residuals)
 
     def _store(self, context, discrete_state, torques, wrenches, success, solve_time,
-               tick_time) -> None:
+               tick_time, residuals) -> None:
         old = context.get_discrete_state(self._diag).get_value()
         discrete_state.set_value(self._tau, torques)
         discrete_state.set_value(self._wrench, wrenches)
+        discrete_state.set_value(self._residuals, residuals)
         discrete_state.set_value(self._diag, [
             1.0 if success else 0.0, solve_time, tick_time,
             old[3] + 1.0, old[4] + (0.0 if success else 1.0)])

@@ -30,7 +30,11 @@ import numpy as np
 from loco_drake.robots.config import RobotConfig
 from loco_drake.wbc.config import WbcConfig
 from loco_drake.wbc.inputs import ControllerInputs
-from loco_drake.wbc.kernels import assemble_task_qp, foot_wrenches_from_forces
+from loco_drake.wbc.kernels import (
+    assemble_task_qp,
+    foot_wrenches_from_forces,
+    task_residual_norms,
+)
 from loco_drake.wbc.layout import DecisionLayout, foot_force_basis, pyramid_edges
 from loco_drake.wbc.model import ControllerModel
 from loco_drake.wbc.orientation import fast_orientation_acceleration
@@ -50,6 +54,17 @@ _ZERO3 = np.zeros(3)
 TASK_ROWS = {"com": slice(0, 6), "left_foot": slice(6, 12), "right_foot": slice(12, 18),
              "torso": slice(18, 21)}
 
+#: What :attr:`WbcSolution.task_residuals` holds, in order: how far the solution misses
+#: the CoM torque [N m] and force [N] the tasks ask for (4.11)-(4.13), each foot's linear
+#: acceleration [m/s²] (4.21), the torso's angular acceleration [rad/s²] (4.24) (norms of
+#: the unweighted task rows ``D u - d``), and the posture rows' root mean square [rad/s²]
+#: (4.27).
+TASK_RESIDUALS = ("com_torque_Nm", "com_force_N", "left_foot_mps2", "right_foot_mps2",
+                  "torso_radps2", "posture_rms_radps2")
+#: Every task residual of a failed tick (no solution to measure; residuals are norms ≥ 0, and
+#: a finite marker keeps the controller's state finite).
+NO_RESIDUAL = -1.0
+
 
 @dataclass
 class WbcSolution:
@@ -64,6 +79,8 @@ class WbcSolution:
         tick_time_s: [s] time of the whole tick (model, assembly, solve).
         foot_wrenches: (2, 6) contact wrench ``[τ; F]`` [N m, N] of each foot about its sole
             origin, world frame, from ``p``.
+        task_residuals: (6,) how far the solution misses each task, :data:`TASK_RESIDUALS`
+            (:data:`NO_RESIDUAL` when the QP failed).
     """
 
     torques: np.ndarray
@@ -73,6 +90,8 @@ class WbcSolution:
     solve_time_s: float
     tick_time_s: float
     foot_wrenches: np.ndarray = field(default_factory=lambda: np.zeros((2, 6)))
+    task_residuals: np.ndarray = field(
+        default_factory=lambda: np.full(len(TASK_RESIDUALS), NO_RESIDUAL))
 
 
 class WholeBodyControl:
@@ -144,6 +163,8 @@ class WholeBodyControl:
         self._WDT = np.zeros((nu, self.num_rows))
         self.Q, self.vdot0 = self._X[:, :nu], self._X[:, nu]
         self._last_torques = None
+        self._u = np.zeros(nu)
+        self._residual_rows = np.zeros(self.num_rows)
         self.solves = 0
         self.failures = 0
         self.solve_times: list[float] = []
@@ -272,16 +293,29 @@ class WholeBodyControl:
                                  self.ub[:lay.num_torques])
             forces = np.maximum(u[lay.forces], 0.0)
             self._last_torques = torques
+            residuals = self.task_residuals(torques, forces)
         else:
             self.failures += 1
             torques = self.fallback_torques()
             forces = np.zeros(lay.num_forces)
+            residuals = np.full(len(TASK_RESIDUALS), NO_RESIDUAL)
         wrenches = self.foot_wrenches(forces)
         tick = time.perf_counter() - start
         self.solve_times.append(result.solve_time_s)
         self.tick_times.append(tick)
         return WbcSolution(torques, forces, result.success, result.status, result.solve_time_s,
-                           tick, wrenches)
+                           tick, wrenches, residuals)
+
+    def task_residuals(self, torques: np.ndarray, forces: np.ndarray) -> np.ndarray:
+        """:data:`TASK_RESIDUALS` (6,) of the decision ``u = [τ; p]`` on the task rows of the
+        last :meth:`assemble`: which tasks the weighted QP gave up, and by how much."""
+        u = self._u
+        na = self.layout.num_torques
+        u[:na] = torques
+        u[na:] = forces
+        out = np.empty(len(TASK_RESIDUALS))
+        task_residual_norms(self.D, self.d, u, self._residual_rows, out)
+        return out
 
     def fallback_torques(self) -> np.ndarray:
         """Torques used when the QP fails (see the module docstring)."""

@@ -13,7 +13,8 @@ arrays (no allocation per tick):
   the DAQP adapter;
 * :func:`daqp_solution`: the full solution and the next warm-start active set from a
   reduced, scaled DAQP solution;
-* :func:`foot_wrenches_from_forces`: each foot's contact wrench from the magnitudes ``p``.
+* :func:`foot_wrenches_from_forces`: each foot's contact wrench from the magnitudes ``p``;
+* :func:`task_residual_norms`: how far a solution misses each task group, ``D u - d``.
 
 The loops are plain and written for row-major arrays; ``tests/test_wbc_kernels.py``
 checks every output against the numpy expressions of the same formulas.  Compiled code is
@@ -308,3 +309,28 @@ def foot_wrenches_from_forces(D, forces, com, sole_positions, na, out):
         out[k, 0] += ry * fz - rz * fy
         out[k, 1] += rz * fx - rx * fz
         out[k, 2] += rx * fy - ry * fx
+
+
+@njit(**_JIT)
+def task_residual_norms(D, d, u, r, out):
+    """Unweighted task errors of a solution ``u`` from the rows ``r = D u - d`` (written into
+    ``r``, the residuals of the cost (4.30) without its weights), into ``out`` (6,): the
+    Euclidean norms of the CoM torque rows 0-2 [N m] and force rows 3-5 [N] (4.11)-(4.13),
+    of each foot's linear acceleration rows 9-11 and 15-17 [m/s²] (4.21), of the torso
+    rows 18-20 [rad/s²] (4.24), and the root mean square of the posture rows 21- [rad/s²]
+    (4.27)."""
+    rows, cols = D.shape
+    for i in range(rows):
+        acc = -d[i]
+        for j in range(cols):
+            acc += D[i, j] * u[j]
+        r[i] = acc
+    for g, start in enumerate((0, 3, 9, 15, 18)):
+        acc = 0.0
+        for i in range(start, start + 3):
+            acc += r[i] * r[i]
+        out[g] = math.sqrt(acc)
+    acc = 0.0
+    for i in range(21, rows):
+        acc += r[i] * r[i]
+    out[5] = math.sqrt(acc / (rows - 21)) if rows > 21 else 0.0

@@ -41,6 +41,7 @@ from loco_drake.tools.validation import check_positive
 from loco_drake.wbc.config import WbcConfig
 from loco_drake.wbc.controller import (
     FOOT_REFERENCE_SIZE,
+    TASK_RESIDUALS,
     TORSO_REFERENCE_SIZE,
     WbcSolution,
     WholeBodyControl,
@@ -69,6 +70,7 @@ class _Layout:
                     ("torso_reference", TORSO_REFERENCE_SIZE),
                     ("angular_momentum_reference", 3), ("flags", 4)]
         sizes_out = [("torques", num_actuators), ("forces", num_forces), ("wrenches", 12),
+                     ("residuals", len(TASK_RESIDUALS)),
                      ("info", 4),  # success, solve time, tick time, error
                      ("idle", 1)]  # 1: the worker exits (or has exited) for idleness
         self.inputs, self.num_in = self._offsets(sizes_in)
@@ -136,6 +138,7 @@ def _serve(robot, config, shared_in, shared_out, request, done, errors,
         x_out[O["torques"]] = sol.torques
         x_out[O["forces"]] = sol.forces
         x_out[O["wrenches"]] = sol.foot_wrenches.ravel()
+        x_out[O["residuals"]] = sol.task_residuals
         x_out[O["info"]] = (1.0 if sol.success else 0.0, sol.solve_time_s, sol.tick_time_s, 0.0)
         done.release()
 
@@ -228,6 +231,7 @@ class RemoteWholeBodyControl:
         self._info = lay.outputs["info"]
         self._torques = self._out[lay.outputs["torques"]]
         self._wrenches = self._out[lay.outputs["wrenches"]]
+        self._residuals = self._out[lay.outputs["residuals"]]
         self._idle = lay.outputs["idle"].start
         self._ctx, self._args = ctx, (robot, config)
         self._finalizer = None
@@ -311,15 +315,17 @@ class RemoteWholeBodyControl:
 
     def collect(self) -> WbcSolution:
         """Wait for the submitted tick and return its solution (counted in ``local``)."""
-        torques, wrenches, success, solve_time, tick_time = self.collect_views()
+        torques, wrenches, success, solve_time, tick_time, residuals = self.collect_views()
         O = self._lay.outputs
         return WbcSolution(torques.copy(), self._out[O["forces"]].copy(), success,
-                           int(success), solve_time, tick_time, wrenches.reshape(2, 6).copy())
+                           int(success), solve_time, tick_time, wrenches.reshape(2, 6).copy(),
+                           residuals.copy())
 
     def collect_views(self) -> tuple:
         """:meth:`collect` without building the solution: ``(torques, foot_wrenches (12),
-        success, solve_time_s, tick_time_s)``, the two arrays views of the shared array
-        that the next tick overwrites (copy them before the next :meth:`submit`)."""
+        success, solve_time_s, tick_time_s, task_residuals)``, the three arrays views of the
+        shared array that the next tick overwrites (copy them before the next
+        :meth:`submit`)."""
         if not self.pending:
             raise RuntimeError("collect() called without submit()")
         answered = self._wait_done(TICK_TIMEOUT_S)
@@ -341,7 +347,7 @@ class RemoteWholeBodyControl:
             local.failures += 1
         local.solve_times.append(solve_time)
         local.tick_times.append(tick_time)
-        return self._torques, self._wrenches, success, solve_time, tick_time
+        return self._torques, self._wrenches, success, solve_time, tick_time, self._residuals
 
     def _wait_done(self, timeout_s: float) -> bool:
         """Wait for the worker's answer; False if it died or ``timeout_s`` [s] passed."""

@@ -6,7 +6,7 @@ from wbc_helpers import perturbed_state, weight_force
 
 from loco_drake.tools.aca import aca_bounds
 from loco_drake.wbc import kernels
-from loco_drake.wbc.controller import TASK_ROWS
+from loco_drake.wbc.controller import NO_RESIDUAL, TASK_ROWS
 from loco_drake.wbc.inputs import ControllerInputs
 
 TOL = 1e-9
@@ -165,3 +165,18 @@ def test_non_finite_state_is_a_counted_failure(wbc):
     assert not sol.success
     assert wbc.failures == failures + 1
     assert np.all(np.isfinite(sol.torques))
+    assert (sol.task_residuals == NO_RESIDUAL).all()  # no solution: nothing to measure
+
+
+def test_task_residual_norms_match_numpy():
+    """The rows r = D u - d and their group norms: CoM torque 0-2, force 3-5, the feet's
+    linear rows 9-11 and 15-17, torso 18-20, and the posture rows' root mean square."""
+    rng = np.random.default_rng(5)
+    D, d, u = rng.normal(size=(43, 54)), rng.normal(size=43), rng.normal(size=54)
+    r, out = np.zeros(43), np.zeros(6)
+    kernels.task_residual_norms(D, d, u, r, out)
+    e = D @ u - d
+    np.testing.assert_allclose(r, e, atol=TOL)
+    expected = [np.linalg.norm(e[0:3]), np.linalg.norm(e[3:6]), np.linalg.norm(e[9:12]),
+                np.linalg.norm(e[15:18]), np.linalg.norm(e[18:21]), np.sqrt(np.mean(e[21:] ** 2))]
+    np.testing.assert_allclose(out, expected, atol=TOL)

@@ -19,9 +19,9 @@ def remote(robot):
 
 
 def test_worker_solution_equals_the_local_one(robot, remote):
-    """For seeded states and contact combinations the worker returns the torques, forces
-    and wrenches of a local controller fed the same ticks in the same order, and counts
-    each tick in ``remote.local``."""
+    """For seeded states and contact combinations the worker returns the torques, forces,
+    wrenches and task residuals of a local controller fed the same ticks in the same order,
+    and counts each tick in ``remote.local``."""
     local = WholeBodyControl(robot, WbcConfig())
     rng = np.random.default_rng(7)
     solves = remote.local.solves
@@ -35,6 +35,7 @@ def test_worker_solution_equals_the_local_one(robot, remote):
         np.testing.assert_allclose(b.torques, a.torques, atol=1e-9)
         np.testing.assert_allclose(b.forces, a.forces, atol=1e-9)
         np.testing.assert_allclose(b.foot_wrenches, a.foot_wrenches, atol=1e-9)
+        np.testing.assert_allclose(b.task_residuals, a.task_residuals, atol=1e-9)
     assert remote.local.solves == solves + 4
     assert len(remote.local.tick_times) >= 4
 

@@ -5,14 +5,16 @@ import dataclasses
 import numpy as np
 import pytest
 from pydrake.multibody.math import SpatialForce
+from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.solvers import MathematicalProgram
 from wbc_helpers import perturbed_state, weight_force
 
 from loco_drake.errors import ConfigError
 from loco_drake.tools.pseudoinverse import damped_least_squares
 from loco_drake.wbc.config import WbcConfig
-from loco_drake.wbc.controller import TASK_ROWS, WholeBodyControl
+from loco_drake.wbc.controller import TASK_RESIDUALS, TASK_ROWS, WholeBodyControl
 from loco_drake.wbc.inputs import ControllerInputs
+from loco_drake.wbc.references import foot_reference
 from loco_drake.wbc.solvers import DaqpProgramSolver, DrakeProgramSolver
 from loco_drake.wbc.tasks import contact_wrench_map, task_cost
 
@@ -272,3 +274,61 @@ def test_daqp_refuses_coefficients_for_a_general_program():
     assert solver.Solve().success
     with pytest.raises(ConfigError, match="handed over"):
         solver.Solve((np.eye(2), np.zeros(2), -np.ones(2), np.ones(2), None, None, None))
+
+
+def test_task_residuals_measure_the_missed_wrench_and_swing_acceleration(wbc):
+    """In single support with a swing reference the QP cannot meet exactly, the residuals
+    are the physical misses: the contact force and moment about the CoM (from the foot
+    wrenches) against the CoM force asked for and the angular momentum law (4.10), and the
+    swing sole's acceleration (Drake's forward dynamics of the solution, Drake's sole
+    kinematics) against the PD law (4.16) on its reference."""
+    rng = np.random.default_rng(11)
+    q, v = perturbed_state(wbc, rng)
+    m, cfg = wbc.model, wbc.config
+    m.update(q, v)
+    p_swing = m.sole_positions[1] + [0.05, 0.0, 0.04]
+    feet = np.stack([foot_reference(m.sole_positions[0], m.sole_quaternions[0]),
+                     foot_reference(p_swing, m.sole_quaternions[1], velocity=(0.3, 0.0, 0.2))])
+    force = weight_force(wbc) + [30.0, -10.0, 50.0]
+    L_ref = np.array([0.5, -0.3, 0.2])
+    sol = wbc.compute(ControllerInputs(q, v, (1, 0), force, feet, None, L_ref))
+    assert sol.success
+    r = dict(zip(TASK_RESIDUALS, sol.task_residuals))
+    wrench = sol.foot_wrenches
+    total = wrench[:, 3:].sum(axis=0)
+    moment = sum(np.cross(m.sole_positions[k] - m.com, wrench[k, 3:]) + wrench[k, :3]
+                 for k in range(2))
+    desired_moment = -cfg.angular_momentum_gain * (m.angular_momentum - L_ref)
+    assert r["com_force_N"] == pytest.approx(np.linalg.norm(total - force), rel=1e-8, abs=1e-8)
+    assert r["com_torque_Nm"] == pytest.approx(np.linalg.norm(moment - desired_moment),
+                                               rel=1e-7, abs=1e-7)
+    # the soles' accelerations under the solution, by Drake: M v̇ + C v = τ_g + B τ + Jᵀ f
+    plant = m.plant
+    ctx = plant.CreateDefaultContext()
+    plant.SetPositions(ctx, q)
+    plant.SetVelocities(ctx, v)
+    world = plant.world_frame()
+    generalized = (plant.MakeActuationMatrix() @ sol.torques - plant.CalcBiasTerm(ctx)
+                   + plant.CalcGravityGeneralizedForces(ctx))
+    corners = np.asarray(wbc.robot.sole_corners).T
+    for k, body in enumerate((wbc.robot.left_foot_body, wbc.robot.right_foot_body)):
+        J_corners = plant.CalcJacobianTranslationalVelocity(
+            ctx, JacobianWrtVariable.kV, plant.GetBodyByName(body).body_frame(), corners,
+            world, world)
+        generalized += J_corners.T @ (wbc.E @ _u(sol)[wbc.layout.foot_forces(k)])
+    vdot = np.linalg.solve(plant.CalcMassMatrix(ctx), generalized)
+    kp, kd = cfg.pd_gains(cfg.swing_eigenvalue)
+    desired = {"left_foot_mps2": lambda p, w: np.zeros(3),  # stance: at rest (no damping)
+               "right_foot_mps2": lambda p, w: -kp * (p - p_swing) - kd * (w - [0.3, 0.0, 0.2])}
+    for name, sole in (("left_foot_mps2", wbc.robot.left_sole_frame),
+                       ("right_foot_mps2", wbc.robot.right_sole_frame)):
+        frame = plant.GetFrameByName(sole)
+        J_sole = plant.CalcJacobianTranslationalVelocity(ctx, JacobianWrtVariable.kV, frame,
+                                                         np.zeros(3), world, world)
+        bias = plant.CalcBiasTranslationalAcceleration(ctx, JacobianWrtVariable.kV, frame,
+                                                       np.zeros(3), world, world).ravel()
+        miss = J_sole @ vdot + bias - desired[name](frame.CalcPoseInWorld(ctx).translation(),
+                                                   J_sole @ v)
+        assert r[name] == pytest.approx(np.linalg.norm(miss), rel=1e-6, abs=1e-6)
+    # the weights (stance 1e4, swing 1e2) decide which foot gives way
+    assert r["right_foot_mps2"] > 10.0 * r["left_foot_mps2"] > 0.0

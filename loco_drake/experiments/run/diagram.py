@@ -191,7 +191,8 @@ def stance_point_in_sole(plant, instance, robot, choice: str) -> np.ndarray:
 def running_log_ports(plant, instance, com_state, running_gait, controller,
                       perturbation) -> dict:
     """The logged ports every running diagram has: plant state, CoM state, gait state, the
-    QP's foot wrenches, actuation and diagnostics, and the applied perturbation."""
+    QP's foot wrenches, actuation, diagnostics and task residuals, and the applied
+    perturbation."""
     return {
         "state": plant.get_state_output_port(instance),
         "com_state": com_state.get_output_port(),
@@ -199,6 +200,7 @@ def running_log_ports(plant, instance, com_state, running_gait, controller,
         "foot_wrenches": controller.GetOutputPort("foot_wrenches"),
         "actuation": controller.GetOutputPort("actuation"),
         "qp_diagnostics": controller.GetOutputPort("qp_diagnostics"),
+        "qp_task_residuals": controller.GetOutputPort("qp_task_residuals"),
         "perturbation": perturbation.GetOutputPort("force"),
     }
 

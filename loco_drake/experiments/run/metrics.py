@@ -19,7 +19,11 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from loco_drake.experiments.logs import read_logs
-from loco_drake.experiments.metrics import controller_metrics, fall_detected
+from loco_drake.experiments.metrics import (
+    controller_metrics,
+    fall_detected,
+    task_residual_metrics,
+)
 from loco_drake.experiments.run.diagram import RunDiagram
 from loco_drake.experiments.run.scenario import RunScenario
 from loco_drake.experiments.whole_body import pelvis_and_sole_positions
@@ -45,6 +49,7 @@ class RunLog:
     aim_points: np.ndarray
     actuation: np.ndarray
     qp_success: np.ndarray
+    qp_task_residuals: np.ndarray
     perturbation: np.ndarray
     reference: np.ndarray  # (T, 5) re-anchored joystick [x, y, vx, vy, heading]
     joystick: np.ndarray  # (T, 5) time-anchored joystick reference (as ``reference``)
@@ -86,6 +91,7 @@ def collect_log(built: RunDiagram, root_context) -> RunLog:
         phase=rows("phase")[:, 0], foot_wrenches=rows("foot_wrenches"),
         foot_references=rows("foot_references"), aim_points=rows("aim_points"),
         actuation=rows("actuation"), qp_success=rows("qp_diagnostics")[:, 0],
+        qp_task_residuals=rows("qp_task_residuals"),
         perturbation=rows("perturbation"), reference=reference, joystick=joystick,
         pelvis=pelvis, soles=soles, shoulder_pitch=np.stack(shoulder, axis=1),
         mode=rows("mode")[:, 0] if "mode" in built.logs else np.ones(t.size),
@@ -140,6 +146,8 @@ def compute_metrics(scenario: RunScenario, built: RunDiagram, log: RunLog,
         "planner_failures": int(memory.bid.failures),
         "safeguard_ticks": int(memory.bid.safeguard_ticks),
         **controller_metrics(built.controller, root_context, scenario.wbc.solver),
+        "qp_task_residuals": task_residual_metrics(log.qp_task_residuals, log.contact_state,
+                                                   log.t <= t_end),
         "torque_ratio_max": float(np.max(np.abs(log.actuation) / kernel.model.torque_limits)),
     }
 

@@ -86,6 +86,7 @@ def MakeStandDiagram(scenario: StandScenario, meshcat=None) -> StandDiagram:
         "foot_wrenches": controller.GetOutputPort("foot_wrenches"),
         "actuation": controller.GetOutputPort("actuation"),
         "qp_diagnostics": controller.GetOutputPort("qp_diagnostics"),
+        "qp_task_residuals": controller.GetOutputPort("qp_task_residuals"),
         "push": push.GetOutputPort("push_force"),
     }
     logs = {name: LogVectorOutput(port, builder, period) for name, port in ports.items()}

@@ -7,7 +7,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from loco_drake.experiments.logs import read_logs
-from loco_drake.experiments.metrics import controller_metrics, fall_detected
+from loco_drake.experiments.metrics import (
+    controller_metrics,
+    fall_detected,
+    task_residual_metrics,
+)
 
 
 @dataclass
@@ -24,6 +28,7 @@ class StandLog:
     foot_wrenches: np.ndarray
     actuation: np.ndarray
     qp_success: np.ndarray
+    qp_task_residuals: np.ndarray
     push: np.ndarray
 
     def arrays(self) -> dict:
@@ -40,7 +45,7 @@ def collect_log(built, root_context) -> StandLog:
         dcm=com_dcm[:, 6:9], com_reference=np.tile(built.com_reference, (t.size, 1)),
         force_desired=rows("force_desired"), foot_wrenches=rows("foot_wrenches"),
         actuation=rows("actuation"), qp_success=rows("qp_diagnostics")[:, 0],
-        push=rows("push"))
+        qp_task_residuals=rows("qp_task_residuals"), push=rows("push"))
 
 
 def compute_metrics(scenario, built, log: StandLog, root_context) -> dict:
@@ -60,6 +65,9 @@ def compute_metrics(scenario, built, log: StandLog, root_context) -> dict:
         "com_error_end_m": float(np.linalg.norm(error)),
         "com_error_end_xyz_m": error.tolist(),
         **controller_metrics(built.controller, root_context, scenario.wbc.solver),
+        "qp_task_residuals": task_residual_metrics(
+            log.qp_task_residuals, np.ones((log.t.size, 2)),
+            None if fall_time is None else log.t <= fall_time),
         "controller_rate_hz": 1.0 / scenario.simulation.controller_period,
         "torque_ratio_max": float(np.max(np.abs(log.actuation) / limits)) if log.t.size else 0,
         "push": {"force_n": push.force, "direction": push.direction,

@@ -272,6 +272,7 @@ def _add_logs(builder, scenario, plant, instance, com_state, planner, controller
         "foot_wrenches": controller.GetOutputPort("foot_wrenches"),
         "actuation": controller.GetOutputPort("actuation"),
         "qp_diagnostics": controller.GetOutputPort("qp_diagnostics"),
+        "qp_task_residuals": controller.GetOutputPort("qp_task_residuals"),
         "perturbation": perturbation.GetOutputPort("force"),
     }
     if observer is not None:

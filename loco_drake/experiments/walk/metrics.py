@@ -7,7 +7,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from loco_drake.experiments.logs import read_logs
-from loco_drake.experiments.metrics import controller_metrics, fall_detected
+from loco_drake.experiments.metrics import (
+    controller_metrics,
+    fall_detected,
+    task_residual_metrics,
+)
 from loco_drake.experiments.whole_body import pelvis_and_sole_positions
 from loco_drake.walking.gait import touchdown_time
 
@@ -30,6 +34,7 @@ class WalkLog:
     foot_wrenches: np.ndarray
     actuation: np.ndarray
     qp_success: np.ndarray
+    qp_task_residuals: np.ndarray
     perturbation: np.ndarray
     perturbation_estimate: np.ndarray | None
     pelvis: np.ndarray
@@ -54,7 +59,7 @@ def collect_log(built, root_context) -> WalkLog:
         com_force_desired=rows("com_force_desired"), step_index=rows("step_index")[:, 0],
         contact_state=rows("contact_state"), foot_wrenches=rows("foot_wrenches"),
         actuation=rows("actuation"), qp_success=rows("qp_diagnostics")[:, 0],
-        perturbation=rows("perturbation"),
+        qp_task_residuals=rows("qp_task_residuals"), perturbation=rows("perturbation"),
         perturbation_estimate=rows("perturbation_estimate"), pelvis=pelvis, soles=soles)
 
 
@@ -97,6 +102,8 @@ def compute_metrics(scenario, built, log: WalkLog, root_context) -> dict:
         "foothold_deviation_from_plan_max_m": float(np.max(to_plan)) if to_plan.size else None,
         "final_pelvis_error_m": _final_pelvis_error(plan, log),
         **controller_metrics(built.controller, root_context, scenario.wbc.solver),
+        "qp_task_residuals": task_residual_metrics(log.qp_task_residuals, log.contact_state,
+                                                   walking),
         "torque_ratio_max": float(np.max(np.abs(log.actuation) / kernel.model.torque_limits)),
     }
     metrics.update(_lean_metrics(scenario, log))

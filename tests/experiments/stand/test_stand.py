@@ -27,6 +27,12 @@ def _check_standing(metrics, duration):
     assert metrics["qp"]["failures"] == 0
     assert metrics["qp"]["solves"] == pytest.approx(duration * 1000 + 1, abs=2)
     assert metrics["sim_time_s"] == pytest.approx(duration)
+    # standing still, the QP meets its CoM wrench and stance feet almost exactly
+    residuals = metrics["qp_task_residuals"]
+    assert residuals["com_force_N"]["p95"] < 1.0
+    assert residuals["com_torque_Nm"]["p95"] < 0.5
+    assert residuals["stance_foot_mps2"]["p95"] < 0.01
+    assert residuals["swing_foot_mps2"]["median"] is None
 
 
 def test_stand_2s_writes_contract_outputs(tmp_path):
