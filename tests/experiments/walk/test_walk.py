@@ -41,6 +41,21 @@ def test_short_flat_walk_meets_the_walking_bounds(short_flat_walk):
     assert m["foothold_error_max_m"] <= 0.03
 
 
+def test_short_flat_walk_reports_which_tasks_the_qp_gave_way_on(short_flat_walk):
+    """The QP task residuals of the walk: the CoM force is met within 5 % of the weight in
+    the median, and the stance feet (weight 1e4) hold far better than the swing feet
+    (weight 1e2) track."""
+    from loco_drake.robots.config import load_robot_config
+    from loco_drake.wbc.model import ControllerModel
+
+    _, m = short_flat_walk
+    r = m["qp_task_residuals"]
+    assert all(v["median"] is not None and v["p95"] >= v["median"] >= 0.0 for v in r.values())
+    model = ControllerModel(load_robot_config(m["robot"]))
+    assert r["com_force_N"]["median"] < 0.05 * model.mass * model.gravity
+    assert r["stance_foot_mps2"]["p95"] < r["swing_foot_mps2"]["median"]
+
+
 def test_walk_writes_its_artifacts(short_flat_walk):
     """metrics.json, the Fig. 5.13-style plot, the log and the replay are written."""
     out, _ = short_flat_walk
