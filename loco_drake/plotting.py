@@ -209,3 +209,48 @@ def plot_torque_ratios(path, t, actuation, torque_limits, joint_names, shaded_in
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=120)
     return path
+
+
+def plot_task_residuals(path, t, residuals, contact, shaded_intervals=(),
+                        title: str = "how far the QP missed each task") -> Path:
+    """The whole-body QP's task residuals against time (the log's ``qp_task_residuals``,
+    :data:`~loco_drake.wbc.controller.TASK_RESIDUALS`): CoM torque [N m] and force [N]
+    with a foot on the ground, each sole's linear acceleration [m/s²] (solid in stance,
+    dotted in swing), and the torso [rad/s²] and posture RMS [rad/s²]; failed QPs are
+    gaps.  Shaded intervals as in :func:`plot_signals`."""
+    t = as_finite_array("t", t, (None,))
+    r = np.array(residuals, dtype=float)
+    if r.shape != (t.size, 6):
+        raise ConfigError(f"residuals has shape {r.shape}, expected ({t.size}, 6)")
+    c = np.asarray(contact, dtype=float)
+    if c.shape != (t.size, 2):
+        raise ConfigError(f"contact has shape {c.shape}, expected ({t.size}, 2)")
+    r[r < 0.0] = np.nan  # failed QPs: nothing was measured
+    on = c > 0.5
+    fig = Figure(figsize=(9, 7))
+    axes = [fig.add_subplot(3, 1, j + 1) for j in range(3)]
+    supported = on.any(axis=1)
+    ax = axes[0]
+    ax.plot(t, np.where(supported, r[:, 1], np.nan), color="tab:blue", label="CoM force [N]")
+    ax.plot(t, np.where(supported, r[:, 0], np.nan), color="tab:purple",
+            label="CoM torque [N m]")
+    ax.set_ylabel("CoM wrench miss")
+    ax = axes[1]
+    for k, (name, color) in enumerate((("left", "tab:green"), ("right", "tab:red"))):
+        ax.plot(t, np.where(on[:, k], r[:, 2 + k], np.nan), color=color,
+                label=f"{name} sole, stance")
+        ax.plot(t, np.where(on[:, k], np.nan, r[:, 2 + k]), color=color, linestyle=":",
+                label=f"{name} sole, swing")
+    ax.set_ylabel("sole acc. miss [m/s²]")
+    ax = axes[2]
+    ax.plot(t, r[:, 4], color="tab:orange", label="torso")
+    ax.plot(t, r[:, 5], color="0.4", label="posture (RMS)")
+    ax.set_ylabel("miss [rad/s²]")
+    for ax in axes:
+        _shade(ax, shaded_intervals)
+        ax.legend(loc="upper left", fontsize=7, ncol=2)
+        style_axes(ax)
+    axes[-1].set_xlabel("t [s]")
+    fig.suptitle(title)
+    fig.tight_layout()
+    return save_figure(fig, path)

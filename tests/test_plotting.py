@@ -5,7 +5,12 @@ import pytest
 from matplotlib.image import imread
 
 from loco_drake.errors import ConfigError
-from loco_drake.plotting import plot_dcm_ecmp_tracking, plot_pointmass_3d, plot_signals
+from loco_drake.plotting import (
+    plot_dcm_ecmp_tracking,
+    plot_pointmass_3d,
+    plot_signals,
+    plot_task_residuals,
+)
 from loco_drake.world.terrain import Terrain
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
@@ -58,3 +63,20 @@ def test_pointmass_3d_png(tmp_path):
     feet[:, 2] = terrain.height(feet[:, 0], feet[:, 1])
     path = plot_pointmass_3d(tmp_path / "3d.png", terrain, com, com + 0.05, feet, feet + 0.03)
     _check_png(path)
+
+
+def test_task_residuals_png_with_failed_ticks_and_shape_errors(tmp_path):
+    """The QP task-residual figure draws stance, swing and flight samples (failed QPs, -1,
+    as gaps) and names a wrongly shaped input."""
+    t = np.linspace(0.0, 2.0, 400)
+    rng = np.random.default_rng(3)
+    residuals = np.abs(rng.normal(10.0, 3.0, (t.size, 6)))
+    residuals[50:55] = -1.0  # failed QPs
+    contact = np.c_[np.sin(6 * t) > 0, np.sin(6 * t + 2) > 0].astype(float)
+    path = plot_task_residuals(tmp_path / "r.png", t, residuals, contact,
+                               shaded_intervals=[(0.5, 0.7, "push")])
+    _check_png(path)
+    with pytest.raises(ConfigError, match="residuals has shape"):
+        plot_task_residuals(tmp_path / "bad.png", t, residuals[:, :5], contact)
+    with pytest.raises(ConfigError, match="contact has shape"):
+        plot_task_residuals(tmp_path / "bad.png", t, residuals, contact[:10])

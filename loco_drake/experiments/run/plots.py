@@ -13,6 +13,7 @@ from loco_drake.plotting import (
     AXIS_NAMES,
     DESIRED_STYLE,
     _shade,
+    plot_task_residuals,
     save_figure,
     style_axes,
 )
@@ -131,4 +132,7 @@ def write_plots(out: Path, scenario, log) -> list:
                        f"CoM error ({scenario.name})"),
         plot_stance_forces(out / "stance_forces.png", log, log.records,
                            f"ground reaction forces per stance ({scenario.name})"),
+        plot_task_residuals(out / "qp_task_residuals.png", log.t, log.qp_task_residuals,
+                            log.contact_state, shaded,
+                            f"how far the QP missed each task ({scenario.name})"),
     ]

@@ -29,6 +29,9 @@ def write_plots(out: Path, scenario, built, log) -> list:
         out / "contact_forces.png", log.t,
         {"left foot F": log.foot_wrenches[:, 3:6], "right foot F": log.foot_wrenches[:, 9:12]},
         "force [N]", shade, title="QP contact forces per foot (world)"))
+    paths.append(plotting.plot_task_residuals(
+        out / "qp_task_residuals.png", log.t, log.qp_task_residuals, log.contact_state, shade,
+        title=f"how far the QP missed each task ({scenario.name})"))
     if log.perturbation_estimate is not None and scenario.lean.force > 0:
         paths.append(plotting.plot_signals(
             out / "observer.png", log.t,
