@@ -9,7 +9,6 @@ frozen at touch-down, the feet and one :class:`StanceRecord` per touch-down.
 
 from __future__ import annotations
 
-import copy
 import dataclasses
 from dataclasses import dataclass
 from math import sqrt
@@ -81,9 +80,12 @@ class RunMemory:
         return self  # never mutated in place
 
     def replace(self, **changes) -> RunMemory:
-        """A shallow copy with ``changes`` (faster than ``dataclasses.replace``)."""
-        new = copy.copy(self)
-        new.__dict__.update(changes)
+        """A shallow copy with ``changes`` (faster than ``dataclasses.replace`` and
+        ``copy.copy``: the fields are copied as one dict, no constructor runs)."""
+        new = object.__new__(type(self))
+        fields = new.__dict__
+        fields.update(self.__dict__)
+        fields.update(changes)
         return new
 
 
@@ -102,10 +104,14 @@ def stance_leg_force(memory: RunMemory, time: float, mass: float, project: bool,
     tau = min(max(time - memory.touchdown_time, 0.0), float(memory.gait_timing[1]))
     t2 = tau * tau
     a2, a3, a4, a5 = 2.0 * mass, 6.0 * mass * tau, 12.0 * mass * t2, 20.0 * mass * t2 * tau
-    force = np.array([a2 * c[i, 2] + a3 * c[i, 3] + a4 * c[i, 4] + a5 * c[i, 5]
-                      for i in range(3)]) - mass * _G_VEC
+    # the rows' arithmetic on floats (a control tick calls this)
+    rows = c.tolist()
+    g = _G_VEC.tolist()
+    force = [a2 * r[2] + a3 * r[3] + a4 * r[4] + a5 * r[5] - mass * g[i]
+             for i, r in enumerate(rows)]
     if perturbation is not None:
-        force = force - np.asarray(perturbation, dtype=float)
+        force = [force[i] - float(perturbation[i]) for i in range(3)]
+    force = np.array(force)
     if not project:
         return force
     pos_row = np.array([1.0, tau, t2, t2 * tau, t2 * t2, t2 * t2 * tau])

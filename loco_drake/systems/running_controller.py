@@ -40,7 +40,6 @@ from loco_drake.running.run_memory import RunMemory, stance_leg_force
 from loco_drake.running.wb_swing import FootSwingState, RunningSwingParams, swing_step
 from loco_drake.tools.com_kinematics import CenterOfMassKinematics
 from loco_drake.tools.validation import as_finite_array
-from loco_drake.wbc.controller import FOOT_REFERENCE_SIZE
 
 #: Layout of the ``diagnostics`` output.
 DIAGNOSTICS = (
@@ -84,6 +83,9 @@ def _plan_key(bid: RunMemory) -> tuple:
     Equal keys: equal outputs."""
     return (id(bid.plan), id(bid.targets), id(bid.aim), id(bid.gait_timing),
             id(bid.reference_offset), bid.failures, bid.index, bid.safeguard_ticks, bid.phase)
+
+
+_ZERO3 = (0.0, 0.0, 0.0)
 
 
 def _yaw_quaternion(yaw: float) -> list:
@@ -172,6 +174,7 @@ class WholeBodyRunningPlanner(LeafSystem):
         self._swing = swing if swing is not None else RunningSwingParams()
         self._heading = heading if heading is not None else (lambda t: 0.0)
         self._project = bool(project_to_leg)
+        self._yaw_cache = None  # ((plan, plan time, stance index), (ψ_left, ψ_right))
         self.controller = BidRunningController(params, targets, point_feet=False)
         self.targets = targets
         self._plant = plant
@@ -344,18 +347,33 @@ class WholeBodyRunningPlanner(LeafSystem):
         t = memory.bid.plan_time + float(plan.touchdown_times[stance_offset])
         return float(self._heading(max(t, 0.0)))
 
+    def _foot_yaws(self, memory: WholeBodyRunMemory) -> tuple:
+        """``(ψ_left, ψ_right)`` [rad] of :meth:`_foot_yaw`, which depend on the plan, its
+        time and the stance index only: kept for the plan they were computed for (the
+        plan itself is held, so its identity is not reused)."""
+        bid = memory.bid
+        key = (bid.plan, bid.plan_time, bid.index)
+        cached = self._yaw_cache
+        if cached is not None and cached[0][0] is key[0] and cached[0][1:] == key[1:]:
+            return cached[1]
+        yaws = (self._foot_yaw(memory, 0), self._foot_yaw(memory, 1))
+        self._yaw_cache = (key, yaws)
+        return yaws
+
     def _foot_references(self, memory: WholeBodyRunMemory) -> np.ndarray:
-        out = np.zeros(2 * FOOT_REFERENCE_SIZE)
-        for k, f in enumerate(memory.feet):
-            row = out[k * FOOT_REFERENCE_SIZE:(k + 1) * FOOT_REFERENCE_SIZE]
-            yaw = self._foot_yaw(memory, k)
-            row[0:3] = f.position
+        rows = []
+        for k, (f, yaw) in enumerate(zip(memory.feet, self._foot_yaws(memory))):
+            position = f.position.tolist()
             if self._moved_point:  # stance point -> sole origin
-                row[0:3] -= self._level_offset(yaw, k)
-            row[3:7] = _yaw_quaternion(yaw)
-            row[7:10] = f.velocity
-            row[13:16] = f.acceleration
-        return out
+                dx, dy, dz = self._level_offset(yaw, k).tolist()
+                position = [position[0] - dx, position[1] - dy, position[2] - dz]
+            rows += position
+            rows += _yaw_quaternion(yaw)
+            rows += f.velocity.tolist()
+            rows += _ZERO3
+            rows += f.acceleration.tolist()
+            rows += _ZERO3
+        return np.array(rows)
 
     def _diagnostics(self, bid) -> list:
         plan = bid.plan

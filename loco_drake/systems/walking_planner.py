@@ -80,7 +80,9 @@ class WalkingPlanner(LeafSystem):
 
     uses this evaluation's CoM state and ``F̂`` (direct feedthrough from ``com_state`` and
     ``perturbation_estimate`` to ``com_force_desired`` and ``dcm``).  A replan period equal
-    to the control period recovers replanning every tick.
+    to the control period recovers replanning every tick.  ``com_force_desired``, the output
+    read every control tick, is one calculation of its own; the other vector outputs, read
+    at the logs' rate, share one sample per evaluation.
 
     ``com_force_desired`` (3) [N] is ``F_ext,des``; ``dcm`` the measured ``ξ = x + b ẋ``
     (5.20), ``dcm_reference``, ``vrp_reference``, ``ecmp_reference`` (3 each) [m];
@@ -116,15 +118,22 @@ class WalkingPlanner(LeafSystem):
         state = self.abstract_state_ticket(self._memory_index)
         inputs = {self.input_port_ticket(port.get_index())
                   for port in (self._com_port, self._plan_port, self._fhat_port)}
-        # one sample per evaluation, shared by the vector outputs
+        # one sample per evaluation, shared by the vector outputs but the force
         self._sample_cache = self.DeclareCacheEntry(
-            "references and CoM force at the Context's time",
+            "references at the Context's time",
             ValueProducer(allocate=lambda: AbstractValue.Make({}), calc=self._calc_sample),
             {self.time_ticket(), state} | inputs)
         sample = {self._sample_cache.ticket()}
         for name, size in _VECTOR_OUTPUTS:
-            self.DeclareVectorOutputPort(name, BasicVector(size), self._make_calc(name),
-                                         prerequisites_of_calc=sample)
+            if name == "com_force_desired":
+                # the one output read every control tick: computed by its own calculation,
+                # one callback without the shared sample (which the logs' reads build)
+                self.DeclareVectorOutputPort(name, BasicVector(size), self._calc_force,
+                                             prerequisites_of_calc={self.time_ticket(), state}
+                                             | inputs)
+            else:
+                self.DeclareVectorOutputPort(name, BasicVector(size), self._make_calc(name),
+                                             prerequisites_of_calc=sample)
         self.DeclareAbstractOutputPort(
             "footholds", lambda: AbstractValue.Make(np.array(plan.footholds)),
             self._calc_footholds, prerequisites_of_calc={state})
@@ -165,25 +174,39 @@ class WalkingPlanner(LeafSystem):
         state.get_mutable_abstract_state(self._memory_index).set_value(
             _PlannerMemory(ref.footholds, ref.plan, ref.plan_start))
 
-    def _calc_sample(self, context, value):
+    def _reference(self, context, t: float) -> tuple:
+        """``(ξ_ref, r_vrp,ref)`` [m] of the held plan at ``t`` [s], as float tuples."""
         memory = self._memory(context)
-        plan = self._plan_port.Eval(context)
-        t = context.get_time()
         if memory.plan is None:  # not replanned yet (no initialization event ran)
-            ref = self._core.reference(plan, t, memory.footholds)
+            ref = self._core.reference(self._plan_port.Eval(context), t, memory.footholds)
             dcm_plan, plan_start = ref.plan, ref.plan_start
         else:
             dcm_plan, plan_start = memory.plan, memory.plan_start
         dcm_ref, _rate, vrp = dcm_plan.sample_floats(t - plan_start)
-        xi, x = self._dcm(context)
+        return dcm_ref, vrp
+
+    def _force(self, context, xi, x, dcm_ref, vrp) -> list:
+        """The leaning force law (5.86) [N] at this evaluation's CoM state and ``F̂``."""
         p = self._params
-        force = desired_external_force_xyz(x, xi, dcm_ref, vrp, self._core.b, p.k_xi,
-                                           self._mass, p.gravity,
-                                           f_perturb=self._perturbation(context))
+        return desired_external_force_xyz(x, xi, dcm_ref, vrp, self._core.b, p.k_xi,
+                                          self._mass, p.gravity,
+                                          f_perturb=self._perturbation(context))
+
+    def _calc_force(self, context, output):
+        dcm_ref, vrp = self._reference(context, context.get_time())
+        xi, x = self._dcm(context)
+        output.SetFromVector(self._force(context, xi, x, dcm_ref, vrp))
+
+    def _calc_sample(self, context, value):
+        """The references of every output but the force (read at the logs' rate)."""
+        t = context.get_time()
+        dcm_ref, vrp = self._reference(context, t)
+        xi, _x = self._dcm(context)
+        p = self._params
         value.set_value({
-            "com_force_desired": force, "dcm": xi, "dcm_reference": dcm_ref,
-            "vrp_reference": vrp, "ecmp_reference": (vrp[0], vrp[1], vrp[2] - p.dz_vrp),
-            "step_index": (float(plan.step_index(t)),)})
+            "dcm": xi, "dcm_reference": dcm_ref, "vrp_reference": vrp,
+            "ecmp_reference": (vrp[0], vrp[1], vrp[2] - p.dz_vrp),
+            "step_index": (float(self._plan_port.Eval(context).step_index(t)),)})
 
     def _make_calc(self, name):
         cache = self._sample_cache

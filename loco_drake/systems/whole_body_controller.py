@@ -154,33 +154,46 @@ class WholeBodyController(LeafSystem):
             self._momentum_port.Eval(context) if has_momentum else None)
 
     def _update(self, context, discrete_state, initial: bool = False) -> None:
-        inputs = self._inputs(context)
         remote = self._remote
-        if remote is None:
-            sol = self.kernel.compute(inputs)
-        elif initial:
-            sol = remote.compute(inputs)
-            remote.submit(inputs)
-        else:
-            # Pipelined: store the worker's answer to the last tick, hand it this tick's.
+        if remote is not None and not initial:
+            # Pipelined: store the worker's answer to the last tick, hand it this tick's
+            # port values (written straight into the shared array).
+            x = self._state_port.Eval(context)
+            has_contact, has_feet, has_torso, has_momentum = self._optional_inputs(context)
+            contact = self._contact_port.Eval(context) if has_contact else _BOTH_IN_CONTACT
+            force = self._force_port.Eval(context)
+            feet = self._feet_port.Eval(context) if has_feet else None
+            torso = self._torso_port.Eval(context) if has_torso else None
+            momentum = self._momentum_port.Eval(context) if has_momentum else None
             torques, wrenches, success, solve_time, tick_time, residuals = (
                 remote.collect_views())
-            self._store(context, discrete_state, torques, wrenches, success, solve_time,
-                        tick_time, residuals)
-            remote.submit(inputs)
+            self._store(discrete_state, torques, wrenches, success, solve_time, tick_time,
+                        residuals)
+            remote.submit_ports(x, contact, force, feet, torso, momentum)
             return
-        self._store(context, discrete_state, sol.torques, sol.foot_wrenches.ravel(),
-                    sol.success, sol.solve_time_s, sol.tick_time_s, sol.task_residuals)
+        inputs = self._inputs(context)
+        if remote is None:
+            sol = self.kernel.compute(inputs)
+        else:
+            sol = remote.compute(inputs)
+            remote.submit(inputs)
+        self._store(discrete_state, sol.torques, sol.foot_wrenches.ravel(), sol.success,
+                    sol.solve_time_s, sol.tick_time_s, sol.task_residuals)
 
-    def _store(self, context, discrete_state, torques, wrenches, success, solve_time,
-               tick_time, residuals) -> None:
-        old = context.get_discrete_state(self._diag).get_value()
+    def _store(self, discrete_state, torques, wrenches, success, solve_time, tick_time,
+               residuals) -> None:
+        # ``discrete_state`` starts as a copy of the current state: the counters are
+        # advanced in place
         discrete_state.set_value(self._tau, torques)
         discrete_state.set_value(self._wrench, wrenches)
         discrete_state.set_value(self._residuals, residuals)
-        discrete_state.set_value(self._diag, [
-            1.0 if success else 0.0, solve_time, tick_time,
-            old[3] + 1.0, old[4] + (0.0 if success else 1.0)])
+        diag = discrete_state.get_mutable_value(self._diag)
+        diag[0] = 1.0 if success else 0.0
+        diag[1] = solve_time
+        diag[2] = tick_time
+        diag[3] += 1.0
+        if not success:
+            diag[4] += 1.0
 
     def _calc_status(self, context, output) -> None:
         output.SetAtIndex(0, context.get_discrete_state(self._diag).get_value()[0])

@@ -226,7 +226,9 @@ class RemoteWholeBodyControl:
         self._q, self._v, self._contact, self._com_force, self._torso, self._momentum = (
             self._in[I[name]] for name in ("q", "v", "contact", "com_force", "torso_reference",
                                            "angular_momentum_reference"))
+        self._state = self._in[I["q"].start:I["v"].stop]  # [q; v]: adjacent blocks
         self._feet = self._in[I["foot_references"]].reshape(2, FOOT_REFERENCE_SIZE)
+        self._feet_rows = self._in[I["foot_references"]]  # the same, as one (38,) row
         self._flags = self._in[I["flags"]]
         self._info = lay.outputs["info"]
         self._torques = self._out[lay.outputs["torques"]]
@@ -306,6 +308,41 @@ class RemoteWholeBodyControl:
         flags[_HAS_TORSO] = 0.0 if torso is None else 1.0
         flags[_HAS_MOMENTUM] = 0.0 if momentum is None else 1.0
         flags[_STOP] = 0.0
+        self._hand_over()
+
+    def submit_ports(self, state, contact, com_force, foot_references=None,
+                     torso_reference=None, angular_momentum_reference=None) -> None:
+        """:meth:`submit` of a tick given as a Drake system's port values: ``state`` the
+        plant's ``[q; v]``, ``contact`` (2) the contact flags as numbers (> 0.5: in
+        contact), ``foot_references`` the (38,) row vector of both feet; the optional ones
+        None when not given.  Each value is written into the shared array once, without
+        building :class:`ControllerInputs` (the controller system's per-tick path)."""
+        if self.pending:
+            raise RuntimeError("submit() called twice without collect()")
+        self._state[:] = state
+        self._contact[:] = contact
+        self._com_force[:] = com_force
+        flags = self._flags
+        if foot_references is None:
+            flags[_HAS_FEET] = 0.0
+        else:
+            self._feet_rows[:] = foot_references
+            flags[_HAS_FEET] = 1.0
+        if torso_reference is None:
+            flags[_HAS_TORSO] = 0.0
+        else:
+            self._torso[:] = torso_reference
+            flags[_HAS_TORSO] = 1.0
+        if angular_momentum_reference is None:
+            flags[_HAS_MOMENTUM] = 0.0
+        else:
+            self._momentum[:] = angular_momentum_reference
+            flags[_HAS_MOMENTUM] = 1.0
+        flags[_STOP] = 0.0
+        self._hand_over()
+
+    def _hand_over(self) -> None:
+        """Start the worker if needed and hand it the tick written into the shared array."""
         if self._process is None:
             self._start()
         elif self._exited_idle():

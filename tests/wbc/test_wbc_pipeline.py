@@ -40,6 +40,32 @@ def test_worker_solution_equals_the_local_one(robot, remote):
     assert len(remote.local.tick_times) >= 4
 
 
+def test_port_values_hand_over_the_same_tick(robot, remote):
+    """``submit_ports`` (the system's per-tick path: ``[q; v]``, numeric contact flags, the
+    38-float foot rows) solves the tick :class:`ControllerInputs` describes, with and
+    without each optional reference, a stale reference of the previous tick not leaking
+    into one that leaves it out."""
+    local = WholeBodyControl(robot, WbcConfig())
+    m = local.model
+    rng = np.random.default_rng(11)
+    q, v = perturbed_state(local, rng)
+    feet = np.array([np.r_[m.sole_positions[k] + [0.0, 0.0, 0.05], m.sole_quaternions[k],
+                           np.zeros(12)] for k in range(2)])
+    torso = np.array([np.cos(0.05), 0.0, 0.0, np.sin(0.05), 0.0, 0.0, 0.1])
+    momentum = np.array([0.5, -0.3, 0.2])
+    F = weight_force(local) + rng.normal(0.0, 20.0, 3)
+    for contact, refs in (((1, 0), (feet, torso, momentum)), ((0, 1), (feet, None, None)),
+                          ((1, 1), (None, None, None)), ((1, 0), (None, torso, momentum))):
+        a = local.compute(ControllerInputs(q, v, contact, F, *refs))
+        flat_feet = None if refs[0] is None else refs[0].ravel()
+        remote.submit_ports(np.r_[q, v], np.array(contact, dtype=float), F, flat_feet,
+                            refs[1], refs[2])
+        b = remote.collect()
+        assert a.success and b.success
+        np.testing.assert_allclose(b.torques, a.torques, atol=1e-9)
+        np.testing.assert_allclose(b.forces, a.forces, atol=1e-9)
+
+
 def test_worker_error_is_raised_with_its_message(remote):
     m = remote.local.model
     with pytest.raises(ConfigError, match="com_force_desired"):
@@ -76,7 +102,8 @@ def test_pipelined_stand_holds_the_robot_one_tick_behind():
     controller = built.controller
     remote = controller._remote
     submitted, collected = [], []
-    submit, collect = remote.submit, remote.collect_views
+    submit, submit_ports, collect = remote.submit, remote.submit_ports, remote.collect_views
+    nq = controller.kernel.model.num_positions
 
     def recording_submit(inputs):
         submitted.append(ControllerInputs(np.array(inputs.q), np.array(inputs.v),
@@ -84,13 +111,22 @@ def test_pipelined_stand_holds_the_robot_one_tick_behind():
                                           np.array(inputs.com_force)))
         submit(inputs)
 
+    def recording_submit_ports(state, contact, com_force, *references):
+        assert all(r is None for r in references)  # the stand sets none of them
+        submitted.append(ControllerInputs(np.array(state[:nq]), np.array(state[nq:]),
+                                          tuple(bool(c > 0.5) for c in contact),
+                                          np.array(com_force)))
+        submit_ports(state, contact, com_force, *references)
+
     def recording_collect():
         answer = collect()
         collected.append(answer[0].copy())
         return answer
 
-    # compute() and collect() go through these two
-    remote.submit, remote.collect_views = recording_submit, recording_collect
+    # the initialization's compute() and submit(), the updates' submit_ports() and
+    # collect_views() go through these
+    remote.submit, remote.submit_ports, remote.collect_views = (
+        recording_submit, recording_submit_ports, recording_collect)
     simulator = Simulator(built.diagram)
     simulator.Initialize()
     simulator.AdvanceTo(1.0)
