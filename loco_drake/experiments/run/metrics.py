@@ -225,7 +225,10 @@ def stance_limit_metrics(log: RunLog, joint_names, torque_limits, t_end: float,
     least :data:`PLANNED_FORCE_SHARE` of the ``weight`` [N] (``m g``), its median, 5th
     percentile and the number of ticks (None without ``weight`` or such ticks);
     ``touchdown_sole_height_mm``: median and maximum height of the landing sole at the first
-    stance tick [mm].
+    stance tick [mm]; ``touchdown_swing_lag_mm``: median and maximum horizontal distance
+    [mm] between the landing sole and its swing reference at the last logged sample before
+    each touch-down (how far the QP's swing tracking is behind when the stance begins),
+    with the touch-down ``time`` [s] of the maximum.
     """
     keep = log.t <= t_end
     stance = (np.sum(log.contact_state > 0.5, axis=1) > 0) & keep
@@ -248,18 +251,27 @@ def stance_limit_metrics(log: RunLog, joint_names, torque_limits, t_end: float,
             ratio = np.sum(wrenches[loaded][:, :, 5], axis=1) / planned[loaded]
             per_tick = {"median": float(np.median(ratio)),
                         "p5": float(np.percentile(ratio, 5)), "ticks": int(ratio.size)}
-    heights = []
+    heights, lags, lag_times = [], [], []
     for k in range(2):
         contact = (log.contact_state[:, k] > 0.5) & keep
         starts = np.flatnonzero(contact[1:] & ~contact[:-1]) + 1
         heights.extend(log.soles[starts, k, 2])
+        before = starts - 1  # the last swing sample
+        reference = log.foot_references[before, 19 * k:19 * k + 2]
+        lags.extend(np.linalg.norm(log.soles[before, k, :2] - reference, axis=1))
+        lag_times.extend(log.t[starts])
     heights = 1000.0 * np.asarray(heights)
+    lags = 1000.0 * np.asarray(lags)
     return {
         "saturated_in_stance": share,
         "vertical_force_ratio": delivered / desired if desired > 0 else None,
         "vertical_force_delivered": per_tick,
         "touchdown_sole_height_mm": ({"median": float(np.median(heights)),
                                       "max": float(np.max(heights))} if heights.size else None),
+        "touchdown_swing_lag_mm": ({"median": float(np.median(lags)),
+                                    "max": float(np.max(lags)),
+                                    "time": float(lag_times[int(np.argmax(lags))])}
+                                   if lags.size else None),
     }
 
 

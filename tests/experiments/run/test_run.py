@@ -197,8 +197,8 @@ def test_push_recovery_keeps_the_com_near_the_reanchored_reference():
 
 def test_stance_limit_metrics_count_saturation_force_ratio_and_landing_height():
     """Saturation is counted over the stance ticks only, the vertical force ratio is the
-    QP's foot force over the desired one, and the landing sole height is read at the first
-    stance tick of each foot."""
+    QP's foot force over the desired one, the landing sole height is read at the first
+    stance tick of each foot, and the swing lag at the sample before it (horizontal)."""
     from types import SimpleNamespace
 
     import numpy as np
@@ -217,8 +217,16 @@ def test_stance_limit_metrics_count_saturation_force_ratio_and_landing_height():
     soles = np.zeros((6, 2, 3))
     soles[1, 0, 2] = 0.02
     soles[4, 1, 2] = 0.01
+    # the swing references the soles trail at the sample before each touch-down: the left
+    # 30 mm ahead and 40 mm aside (50 mm), the right 10 mm ahead; other samples far off
+    references = np.full((6, 38), 9.0)
+    soles[0, 0, :2] = [1.0, 0.5]
+    references[0, 0:2] = [1.03, 0.54]
+    soles[3, 1, :2] = [2.0, -0.5]
+    references[3, 19:21] = [2.01, -0.5]
     log = SimpleNamespace(t=t, contact_state=contact, actuation=actuation,
-                          foot_wrenches=wrenches, com_force_desired=desired, soles=soles)
+                          foot_wrenches=wrenches, com_force_desired=desired, soles=soles,
+                          foot_references=references)
     out = stance_limit_metrics(log, ["left_knee", "left_ankle_pitch"], [200.0, 100.0], 1.0,
                                {"knee": ["left_knee"], "ankle_pitch": ["left_ankle_pitch"],
                                 "hip_yaw": ["not_actuated"]})
@@ -227,6 +235,10 @@ def test_stance_limit_metrics_count_saturation_force_ratio_and_landing_height():
     assert out["vertical_force_ratio"] == pytest.approx(0.375)
     assert out["touchdown_sole_height_mm"]["max"] == pytest.approx(20.0)
     assert out["touchdown_sole_height_mm"]["median"] == pytest.approx(15.0)
+    lag = out["touchdown_swing_lag_mm"]
+    assert lag["max"] == pytest.approx(50.0)
+    assert lag["median"] == pytest.approx(30.0)
+    assert lag["time"] == pytest.approx(t[1])  # the left foot's touch-down
     assert "hip_yaw" not in out["saturated_in_stance"]
     assert out["vertical_force_delivered"] is None  # no weight given
 
