@@ -24,7 +24,7 @@ from loco_drake.wbc.controller import (
 from loco_drake.wbc.inputs import ControllerInputs
 
 #: Contact flags of an unconnected ``contact_state`` input: both feet in contact.
-_BOTH_IN_CONTACT = (True, True)
+_BOTH_IN_CONTACT = (1.0, 1.0)
 
 #: Layout of the ``qp_diagnostics`` output / state group.
 DIAGNOSTICS = ("success", "solve_time_s", "tick_time_s", "solves", "failures")
@@ -139,37 +139,37 @@ class WholeBodyController(LeafSystem):
                 self._contact_port, self._feet_port, self._torso_port, self._momentum_port))
         return self._has
 
+    def _port_values(self, context) -> tuple:
+        """This tick's port values ``(x, contact, force, feet (38,), torso, momentum)``, the
+        optional ones None (contact: both feet) when they have no value."""
+        has_contact, has_feet, has_torso, has_momentum = self._optional_inputs(context)
+        return (self._state_port.Eval(context),
+                self._contact_port.Eval(context) if has_contact else _BOTH_IN_CONTACT,
+                self._force_port.Eval(context),
+                self._feet_port.Eval(context) if has_feet else None,
+                self._torso_port.Eval(context) if has_torso else None,
+                self._momentum_port.Eval(context) if has_momentum else None)
+
     def _inputs(self, context) -> ControllerInputs:
         """This tick's kernel inputs from the ports (views of the port values, no copies)."""
-        x = self._state_port.Eval(context)
-        has_contact, has_feet, has_torso, has_momentum = self._optional_inputs(context)
+        x, contact, force, feet, torso, momentum = self._port_values(context)
         nq = self.kernel.model.num_positions
         return ControllerInputs(
-            x[:nq], x[nq:],
-            self._contact_port.Eval(context) > 0.5 if has_contact else _BOTH_IN_CONTACT,
-            self._force_port.Eval(context),
-            np.reshape(self._feet_port.Eval(context), (2, FOOT_REFERENCE_SIZE))
-            if has_feet else None,
-            self._torso_port.Eval(context) if has_torso else None,
-            self._momentum_port.Eval(context) if has_momentum else None)
+            x[:nq], x[nq:], np.asarray(contact) > 0.5, force,
+            None if feet is None else np.reshape(feet, (2, FOOT_REFERENCE_SIZE)),
+            torso, momentum)
 
     def _update(self, context, discrete_state, initial: bool = False) -> None:
         remote = self._remote
         if remote is not None and not initial:
             # Pipelined: store the worker's answer to the last tick, hand it this tick's
             # port values (written straight into the shared array).
-            x = self._state_port.Eval(context)
-            has_contact, has_feet, has_torso, has_momentum = self._optional_inputs(context)
-            contact = self._contact_port.Eval(context) if has_contact else _BOTH_IN_CONTACT
-            force = self._force_port.Eval(context)
-            feet = self._feet_port.Eval(context) if has_feet else None
-            torso = self._torso_port.Eval(context) if has_torso else None
-            momentum = self._momentum_port.Eval(context) if has_momentum else None
+            values = self._port_values(context)
             torques, wrenches, success, solve_time, tick_time, residuals = (
                 remote.collect_views())
             self._store(discrete_state, torques, wrenches, success, solve_time, tick_time,
                         residuals)
-            remote.submit_ports(x, contact, force, feet, torso, momentum)
+            remote.submit_ports(*values)
             return
         inputs = self._inputs(context)
         if remote is None:

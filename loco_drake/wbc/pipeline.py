@@ -286,29 +286,16 @@ class RemoteWholeBodyControl:
         """Hand one tick's inputs (as for :meth:`WholeBodyControl.compute`) to the worker.
 
         Each array is written into the shared array once (views of the shared array, made
-        at construction, are filled in place)."""
-        if self.pending:
-            raise RuntimeError("submit() called twice without collect()")
-        self._q[:] = inputs.q
-        self._v[:] = inputs.v
+        at construction, are filled in place).
+
+        Raises:
+            ConfigError: an input whose shape does not fit its block (named)."""
         contact = inputs.contact
-        self._contact[0] = 1.0 if contact[0] else 0.0
-        self._contact[1] = 1.0 if contact[1] else 0.0
-        self._com_force[:] = inputs.com_force
-        flags = self._flags
-        feet, torso, momentum = (inputs.foot_references, inputs.torso_reference,
-                                 inputs.angular_momentum_reference)
-        if feet is not None:
-            self._feet[:] = feet
-        if torso is not None:
-            self._torso[:] = torso
-        if momentum is not None:
-            self._momentum[:] = momentum
-        flags[_HAS_FEET] = 0.0 if feet is None else 1.0
-        flags[_HAS_TORSO] = 0.0 if torso is None else 1.0
-        flags[_HAS_MOMENTUM] = 0.0 if momentum is None else 1.0
-        flags[_STOP] = 0.0
-        self._hand_over()
+        feet = inputs.foot_references
+        self._write((("q", self._q, inputs.q), ("v", self._v, inputs.v)),
+                    (1.0 if contact[0] else 0.0, 1.0 if contact[1] else 0.0),
+                    inputs.com_force, None if feet is None else np.reshape(feet, -1),
+                    inputs.torso_reference, inputs.angular_momentum_reference)
 
     def submit_ports(self, state, contact, com_force, foot_references=None,
                      torso_reference=None, angular_momentum_reference=None) -> None:
@@ -316,28 +303,46 @@ class RemoteWholeBodyControl:
         plant's ``[q; v]``, ``contact`` (2) the contact flags as numbers (> 0.5: in
         contact), ``foot_references`` the (38,) row vector of both feet; the optional ones
         None when not given.  Each value is written into the shared array once, without
-        building :class:`ControllerInputs` (the controller system's per-tick path)."""
+        building :class:`ControllerInputs` (the controller system's per-tick path).
+
+        Raises:
+            ConfigError: a value whose shape does not fit its block (named)."""
+        self._write((("state [q; v]", self._state, state),), contact, com_force,
+                    foot_references, torso_reference, angular_momentum_reference)
+
+    def _write(self, state_blocks, contact, com_force, foot_rows, torso, momentum) -> None:
+        """Write one tick into the shared array (``state_blocks``: ``(name, view, value)``
+        of the state; ``foot_rows`` (38,) or None) and hand it to the worker."""
         if self.pending:
             raise RuntimeError("submit() called twice without collect()")
-        self._state[:] = state
-        self._contact[:] = contact
-        self._com_force[:] = com_force
         flags = self._flags
-        if foot_references is None:
-            flags[_HAS_FEET] = 0.0
-        else:
-            self._feet_rows[:] = foot_references
-            flags[_HAS_FEET] = 1.0
-        if torso_reference is None:
-            flags[_HAS_TORSO] = 0.0
-        else:
-            self._torso[:] = torso_reference
-            flags[_HAS_TORSO] = 1.0
-        if angular_momentum_reference is None:
-            flags[_HAS_MOMENTUM] = 0.0
-        else:
-            self._momentum[:] = angular_momentum_reference
-            flags[_HAS_MOMENTUM] = 1.0
+        try:
+            for _name, view, value in state_blocks:
+                view[:] = value
+            self._contact[:] = contact
+            self._com_force[:] = com_force
+            if foot_rows is not None:
+                self._feet_rows[:] = foot_rows
+            if torso is not None:
+                self._torso[:] = torso
+            if momentum is not None:
+                self._momentum[:] = momentum
+        except ValueError as exc:  # numpy: a value does not fit its block
+            blocks = (*state_blocks, ("contact", self._contact, contact),
+                      ("com_force", self._com_force, com_force),
+                      ("foot_references", self._feet_rows, foot_rows),
+                      ("torso_reference", self._torso, torso),
+                      ("angular_momentum_reference", self._momentum, momentum))
+            misfit = next((b for b in blocks
+                           if b[2] is not None and np.shape(b[2]) != b[1].shape), None)
+            if misfit is None:  # e.g. a non-numeric value
+                raise ConfigError(f"a controller input is not numeric: {exc}") from exc
+            name, view, value = misfit
+            raise ConfigError(f"{name} has shape {np.shape(value)}, expected {view.shape} "
+                              "(the worker's input block)") from exc
+        flags[_HAS_FEET] = 0.0 if foot_rows is None else 1.0
+        flags[_HAS_TORSO] = 0.0 if torso is None else 1.0
+        flags[_HAS_MOMENTUM] = 0.0 if momentum is None else 1.0
         flags[_STOP] = 0.0
         self._hand_over()
 

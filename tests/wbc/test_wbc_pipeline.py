@@ -210,3 +210,21 @@ def test_an_idle_worker_exits_and_the_next_tick_starts_a_new_one(robot):
         remote.close()
     with pytest.raises(ConfigError, match="idle_exit_s"):
         RemoteWholeBodyControl(robot, WbcConfig(), idle_exit_s=0.0)
+
+
+def test_a_value_that_does_not_fit_its_block_is_named(remote):
+    """A port value of the wrong size is reported by name before anything reaches the
+    worker, and the worker takes the next tick as usual."""
+    m = remote.local.model
+    x = np.r_[m.q_nominal, np.zeros(m.num_velocities)]
+    weight = [0.0, 0.0, m.mass * m.gravity]
+    with pytest.raises(ConfigError, match=r"foot_references has shape \(19,\), expected \(38,\)"):
+        remote.submit_ports(x, (1.0, 0.0), weight, np.zeros(19))
+    with pytest.raises(ConfigError, match=r"state \[q; v\] has shape"):
+        remote.submit_ports(x[:-1], (1.0, 1.0), weight)
+    with pytest.raises(ConfigError, match="com_force has shape"):
+        remote.submit(ControllerInputs(m.q_nominal, np.zeros(m.num_velocities), (1, 1),
+                                       [0.0, 700.0]))
+    assert not remote.pending
+    remote.submit_ports(x, (1.0, 1.0), weight)
+    assert remote.collect().success
