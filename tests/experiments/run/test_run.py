@@ -264,7 +264,7 @@ def test_delivered_vertical_force_is_counted_tick_by_tick_over_loaded_stance():
     log = SimpleNamespace(t=np.arange(n) * 0.002, contact_state=contact,
                           actuation=np.zeros((n, 1)), foot_wrenches=wrenches,
                           com_force_desired=np.column_stack([np.zeros((n, 2)), planned]),
-                          soles=np.zeros((n, 2, 3)))
+                          soles=np.zeros((n, 2, 3)), foot_references=np.zeros((n, 38)))
     out = stance_limit_metrics(log, ["left_knee"], [200.0], 1.0, {}, weight=700.0)
     ratios = delivered[2:] / 800.0
     assert out["vertical_force_delivered"]["ticks"] == n - 2
