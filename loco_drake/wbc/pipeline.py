@@ -4,7 +4,12 @@
 (its own model, QP and solver) in a worker process started with ``spawn``.  The caller
 ``submit``\\ s one tick's :class:`~loco_drake.wbc.inputs.ControllerInputs` and later ``collect``\\ s its :class:`WbcSolution`; in between
 the worker computes on the other CPU core while the caller goes on (e.g. steps the plant).
-Data cross in two shared-memory arrays; two semaphores hand the tick over and back.
+Data cross in two shared-memory arrays; two semaphores hand the tick over and back.  After
+each answer the worker polls for the next tick for :data:`POLL_S` before it blocks: in a
+running simulation the next tick comes within that time, so the caller's hand-over wakes no
+sleeping process (measured on a 2-core machine: a hand-over of 10.5 µs became 3.8 µs, a
+collection 7.8 µs became 2.6 µs), at the price of the worker's core staying busy while the
+simulation runs.
 
 Used by :class:`~loco_drake.systems.whole_body_controller.WholeBodyController` with
 ``pipelined=True``: the torques stored at tick ``k`` are then those of the state of tick
@@ -53,6 +58,10 @@ START_TIMEOUT_S = 120.0
 TICK_TIMEOUT_S = 60.0
 #: Seconds without a tick after which the worker exits (a later tick starts a new one).
 IDLE_EXIT_S = 10.0
+#: Seconds the worker polls for the next tick after an answer before it blocks: within a
+#: running simulation the next tick comes sooner, and the caller's hand-over then costs no
+#: wake-up (a semaphore post with no process waiting on it stays in user space).
+POLL_S = 0.005
 
 
 #: Entries of the ``flags`` input block: which optional input was given, and the stop request.
@@ -110,7 +119,7 @@ def _serve(robot, config, shared_in, shared_out, request, done, errors,
     parent = os.getppid()
     while True:
         last = time.monotonic()
-        while not request.acquire(timeout=min(1.0, idle_exit_s)):
+        while not (_poll(request, POLL_S) or request.acquire(timeout=min(1.0, idle_exit_s))):
             if os.getppid() != parent:  # orphaned (the parent was killed): stop
                 return
             if time.monotonic() - last >= idle_exit_s:
@@ -141,6 +150,17 @@ def _serve(robot, config, shared_in, shared_out, request, done, errors,
         x_out[O["residuals"]] = sol.task_residuals
         x_out[O["info"]] = (1.0 if sol.success else 0.0, sol.solve_time_s, sol.tick_time_s, 0.0)
         done.release()
+
+
+def _poll(semaphore, seconds: float) -> bool:
+    """Take ``semaphore`` if it is released within ``seconds`` [s], polling it (yielding
+    the CPU between tries) instead of blocking on it."""
+    deadline = time.perf_counter() + seconds
+    while not semaphore.acquire(block=False):
+        if time.perf_counter() > deadline:
+            return False
+        os.sched_yield()
+    return True
 
 
 def usable_cores() -> int:

@@ -228,3 +228,23 @@ def test_a_value_that_does_not_fit_its_block_is_named(remote):
     assert not remote.pending
     remote.submit_ports(x, (1.0, 1.0), weight)
     assert remote.collect().success
+
+
+def test_the_worker_polls_for_a_tick_within_its_window_and_then_gives_up():
+    """The worker's wait before it blocks: a semaphore released within the window is taken
+    (once), one not released is left after the window has passed."""
+    import multiprocessing as mp
+    import threading
+    import time
+
+    from loco_drake.wbc.pipeline import _poll
+
+    semaphore = mp.get_context("spawn").Semaphore(0)
+    start = time.perf_counter()
+    assert not _poll(semaphore, 0.01)
+    assert time.perf_counter() - start >= 0.01
+    timer = threading.Timer(0.002, semaphore.release)
+    timer.start()
+    assert _poll(semaphore, 5.0)
+    timer.join()
+    assert not semaphore.acquire(block=False)  # taken once, not left for the next tick
