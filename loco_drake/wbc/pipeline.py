@@ -247,8 +247,7 @@ class RemoteWholeBodyControl:
             self._in[I[name]] for name in ("q", "v", "contact", "com_force", "torso_reference",
                                            "angular_momentum_reference"))
         self._state = self._in[I["q"].start:I["v"].stop]  # [q; v]: adjacent blocks
-        self._feet = self._in[I["foot_references"]].reshape(2, FOOT_REFERENCE_SIZE)
-        self._feet_rows = self._in[I["foot_references"]]  # the same, as one (38,) row
+        self._feet_rows = self._in[I["foot_references"]]  # both feet's rows, (38,)
         self._flags = self._in[I["flags"]]
         self._info = lay.outputs["info"]
         self._torques = self._out[lay.outputs["torques"]]

@@ -28,6 +28,7 @@ from loco_drake.experiments.run.diagram import RunDiagram
 from loco_drake.experiments.run.scenario import RunScenario
 from loco_drake.experiments.whole_body import pelvis_and_sole_positions
 from loco_drake.systems.running_controller import DIAGNOSTICS
+from loco_drake.wbc.controller import FOOT_REFERENCE_SIZE
 
 #: A sole higher than this above the floor is off the ground [m].
 AIRBORNE_HEIGHT = 0.01
@@ -257,7 +258,8 @@ def stance_limit_metrics(log: RunLog, joint_names, torque_limits, t_end: float,
         starts = np.flatnonzero(contact[1:] & ~contact[:-1]) + 1
         heights.extend(log.soles[starts, k, 2])
         before = starts - 1  # the last swing sample
-        reference = log.foot_references[before, 19 * k:19 * k + 2]
+        row = FOOT_REFERENCE_SIZE * k  # the foot's [p, ζ, ...] row, p first
+        reference = log.foot_references[before, row:row + 2]
         lags.extend(np.linalg.norm(log.soles[before, k, :2] - reference, axis=1))
         lag_times.extend(log.t[starts])
     heights = 1000.0 * np.asarray(heights)
