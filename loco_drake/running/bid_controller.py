@@ -36,7 +36,7 @@ from loco_drake.running.periodic_gait import (
     periodic_perturbation_response,
     periodic_takeoff_gains,
 )
-from loco_drake.running.run_memory import RunMemory, StanceRecord
+from loco_drake.running.run_memory import NO_CONTACT, STANCE_CONTACT, RunMemory, StanceRecord
 
 
 def _swing(start, start_time, goal, goal_time, time, height) -> np.ndarray:
@@ -297,12 +297,10 @@ class BidRunningController:
     def _publish(self, m: RunMemory, time: float, j: int, stance: bool) -> RunMemory:
         """Feet and contact flags of this tick."""
         k = 0 if self.targets.side(j) > 0 else 1
-        contact = np.zeros(2)
         plan = m.plan
         if plan is None:  # no foot in contact, the feet where they are
-            return m.replace(contact=contact)
-        if stance and m.frozen is not None:
-            contact[k] = 1.0
+            return m.replace(contact=NO_CONTACT)
+        contact = STANCE_CONTACT[k] if stance and m.frozen is not None else NO_CONTACT
         if not self._point_feet:
             return m.replace(contact=contact)
         o = 1 - k

@@ -75,18 +75,33 @@ class JoystickReference:
         out = np.array(rows).reshape(-1, 5)
         return out[:, :2], out[:, 2:4], out[:, 4]
 
-    def pose_row(self, t: float) -> list[float]:
-        """``[x, y, vx, vy, heading]`` at one time ``t`` [s] (scalar fast path)."""
-        table, last = self._table, len(self._table) - 1
+    def _cell(self, t: float) -> tuple[int, float, float]:
+        """``(i, w, beyond)``: the grid row ``i`` at or before ``t`` [s] (clamped to the
+        table), the interpolation weight ``w`` towards row ``i + 1`` and the time [s] past
+        the table's end (0 inside it)."""
+        last = len(self._table) - 1
         u = min(max(t, 0.0), last * self._resolution) / self._resolution
         i = min(int(u), last - 1)
-        w = u - i
-        a, b = table[i], table[i + 1]
+        return i, u - i, max(t - last * self._resolution, 0.0)
+
+    def pose_row(self, t: float) -> list[float]:
+        """``[x, y, vx, vy, heading]`` at one time ``t`` [s] (scalar fast path)."""
+        i, w, beyond = self._cell(t)
+        a, b = self._table[i], self._table[i + 1]
         x, y, vx, vy, th = (p + w * (q - p) for p, q in zip(a, b))
-        beyond = t - last * self._resolution
         if beyond > 0.0:  # straight-line extrapolation (enough for a preview)
             x, y, th = x + beyond * vx, y + beyond * vy, th + beyond * float(self._rate[-1])
         return [x, y, vx, vy, th]
+
+    def heading_at(self, t: float) -> float:
+        """The heading [rad] of :meth:`pose_row` at ``t`` [s] alone (for a caller sampling
+        it every tick)."""
+        i, w, beyond = self._cell(t)
+        p, q = self._table[i][4], self._table[i + 1][4]
+        th = p + w * (q - p)
+        if beyond > 0.0:
+            th = th + beyond * float(self._rate[-1])
+        return th
 
 
 class JoystickTargets:

@@ -21,6 +21,18 @@ from loco_drake.running.gait_phase import STANCE
 _G_VEC = np.array([0.0, 0.0, -GRAVITY])
 
 
+def _flags(*values) -> np.ndarray:
+    flags = np.array(values, dtype=float)
+    flags.flags.writeable = False
+    return flags
+
+
+#: Contact flags ``[left, right]`` of a flight and of a stance on either foot: shared,
+#: read-only arrays, so that an unchanged contact is the same object from tick to tick.
+NO_CONTACT = _flags(0.0, 0.0)
+STANCE_CONTACT = (_flags(1.0, 0.0), _flags(0.0, 1.0))
+
+
 @dataclass(frozen=True)
 class StanceRecord:
     """What happened at one touch-down.
@@ -66,7 +78,7 @@ class RunMemory:
     feet: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros((2, 3)))
     lift: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros((2, 3)))
     lift_time: tuple = (0.0, 0.0)
-    contact: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(2))
+    contact: np.ndarray = dataclasses.field(default_factory=lambda: NO_CONTACT)
     gait_timing: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(2))
     flight_max_z: float = float("nan")
     apex_target: float = float("nan")

@@ -265,7 +265,8 @@ class WholeBodyRunningPlanner(LeafSystem):
         if previous is not None and _plan_key(previous.bid) == _plan_key(memory.bid):
             write(indices["foot_references"]).SetFromVector(self._foot_references(memory))
             write(indices["landing_sole_height"]).SetFromVector([memory.landing_sole_height])
-            if (previous.bid.contact != memory.bid.contact).any():
+            before, now = previous.bid.contact, memory.bid.contact
+            if before is not now and (before != now).any():
                 write(indices["contact_state"]).SetFromVector(memory.bid.contact)
             return
         for name, value in self._state_outputs(memory).items():
@@ -330,8 +331,9 @@ class WholeBodyRunningPlanner(LeafSystem):
     def _CalcForce(self, context, output) -> None:
         memory = self.memory(context)
         bid = memory.bid
-        if not bid.contact.any():
-            output.SetFromVector(np.zeros(3))
+        # zero in flight (stance_leg_force's own rule, checked first: no array call)
+        if bid.phase != STANCE or bid.frozen is None or not bid.contact.any():
+            output.SetFromVector(_ZERO3)
             return
         force = stance_leg_force(bid, context.get_time(), self._params.mass, self._project,
                                  memory.perturbation)

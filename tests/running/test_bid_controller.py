@@ -224,3 +224,16 @@ def test_late_touchdown_keeps_the_flight_plans_stance_profile(keep):
     assert memory.contact.tolist() == [1.0, 0.0]
     tau0 = memory.touchdown_time
     np.testing.assert_allclose(stance_leg_force(memory, tau0, 50.0, True), 0.0, atol=1e-9)
+
+
+def test_joystick_heading_integrates_the_yaw_rate_and_matches_the_pose():
+    """``heading_at`` is ``pose_row``'s heading column: θ0 + ∫ω on the grid, held at θ0
+    before t = 0 and extrapolated with the final yaw rate beyond the horizon."""
+    ref = JoystickReference(start_heading=0.3, speed_points=[(0.0, 1.0), (2.0, 3.0)],
+                            yaw_rate_points=[(1.0, 0.5), (2.5, -0.2)], horizon=4.0)
+    times = np.concatenate([[-0.5, 0.0], np.linspace(0.0, 4.0, 97), [4.0, 5.25]])
+    for t in times:
+        assert ref.heading_at(float(t)) == ref.pose_row(float(t))[4]
+    expected = {0.5: 0.3, 2.0: 0.3 + 0.5, 3.0: 0.3 + 0.75 - 0.1, 5.25: 0.3 + 0.75 - 0.55}
+    for t, heading in expected.items():
+        assert ref.heading_at(t) == pytest.approx(heading, abs=2e-3)  # one grid cell

@@ -249,7 +249,7 @@ def add_running_chain(builder, scenario: RunScenario, plant, instance, robot, de
         kwargs["contact_height"] = swing.touchdown_sole_height
     period = scenario.simulation.controller_period
     running_gait = AddRunningGaitStateMachine(builder, period, **kwargs)
-    heading = lambda t: float(reference.pose_row(float(t))[4])
+    heading = lambda t: reference.heading_at(float(t))
     planner = AddWholeBodyRunningPlanner(
         builder, params, targets, plant, instance, robot, com0, soles0,
         swing.params(), heading, planner_config.project_to_leg,
