@@ -280,27 +280,34 @@ def stance_limit_metrics(log: RunLog, joint_names, torque_limits, t_end: float,
 def com_error_metrics(scenario: RunScenario, log: RunLog, t_end: float) -> dict:
     """CoM error against the joystick (Fig. 6.15) from the first push to ``t_end``.
 
-    ``com_error``: ``x_min``, ``x_max``, ``y_abs_max`` [m] of ``x_CoM - x_ref`` against the
-    re-anchored reference the targets follow (``reference``) and against the time-anchored
-    joystick (``joystick``), and the same over the second before the first push
-    (``before_push``, the steady error of the gait); empty without pushes.
+    ``com_error``: ``x_min``, ``x_max``, ``x_mean`` and ``y_abs_max`` [m] of
+    ``x_CoM - x_ref`` against the re-anchored reference the targets follow (``reference``)
+    and against the time-anchored joystick (``joystick``); the same against the reference
+    over the second before the first push (``before_push``, the steady error of the gait)
+    and from 1 s after the last push ends to ``t_end`` (``after_pushes``, the steady error
+    once recovered; None when that window is shorter than 0.5 s or the run fell before it).
+    Empty without pushes.
     """
     if not scenario.forces:
         return {}
     t0 = min(r[0] for r in scenario.forces)
+    t_settled = max(r[1] for r in scenario.forces) + 1.0
 
     def stats(mask, ref):
         if not np.any(mask):
             return None
         e = log.com[mask, :2] - ref[mask, :2]
         return {"x_min": float(e[:, 0].min()), "x_max": float(e[:, 0].max()),
-                "y_abs_max": float(np.abs(e[:, 1]).max())}
+                "x_mean": float(e[:, 0].mean()), "y_abs_max": float(np.abs(e[:, 1]).max())}
 
     during = (log.t >= t0) & (log.t <= t_end)
     before = (log.t >= t0 - 1.0) & (log.t < t0)
+    after = (log.t >= t_settled) & (log.t <= t_end) if t_end - t_settled >= 0.5 else None
     return {"com_error": {"reference": stats(during, log.reference),
                           "joystick": stats(during, log.joystick),
-                          "before_push": stats(before, log.reference)}}
+                          "before_push": stats(before, log.reference),
+                          "after_pushes": None if after is None
+                          else stats(after, log.reference)}}
 
 
 def transition_metrics(built: RunDiagram, log: RunLog, root_context) -> dict:

@@ -195,6 +195,61 @@ def test_push_recovery_keeps_the_com_near_the_reanchored_reference():
     assert err["joystick"]["x_min"] < err["reference"]["x_min"] - 0.2
 
 
+@pytest.mark.slow
+def test_push_recovery_at_the_thesis_speed_in_time_shifted_runs(tmp_path):
+    """Fig. 6.15 at the thesis' 3 m/s (``push --speed 3``, the default controller mode):
+    with both pushes shifted by 0, 0.05, ..., 0.25 s at least 5 of the 6 runs recover, each
+    without a QP failure; once recovered the CoM settles behind the reference the targets
+    follow, as in the thesis (a steady error of about 0.1 m in x), and the Fig. 6.15 plot
+    is written."""
+    recovered = []
+    for shift in (0.0, 0.05, 0.10, 0.15, 0.20, 0.25):
+        forces = [[3.0 + shift, 4.5 + shift, -150.0, 0.0, 0.0],
+                  [5.5 + shift, 6.5 + shift, 0.0, 80.0, 0.0]]
+        config = RUN.make_config("push", joystick={"speed": 3.0}, forces=forces)
+        out = tmp_path / f"shift_{shift:.2f}"
+        metrics = run_experiment(RUN, config, out, html=False, progress=False).metrics
+        assert (out / "com_error.png").stat().st_size > 10_000
+        if metrics["fell"]:
+            continue
+        recovered.append(shift)
+        assert metrics["qp"]["failures"] == 0
+        steady = metrics["com_error"]["after_pushes"]
+        assert -0.3 < steady["x_mean"] < 0.0 and steady["y_abs_max"] < 0.1
+    assert len(recovered) >= 5, f"recovered with shifts {recovered} only"
+
+
+def test_com_error_metrics_windows_before_during_and_after_the_pushes():
+    """Fig. 6.15's errors: during the pushes against the reference and the joystick, the
+    steady error over the second before the first push and from 1 s after the last one
+    (none when the run ends, or falls, too soon after it)."""
+    from types import SimpleNamespace
+
+    import numpy as np
+
+    from loco_drake.experiments.run.metrics import com_error_metrics
+
+    t = np.arange(0.0, 10.0005, 0.01)
+    reference = np.zeros((t.size, 5))
+    joystick = np.zeros((t.size, 5))
+    joystick[:, 0] = 0.2 * np.maximum(t - 3.0, 0.0)  # runs away from the pushed robot
+    com = np.zeros((t.size, 3))
+    com[:, 0] = np.where(t < 3.0, -0.1, np.where(t < 7.5, -0.3, -0.12))
+    com[:, 1] = np.where((t >= 5.5) & (t < 6.5), 0.05, 0.0)
+    log = SimpleNamespace(t=t, com=com, reference=reference, joystick=joystick)
+    scenario = SimpleNamespace(forces=[[3.0, 4.5, -150.0, 0.0, 0.0],
+                                       [5.5, 6.5, 0.0, 80.0, 0.0]])
+    err = com_error_metrics(scenario, log, 10.0)["com_error"]
+    assert err["before_push"]["x_mean"] == pytest.approx(-0.1)
+    assert err["reference"]["x_min"] == pytest.approx(-0.3)
+    assert err["reference"]["y_abs_max"] == pytest.approx(0.05)
+    assert err["joystick"]["x_min"] == pytest.approx(-0.12 - 0.2 * 7.0)  # at the end
+    after = err["after_pushes"]  # from 7.5 s
+    assert after["x_mean"] == pytest.approx(-0.12) and after["x_min"] == pytest.approx(-0.12)
+    assert com_error_metrics(scenario, log, 7.9)["com_error"]["after_pushes"] is None
+    assert com_error_metrics(SimpleNamespace(forces=[]), log, 10.0) == {}
+
+
 def test_stance_limit_metrics_count_saturation_force_ratio_and_landing_height():
     """Saturation is counted over the stance ticks only, the vertical force ratio is the
     QP's foot force over the desired one, the landing sole height is read at the first
