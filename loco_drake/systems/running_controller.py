@@ -331,8 +331,7 @@ class WholeBodyRunningPlanner(LeafSystem):
     def _CalcForce(self, context, output) -> None:
         memory = self.memory(context)
         bid = memory.bid
-        # zero in flight (stance_leg_force's own rule, checked first: no array call)
-        if bid.phase != STANCE or bid.frozen is None or not bid.contact.any():
+        if not bid.contact.any():  # a foot is in contact only in a planned stance
             output.SetFromVector(_ZERO3)
             return
         force = stance_leg_force(bid, context.get_time(), self._params.mass, self._project,
