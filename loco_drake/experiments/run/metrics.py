@@ -142,6 +142,9 @@ def compute_metrics(scenario: RunScenario, built: RunDiagram, log: RunLog,
                                               kernel.model.torque_limits, t_end,
                                               leg_role_joints(built.robot_config),
                                               kernel.model.mass * kernel.model.gravity),
+        "at_position_limit": position_limit_metrics(
+            log, built.robot_config, kernel.model.joint_names, kernel.model.q_index,
+            kernel.model.q_lower, kernel.model.q_upper, t_end),
         **transition_metrics(built, log, root_context),
         "gait": gait_metrics(scenario, built),
         "planner_failures": int(memory.bid.failures),
@@ -205,6 +208,47 @@ def leg_role_joints(robot) -> dict[str, list[str]]:
         if any(names):
             joints[role] = [n for n in names if n]
     return joints
+
+
+#: A joint within this distance of a position limit is at the limit [rad] (the QP's ACA rows
+#: hold joints a little inside their limits, so an exact equality would rarely count).
+POSITION_LIMIT_MARGIN = 0.02
+
+
+def position_limit_metrics(log: RunLog, robot, joint_names, q_index, q_lower, q_upper,
+                           t_end: float) -> dict:
+    """Per leg role (:data:`LEG_JOINTS`) the share of ticks up to ``t_end`` [s] with the
+    joint within :data:`POSITION_LIMIT_MARGIN` of its lower or upper position limit, split
+    by the phase of that joint's own foot: ``{"stance": share, "swing": share}`` (left and
+    right pooled; None for a phase with no tick).
+
+    Args:
+        log: the run's log (``state`` rows ``[q; v]`` of the robot, ``contact_state``).
+        robot: the robot config (its ``joint_roles`` name each side's joints).
+        joint_names, q_index, q_lower, q_upper: the actuated joints, their position
+            indices in ``q`` and their limits [rad] (as the controller model holds them).
+    """
+    keep = log.t <= t_end
+    column = {name: i for i, name in enumerate(joint_names)}
+    out = {}
+    for role in LEG_JOINTS:
+        at = {"stance": [], "swing": []}
+        for k, side in enumerate(("left", "right")):
+            name = robot.side_joint(side, role)
+            if name is None or name not in column:
+                continue
+            i = column[name]
+            q = log.state[:, int(q_index[i])]
+            near = ((q <= q_lower[i] + POSITION_LIMIT_MARGIN)
+                    | (q >= q_upper[i] - POSITION_LIMIT_MARGIN))
+            contact = log.contact_state[:, k] > 0.5
+            at["stance"].append(near[keep & contact])
+            at["swing"].append(near[keep & ~contact])
+        if at["stance"] or at["swing"]:
+            out[role] = {phase: (float(np.mean(np.concatenate(rows)))
+                                 if rows and sum(r.size for r in rows) else None)
+                         for phase, rows in at.items()}
+    return out
 
 
 #: Stance ticks whose planned vertical CoM force is at least this share of the weight enter

@@ -328,6 +328,43 @@ def test_delivered_vertical_force_is_counted_tick_by_tick_over_loaded_stance():
     assert 0.5 < out["vertical_force_delivered"]["p5"] < out["vertical_force_delivered"]["median"]
 
 
+def test_position_limit_metrics_split_each_joint_by_its_own_foot_phase():
+    """A leg joint within the margin of either position limit counts as at the limit; the
+    left joints are split by the left foot's contact, the right ones by the right foot's,
+    and a role the robot does not name is left out."""
+    from types import SimpleNamespace
+
+    import numpy as np
+
+    from loco_drake.experiments.run.metrics import POSITION_LIMIT_MARGIN, position_limit_metrics
+
+    roles = {"left_hip_yaw": "l_yaw", "right_hip_yaw": "r_yaw", "left_knee": "l_knee"}
+    robot = SimpleNamespace(side_joint=lambda side, role: roles.get(f"{side}_{role}"))
+    names = ["l_yaw", "r_yaw", "l_knee"]
+    q_index = np.array([7, 9, 8])
+    lower = np.array([-0.4, -0.7, 0.0])
+    upper = np.array([0.7, 0.4, 2.4])
+    inside = 0.5 * POSITION_LIMIT_MARGIN
+    state = np.zeros((5, 10))
+    state[:, 7] = [-0.4 + inside, 0.0, 0.7, 0.1, -0.4]  # left hip yaw: at a limit in 0, 2, 4
+    state[:, 9] = [0.0, 0.4 - inside, 0.0, 0.0, -0.7 + 3 * POSITION_LIMIT_MARGIN]  # right: 1
+    state[:, 8] = [0.5, inside, 2.4, 0.5, 0.5]  # left knee: at a limit in 1 and 2
+    contact = np.array([[1, 0], [1, 0], [0, 1], [0, 1], [0, 1]], dtype=float)
+    t = np.arange(5) * 0.002
+    log = SimpleNamespace(t=t, state=state, contact_state=contact)
+    out = position_limit_metrics(log, robot, names, q_index, lower, upper, t_end=1.0)
+    assert set(out) == {"hip_yaw", "knee"}
+    # hip yaw: left in stance at ticks 0, 1 (0 at the limit), in swing at 2, 3, 4 (2 and 4);
+    # right in swing at 0, 1 (1 at the limit), in stance at 2, 3, 4 (none)
+    assert out["hip_yaw"]["stance"] == pytest.approx(1 / 5)
+    assert out["hip_yaw"]["swing"] == pytest.approx(3 / 5)
+    assert out["knee"] == {"stance": pytest.approx(1 / 2), "swing": pytest.approx(1 / 3)}
+    # only the ticks up to t_end count
+    early = position_limit_metrics(log, robot, names, q_index, lower, upper, t_end=t[1])
+    assert early["hip_yaw"]["stance"] == pytest.approx(1 / 2)
+    assert early["hip_yaw"]["swing"] == pytest.approx(1 / 2)
+
+
 def test_torque_limits_off_lifts_every_actuated_joint():
     """torque_limits: off gives every actuated joint of the model the unlimited torque,
     also the joints the robot's YAML gives no limit (a model actuated with all_joints)."""
