@@ -230,9 +230,14 @@ def position_limit_metrics(log: RunLog, robot, joint_names, q_index, q_lower, q_
     """
     keep = log.t <= t_end
     column = {name: i for i, name in enumerate(joint_names)}
+
+    def share(rows):
+        values = np.concatenate(rows)
+        return float(np.mean(values)) if values.size else None
+
     out = {}
     for role in LEG_JOINTS:
-        at = {"stance": [], "swing": []}
+        stance, swing = [], []
         for k, side in enumerate(("left", "right")):
             name = robot.side_joint(side, role)
             if name is None or name not in column:
@@ -242,12 +247,10 @@ def position_limit_metrics(log: RunLog, robot, joint_names, q_index, q_lower, q_
             near = ((q <= q_lower[i] + POSITION_LIMIT_MARGIN)
                     | (q >= q_upper[i] - POSITION_LIMIT_MARGIN))
             contact = log.contact_state[:, k] > 0.5
-            at["stance"].append(near[keep & contact])
-            at["swing"].append(near[keep & ~contact])
-        if at["stance"] or at["swing"]:
-            out[role] = {phase: (float(np.mean(np.concatenate(rows)))
-                                 if rows and sum(r.size for r in rows) else None)
-                         for phase, rows in at.items()}
+            stance.append(near[keep & contact])
+            swing.append(near[keep & ~contact])
+        if stance:
+            out[role] = {"stance": share(stance), "swing": share(swing)}
     return out
 
 
