@@ -41,6 +41,11 @@ class WbcConfig:
             acceleration ``ω̇ × r`` of a sole corner at ``|r| = sqrt(scale)``).
         torso_weight: [s⁴/rad²] torso angular acceleration rows (4.24).
         posture_weight: [s⁴/rad²] joint acceleration rows of the posture task (4.27).
+        swing_leg_posture_scale: [-] factor on ``posture_weight`` for the joints of a leg
+            whose foot is swinging (the joints between the pelvis and that foot). A leg of
+            six joints has no null space under its 6-D swing-foot task, so its posture rows
+            only pull against that task; their damping term ``-k_d q̇`` grows with the
+            swing's joint rates (1: the thesis' uniform posture task).
         torque_damping_weight: [1/(N m)²] regularisation of ``τ`` (4.28).
         force_damping_weight: [1/N²] regularisation of ``p`` (4.28).
         angular_momentum_gain: ``k_l`` [1/s] of (4.10), >= 0.
@@ -69,6 +74,7 @@ class WbcConfig:
     foot_angular_scale: float = 0.01
     torso_weight: float = 30.0
     posture_weight: float = 1.0
+    swing_leg_posture_scale: float = 1.0
     torque_damping_weight: float = 1e-4
     force_damping_weight: float = 1e-4
     angular_momentum_gain: float = 2.0
@@ -91,7 +97,7 @@ class WbcConfig:
         """Raise :class:`ConfigError` naming the first invalid field."""
         for name in ("com_force_weight", "com_torque_weight", "stance_foot_weight",
                      "swing_foot_weight", "foot_angular_scale", "torso_weight", "posture_weight",
-                     "angular_momentum_gain", "stance_damping"):
+                     "swing_leg_posture_scale", "angular_momentum_gain", "stance_damping"):
             check_nonnegative(name, getattr(self, name))
         for name in ("torque_damping_weight", "force_damping_weight", "max_force"):
             check_positive(name, getattr(self, name))

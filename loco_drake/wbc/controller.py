@@ -182,6 +182,9 @@ class WholeBodyControl:
             w[9 + 6 * k:12 + 6 * k] = weight
         w[18:21] = cfg.torso_weight
         w[21:] = cfg.posture_weight
+        for k in range(2):
+            if not contact[k]:  # the posture rows of a swinging leg
+                w[21 + self.model.leg_actuators[k]] *= cfg.swing_leg_posture_scale
         ub = np.concatenate((self.model.torque_limits, np.zeros(lay.num_forces)))
         for k in range(2):
             ub[lay.foot_forces(k)] = cfg.max_force if contact[k] else 0.0

@@ -86,6 +86,10 @@ class ControllerModel:
             np.array([j.velocity_upper_limits()[0] for j in joints]),
         )
         self.q_nominal = nominal_positions(plant, config, instance)
+        #: Actuator indices of the joints between the pelvis and each foot (left, right).
+        self.leg_actuators = tuple(
+            _actuators_on_path(plant, instance, config.pelvis_body, name, self.joint_names)
+            for name in config.foot_bodies)
         self.mass = plant.CalcTotalMass(self.context)
         self.gravity = float(-plant.gravity_field().gravity_vector()[2])
         self._world = plant.world_frame()
@@ -247,3 +251,24 @@ class ControllerModel:
     def joint_velocities(self) -> np.ndarray:
         """[rad/s] actuated joint rates at the last :meth:`update` (actuator order)."""
         return self.v[self.v_index]
+
+
+def _actuators_on_path(plant: MultibodyPlant, instance, root_body: str, body: str,
+                       joint_names) -> np.ndarray:
+    """Indices into ``joint_names`` (the actuated joints) of the joints on the kinematic
+    path from ``root_body`` down to ``body`` (e.g. a leg: pelvis to foot), in path order
+    from the root."""
+    inboard = {}
+    for index in plant.GetJointIndices(instance):
+        joint = plant.get_joint(index)
+        inboard[joint.child_body().index()] = joint
+    root = plant.GetBodyByName(root_body, instance).index()
+    column = {name: i for i, name in enumerate(joint_names)}
+    path = []
+    current = plant.GetBodyByName(body, instance).index()
+    while current != root and current in inboard:
+        joint = inboard[current]
+        if joint.name() in column:
+            path.append(column[joint.name()])
+        current = joint.parent_body().index()
+    return np.array(path[::-1], dtype=np.int64)

@@ -109,3 +109,58 @@ def test_nan_reference_is_a_config_error(wbc, name, kwargs):
     args = {"com_force": weight_force(wbc), **kwargs}
     with pytest.raises(ConfigError, match=name):
         wbc.compute(ControllerInputs(q, v, (1, 1), **args))
+
+
+def test_leg_actuators_are_the_joints_from_the_pelvis_to_each_foot(wbc):
+    """The model finds each leg's actuated joints on the kinematic path pelvis → foot body,
+    from the hip outwards, without joint roles."""
+    m = wbc.model
+    for k, side in enumerate(("left", "right")):
+        names = [m.joint_names[i] for i in m.leg_actuators[k]]
+        assert names == [f"{side}_{j}" for j in ("hip_yaw", "hip_roll", "hip_pitch", "knee",
+                                                  "ankle_pitch", "ankle_roll")]
+
+
+def test_swing_leg_posture_scale_weights_only_the_swinging_legs_posture_rows(robot):
+    """swing_leg_posture_scale multiplies the posture weight of the joints of a leg whose
+    foot swings; the stance leg, the waist and the arms keep posture_weight, and every other
+    row keeps its weight. A negative scale is a ConfigError naming the field."""
+    base = WholeBodyControl(robot, WbcConfig())
+    scaled = WholeBodyControl(robot, WbcConfig(swing_leg_posture_scale=0.2))
+    legs = scaled.model.leg_actuators
+    posture = scaled.config.posture_weight
+    for contact in ((True, True), (True, False), (False, True), (False, False)):
+        w, w0 = scaled._weights[contact], base._weights[contact]
+        expected = w0.copy()
+        for k in range(2):
+            if not contact[k]:
+                expected[21 + legs[k]] = 0.2 * posture
+        np.testing.assert_array_equal(w, expected)
+    assert np.all(base._weights[(True, False)][21:] == posture)
+    with pytest.raises(ConfigError, match="swing_leg_posture_scale"):
+        WbcConfig(swing_leg_posture_scale=-0.1)
+
+
+def test_a_lighter_swing_leg_posture_lets_the_qp_track_a_fast_swing(robot):
+    """A right leg swinging with its knee flexing at 8 rad/s (away from its limits), its
+    foot reference moving with it: the posture task's damping asks that knee to stop, against the swing-foot
+    task. Without the swinging leg's posture rows the QP misses the swing foot's desired
+    acceleration by over 40 % less (18.3 against 10.2 m/s² on the bundled robot)."""
+    residuals = {}
+    for scale in (1.0, 0.0):
+        wbc = WholeBodyControl(robot, WbcConfig(swing_leg_posture_scale=scale))
+        m = wbc.model
+        q, v = m.q_nominal.copy(), np.zeros(m.num_velocities)
+        knee = m.joint_names.index("right_knee")
+        v[m.v_index[knee]] = 8.0  # flexing
+        m.update(q, v)
+        refs = []
+        for k in range(2):
+            row = foot_reference(m.sole_positions[k], m.sole_quaternions[k])
+            row[7:10] = m.sole_velocities[k][3:]  # the reference moves with the foot
+            row[10:13] = m.sole_velocities[k][:3]
+            refs.append(row)
+        solution = wbc.compute(ControllerInputs(q, v, (1, 0), weight_force(wbc), np.array(refs)))
+        assert solution.success
+        residuals[scale] = solution.task_residuals[3]  # right foot [m/s²]
+    assert residuals[0.0] < 0.6 * residuals[1.0]

@@ -405,13 +405,16 @@ def test_velocity_limits_off_lifts_every_actuated_joint():
 @pytest.mark.slow
 def test_fast_preset_holds_its_speed_for_ten_seconds():
     """`fast` (3 m/s, f_flight 0.6, straight legs at touch-down, the joint speed limits off
-    as in the thesis' 5 m/s run, a compliant stance foot in the QP) runs its 10 s without a
-    fall, at its speed within 5 % and with real flights; so does `fast --speed 3.9` (the
-    fastest speed that held in every variant of ramp and step width tried)."""
+    as in the thesis' 5 m/s run, a compliant stance foot and a light swinging-leg posture in
+    the QP) runs its 10 s without a fall, at its speed within 5 % and with real flights; so
+    does `fast --speed 4.25` (the fastest speed that held in every variant of ramp and step
+    width tried, in both controller modes)."""
     scenario = RUN.make_config("fast")
     assert scenario.velocity_limits == "off" and scenario.duration == 10.0
-    assert scenario.wbc.stance_foot_weight < RUN.make_config("flat").wbc.stance_foot_weight
-    for speed in (3.0, 3.9):
+    flat = RUN.make_config("flat").wbc
+    assert scenario.wbc.stance_foot_weight < flat.stance_foot_weight
+    assert scenario.wbc.swing_leg_posture_scale < flat.swing_leg_posture_scale == 1.0
+    for speed in (3.0, 4.25):
         run = RUN.with_overrides(scenario, joystick={"speed": speed})
         metrics = run_experiment(RUN, run, html=False, progress=False).metrics
         assert metrics["fell"] is False, speed
