@@ -177,6 +177,13 @@ def com_state_kernel(x, nq, parent, kind, R_PF, p_PF, R_MB, p_MB, axis, q_index,
         out[k] /= total
 
 
+def inboard_joints(plant, model_instance) -> dict:
+    """``{body index: joint}``: the joint of ``model_instance`` that ends on each body (its
+    inboard joint); a root body of the instance is absent."""
+    return {plant.get_joint(j).child_body().index(): plant.get_joint(j)
+            for j in plant.GetJointIndices(model_instance)}
+
+
 class CenterOfMassKinematics:
     """CoM position and velocity of ``model_instance`` of ``plant`` from its state ``[q; v]``
     (the instance's positions and velocities, as ``plant.get_state_output_port(instance)``
@@ -205,8 +212,7 @@ class CenterOfMassKinematics:
         self.num_positions = plant.num_positions(model_instance)
         self.num_velocities = plant.num_velocities(model_instance)
         world = plant.world_body().index()
-        joints = {plant.get_joint(j).child_body().index(): plant.get_joint(j)
-                  for j in plant.GetJointIndices(model_instance)}
+        joints = inboard_joints(plant, model_instance)
         bodies = list(plant.GetBodyIndices(model_instance))
         order, placed = [], {world}
         while len(order) < len(bodies):  # parents before children

@@ -258,10 +258,9 @@ def _actuators_on_path(plant: MultibodyPlant, instance, root_body: str, body: st
     """Indices into ``joint_names`` (the actuated joints) of the joints on the kinematic
     path from ``root_body`` down to ``body`` (e.g. a leg: pelvis to foot), in path order
     from the root."""
-    inboard = {}
-    for index in plant.GetJointIndices(instance):
-        joint = plant.get_joint(index)
-        inboard[joint.child_body().index()] = joint
+    from loco_drake.tools.com_kinematics import inboard_joints
+
+    inboard = inboard_joints(plant, instance)
     root = plant.GetBodyByName(root_body, instance).index()
     column = {name: i for i, name in enumerate(joint_names)}
     path = []
